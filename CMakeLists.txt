@@ -1,0 +1,170 @@
+# CMakeLists.txt: build of deshell (generated kernels + runtime library + CLI + tests + benchmarks).
+cmake_minimum_required(VERSION 3.18)
+project(deshell C)
+
+set(CMAKE_C_STANDARD 11)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS ON)            # gnu11: M_PI etc. in generated code
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_C_FLAGS_RELEASE "-O2")
+add_compile_options(-Wall -Wextra)
+
+option(DESHELL_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+if(DESHELL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ---- dependencies -------------------------------------------------------------------------
+find_package(GSL QUIET)
+if(NOT GSL_FOUND)
+  message(FATAL_ERROR "GSL not found: install the Debian package libgsl-dev")
+endif()
+
+find_path(SUITESPARSE_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
+if(NOT SUITESPARSE_INCLUDE_DIR)
+  message(FATAL_ERROR "CHOLMOD headers not found: install the Debian package libsuitesparse-dev")
+endif()
+set(SUITESPARSE_LIBRARIES "")
+foreach(lib cholmod umfpack amd colamd camd ccolamd suitesparseconfig)
+  find_library(SS_${lib}_LIB ${lib})
+  if(NOT SS_${lib}_LIB)
+    message(FATAL_ERROR "lib${lib} not found: install the Debian package libsuitesparse-dev")
+  endif()
+  list(APPEND SUITESPARSE_LIBRARIES ${SS_${lib}_LIB})
+endforeach()
+
+set(HDF5_PREFER_PARALLEL OFF)
+find_package(HDF5 QUIET COMPONENTS C)
+if(NOT HDF5_FOUND)
+  message(FATAL_ERROR "HDF5 not found: install the Debian package libhdf5-dev")
+endif()
+
+find_library(LAPACK_LIB lapack)
+find_library(BLAS_LIB blas)
+if(NOT LAPACK_LIB OR NOT BLAS_LIB)
+  message(FATAL_ERROR "LAPACK/BLAS not found: install liblapack-dev (pulled in by libsuitesparse-dev) and libopenblas0-pthread")
+endif()
+
+find_path(GMSH_INCLUDE_DIR gmshc.h)
+find_library(GMSH_LIB gmsh)
+if(GMSH_INCLUDE_DIR AND GMSH_LIB)
+  set(DESHELL_HAVE_GMSH ON)
+else()
+  message(FATAL_ERROR "Gmsh C API not found: install the Debian package libgmsh-dev")
+endif()
+
+# Python + SymPy are needed to regenerate generated/ (the committed files are used for the build).
+if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3)   # Debian's interpreter and python3-sympy, not a PATH shim
+endif()
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND)
+  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import sympy; print(sympy.__version__)"
+                  OUTPUT_VARIABLE SYMPY_VERSION OUTPUT_STRIP_TRAILING_WHITESPACE
+                  RESULT_VARIABLE SYMPY_RC ERROR_QUIET)
+endif()
+if(NOT Python3_FOUND OR NOT SYMPY_RC EQUAL 0)
+  message(FATAL_ERROR "Python 3 with SymPy not found: install the Debian package python3-sympy")
+endif()
+message(STATUS "deshell: generator interpreter ${Python3_EXECUTABLE}, SymPy ${SYMPY_VERSION}")
+
+find_package(OpenMP QUIET COMPONENTS C)
+
+# ---- library ------------------------------------------------------------------------------
+file(GLOB GENERATED_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/generated/*.c)
+file(GLOB RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*.c)
+list(REMOVE_ITEM RUNTIME_SOURCES ${CMAKE_SOURCE_DIR}/runtime/cli.c)
+
+add_library(dsk_generated STATIC ${GENERATED_SOURCES})
+target_include_directories(dsk_generated PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated)
+# generated code: no warnings about unused CSE temporaries of specialised variants
+target_compile_options(dsk_generated PRIVATE -Wno-unused-variable -Wno-unused-parameter)
+
+add_library(deshell_core STATIC ${RUNTIME_SOURCES})
+target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated
+                           ${SUITESPARSE_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
+target_link_libraries(deshell_core PUBLIC dsk_generated GSL::gsl ${SUITESPARSE_LIBRARIES}
+                      ${HDF5_C_LIBRARIES} ${GMSH_LIB} ${LAPACK_LIB} ${BLAS_LIB} m)
+if(OpenMP_C_FOUND)
+  target_link_libraries(deshell_core PUBLIC OpenMP::OpenMP_C)
+endif()
+
+add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/cli.c)
+target_link_libraries(deshell PRIVATE deshell_core)
+
+# ---- tests: one executable and one ctest per tests/t*.c ------------------------------------
+# A test source may declare, in its first 30 lines:
+#   TEST_LABELS: long            (ctest labels; "long" tests are skipped by the default run)
+#   TEST_ARGS: ...               (command-line arguments)
+#   TEST_TIMEOUT: 600
+# Tests labelled "long" (studies, refinement sequences) are registered only with
+# -DDESHELL_LONG_TESTS=ON, so the default `ctest` run skips them; run them with `ctest -L long`.
+option(DESHELL_LONG_TESTS "Register the long studies (label long) as tests" OFF)
+enable_testing()
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t*.c)
+foreach(src ${TEST_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE deshell_core)
+  file(STRINGS ${src} head LIMIT_COUNT 30)
+  set(labels "")
+  set(args "")
+  set(timeout 600)
+  foreach(line ${head})
+    if(line MATCHES "TEST_LABELS: *([a-z_ ]+)")
+      string(REPLACE " " ";" labels "${CMAKE_MATCH_1}")
+    endif()
+    if(line MATCHES "TEST_ARGS: *(.*)$")
+      separate_arguments(args UNIX_COMMAND "${CMAKE_MATCH_1}")
+    endif()
+    if(line MATCHES "TEST_TIMEOUT: *([0-9]+)")
+      set(timeout ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  if("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS)
+    continue()
+  endif()
+  add_test(NAME ${name} COMMAND ${name} ${args} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR}")
+  if(labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+endforeach()
+
+# Shell-script tests (CLI contract, regeneration): tests/t*.sh
+file(GLOB TEST_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t*.sh)
+foreach(src ${TEST_SCRIPTS})
+  get_filename_component(name ${src} NAME_WE)
+  file(STRINGS ${src} head LIMIT_COUNT 30)
+  set(labels "")
+  set(timeout 900)
+  foreach(line ${head})
+    if(line MATCHES "TEST_LABELS: *([a-z_ ]+)")
+      string(REPLACE " " ";" labels "${CMAKE_MATCH_1}")
+    endif()
+    if(line MATCHES "TEST_TIMEOUT: *([0-9]+)")
+      set(timeout ${CMAKE_MATCH_1})
+    endif()
+  endforeach()
+  if("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS)
+    continue()
+  endif()
+  add_test(NAME ${name} COMMAND bash ${src} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE}")
+  if(labels)
+    set_tests_properties(${name} PROPERTIES LABELS "${labels}")
+  endif()
+endforeach()
+
+# ---- benchmarks (built, never run by ctest) -------------------------------------------------
+file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
+foreach(src ${BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE deshell_core)
+endforeach()

@@ -1,0 +1,266 @@
+/* tests/t201_kernel_tangents.c: finite-difference check of every generated pointwise kernel.
+ *
+ * For each registry entry and a set of states (random admissible ones and extreme ones:
+ * in-plane stretch 3 and 1/3, thickness stretch 0.2, t/R from 1e-1 to 1e-4, fields up to the
+ * pull-in value), the gradient is compared with central differences of the value and the
+ * Hessian with central differences of the gradient.
+ *
+ * Errors are measured in scaled variables: every input x_i has a scale s_i (its magnitude or
+ * a typical value), the step is h_i = 6e-6 s_i ~ eps_mach^(1/3) s_i, and
+ *     err_g = max_i |g_i h_i - (f(x+h_i e_i) - f(x-h_i e_i))/2| / max_j |g_j h_j|
+ *     err_H = max_ij |H_ij h_i h_j - (g_i(x+h_j e_j) - g_i(x-h_j e_j)) h_i/2| / max_kl |H_kl h_k h_l|
+ * Central differences have truncation error (h/s)^2 M/6 and round-off eps_mach |f| / (h/s)
+ * (relative), both ~ 4e-11 M where M bounds the scaled third derivatives relative to the first;
+ * M <= 1e3 for the states used (1/lam^3 at lam = 0.2 is 125), so the tolerance is 1e-7.
+ * The Hessian check differences the gradient, whose entries can exceed the scaled Hessian by
+ * orders of magnitude (a large pressure or field term, or lam^2 = 81 at stretch 1/3), so it uses
+ * the fourth-order rule [8(g(x+H)-g(x-H)) - (g(x+2H)-g(x-2H))]/12H with H = 100 h = 6e-4 s:
+ * truncation (H/s)^4 M/30 ~ 4e-15 M, round-off 1e2 eps_mach |g_i h_i| h/H (evaluation with
+ * cancellation of at most 1e2), which is subtracted before the comparison and printed as
+ * "floor". The worst error per kernel is printed.
+ */
+#include "kernels.h"
+#include "testutil.h"
+#include <string.h>
+
+#define MAXIN 16
+#define MAXOUT (1 + MAXIN + MAXIN * (MAXIN + 1) / 2)
+#define TOL 1e-7
+
+typedef struct {
+  double geo[32];
+  double in[MAXIN];
+  double scale[MAXIN];
+  const char *label;
+} state;
+
+static int eval(const dsk_kernel *k, const double *prm, const double *geo, const double *in, double *out)
+{
+  return k->fn(prm, 1, geo, in, out);
+}
+
+/* fill prm with plausible constants by name */
+static void fill_prm(const dsk_kernel *k, double *prm)
+{
+  for (int i = 0; i < k->nprm; i++) {
+    const char *n = k->prm_names[i];
+    if (!strcmp(n, "mu")) prm[i] = 1e5;
+    else if (!strcmp(n, "mu1")) prm[i] = 4e4;
+    else if (!strcmp(n, "mu2")) prm[i] = 6e4;
+    else if (!strcmp(n, "N")) prm[i] = 8.0;
+    else if (!strcmp(n, "Jm")) prm[i] = 50.0;
+    else if (!strcmp(n, "eps")) prm[i] = 4e-11;
+    else if (!strcmp(n, "t")) prm[i] = 0.1;
+    else if (!strcmp(n, "E")) prm[i] = 1.2e6;
+    else if (!strcmp(n, "nu")) prm[i] = 0.3;
+    else prm[i] = 1.0;
+  }
+}
+
+/* Build a state: in-plane stretches (s1, s2) of a metric a, curvature radius R (b = -a/R, 0 if
+ * R = 0), thickness t, thickness stretch lam, normalised field f = E3 t... as E3 sqrt(eps/mu). */
+static void make_state(const dsk_kernel *k, trng *r, double s1, double s2, double R, double t,
+                       double lam, double fnorm, int randomise, state *st)
+{
+  memset(st, 0, sizeof *st);
+  /* reference metric: a random SPD matrix near the identity */
+  double a11 = 1.0, a12 = 0.0, a22 = 1.0;
+  if (randomise) {
+    a11 = trng_range(r, 0.6, 1.6);
+    a22 = trng_range(r, 0.6, 1.6);
+    a12 = trng_range(r, -0.3, 0.3) * sqrt(a11 * a22);
+  }
+  double b11 = 0, b12 = 0, b22 = 0;
+  if (R != 0.0) {
+    b11 = -a11 / R;
+    b12 = -a12 / R * (randomise ? trng_range(r, 0.5, 1.5) : 1.0);
+    b22 = -a22 / R * (randomise ? trng_range(r, -1.0, 1.0) : 1.0);
+  }
+  double xi = randomise ? trng_range(r, -0.5, 0.5) * t : 0.3 * t;
+  /* truncated body metric, good enough as an admissible G(xi) */
+  double G11 = a11 - 2 * xi * b11, G12 = a12 - 2 * xi * b12, G22 = a22 - 2 * xi * b22;
+  double dG = G11 * G22 - G12 * G12;
+  double Gi11 = G22 / dG, Gi12 = -G12 / dG, Gi22 = G11 / dG;
+  /* deformed: abar = diag-ish stretch of a */
+  double E11 = 0.5 * (s1 * s1 - 1.0) * a11, E22 = 0.5 * (s2 * s2 - 1.0) * a22;
+  double E12 = 0.5 * (s1 * s2 - 1.0) * a12;
+  if (randomise) {
+    E11 += trng_range(r, -0.05, 0.05);
+    E22 += trng_range(r, -0.05, 0.05);
+    E12 += trng_range(r, -0.05, 0.05);
+  }
+  double kap = (R != 0.0 ? 1.0 / R : 1.0 / (10 * t)) * (randomise ? 0.3 : 0.2);
+  double K11 = kap * (randomise ? trng_range(r, -1, 1) : 1.0);
+  double K12 = kap * (randomise ? trng_range(r, -1, 1) : 0.5);
+  double K22 = kap * (randomise ? trng_range(r, -1, 1) : -0.7);
+  double mu = 1e5, eps = 4e-11;
+  double vals[][2] = {{0}};
+  (void)vals;
+  const char *const *gn = k->geo_names;
+  double gv[32];
+  for (int i = 0; i < k->ngeo; i++) {
+    const char *n = gn[i];
+    double v = 0;
+    if (!strcmp(n, "a11")) v = a11;
+    else if (!strcmp(n, "a12")) v = a12;
+    else if (!strcmp(n, "a22")) v = a22;
+    else if (!strcmp(n, "b11")) v = b11;
+    else if (!strcmp(n, "b12")) v = b12;
+    else if (!strcmp(n, "b22")) v = b22;
+    else if (!strcmp(n, "Gi11")) v = k->flat ? a22 / (a11 * a22 - a12 * a12) : Gi11;
+    else if (!strcmp(n, "Gi12")) v = k->flat ? -a12 / (a11 * a22 - a12 * a12) : Gi12;
+    else if (!strcmp(n, "Gi22")) v = k->flat ? a11 / (a11 * a22 - a12 * a12) : Gi22;
+    else if (!strcmp(n, "xi")) v = xi;
+    else if (!strcmp(n, "Q11")) v = 9.0 * (k->flat ? a22 / (a11 * a22 - a12 * a12) : Gi11);
+    else if (!strcmp(n, "Q12")) v = 1.8 * (k->flat ? -a12 / (a11 * a22 - a12 * a12) : Gi12);
+    else if (!strcmp(n, "Q22")) v = 0.36 * (k->flat ? a11 / (a11 * a22 - a12 * a12) : Gi22);
+    else if (!strcmp(n, "dfp")) v = 1.8;
+    gv[i] = v;
+  }
+  memcpy(st->geo, gv, sizeof(double) * (size_t)k->ngeo);
+  for (int i = 0; i < k->nin; i++) {
+    const char *n = k->in_names[i];
+    double v = 0, s = 1;
+    /* the strain scale is the smallest deformed metric eigenvalue: E is a change of abar */
+    const double es = 0.1 * fmin(1.0, fmin(s1 * s1, s2 * s2));
+    int fixed = 0;
+    if (!strcmp(n, "E11")) { v = E11; s = es; fixed = 1; }
+    else if (!strcmp(n, "E12")) { v = E12; s = es; fixed = 1; }
+    else if (!strcmp(n, "E22")) { v = E22; s = es; fixed = 1; }
+    else if (!strcmp(n, "K11")) { v = K11; s = kap; }
+    else if (!strcmp(n, "K12")) { v = K12; s = kap; }
+    else if (!strcmp(n, "K22")) { v = K22; s = kap; }
+    else if (!strcmp(n, "zeta")) { v = xi * lam * (randomise ? trng_range(r, 0.8, 1.2) : 1.0); s = 0.5 * t; }
+    else if (!strcmp(n, "lam")) { v = lam; s = lam; }
+    else if (!strcmp(n, "p")) { v = mu * (randomise ? trng_range(r, -2, 2) : 0.7); s = mu; }
+    else if (!strcmp(n, "E3")) { v = fnorm * sqrt(mu / eps); s = sqrt(mu / eps); }
+    else if (!strcmp(n, "I1")) { v = 3.0 + (randomise ? trng_range(r, 0, 5) : 2.0); s = 1.0; }
+    else if (!strcmp(n, "I2")) { v = 3.0 + (randomise ? trng_range(r, 0, 5) : 2.5); s = 1.0; }
+    st->in[i] = v;
+    st->scale[i] = fixed ? s : fmax(fabs(v), s);
+  }
+}
+
+/* returns the worst scaled error of (gradient, Hessian); -1 if the state is outside the domain */
+static int check(const dsk_kernel *k, const double *prm, const state *st, double *eg, double *eh,
+                 double *floor_)
+{
+  const int n = k->nin;
+  double out[MAXOUT], op[MAXOUT], om[MAXOUT], x[MAXIN];
+  if (eval(k, prm, st->geo, st->in, out) != 0)
+    return -1;
+  double h[MAXIN], gref = 0, href = 0;
+  for (int i = 0; i < n; i++) {
+    h[i] = 6e-6 * st->scale[i];
+    gref = fmax(gref, fabs(out[1 + i] * h[i]));
+  }
+  for (int i = 0; i < n; i++)
+    for (int j = i; j < n; j++)
+      href = fmax(href, fabs(out[1 + n + dsk_sym_index(n, i, j)] * h[i] * h[j]));
+  *eg = *eh = *floor_ = 0;
+  double op2[MAXOUT], om2[MAXOUT];
+  for (int j = 0; j < n; j++) {
+    memcpy(x, st->in, sizeof(double) * (size_t)n);
+    x[j] = st->in[j] + h[j];
+    if (eval(k, prm, st->geo, x, op) != 0)
+      return -1;
+    x[j] = st->in[j] - h[j];
+    if (eval(k, prm, st->geo, x, om) != 0)
+      return -1;
+    double fd = 0.5 * (op[0] - om[0]);
+    if (gref > 0)
+      *eg = fmax(*eg, fabs(out[1 + j] * h[j] - fd) / gref);
+    /* Hessian column j: fourth-order central difference of the gradient, step H = 100 h */
+    const double hh = 100.0 * h[j];
+    double xs[4] = {st->in[j] + hh, st->in[j] - hh, st->in[j] + 2 * hh, st->in[j] - 2 * hh};
+    double *o4[4] = {op, om, op2, om2};
+    for (int m = 0; m < 4; m++) {
+      x[j] = xs[m];
+      if (eval(k, prm, st->geo, x, o4[m]) != 0)
+        return -1;
+    }
+    for (int i = 0; i < n; i++) {
+      double fdh = (8.0 * (op[1 + i] - om[1 + i]) - (op2[1 + i] - om2[1 + i])) / 12.0 * h[i] * (h[j] / hh);
+      double an = out[1 + n + dsk_sym_index(n, i, j)] * h[i] * h[j];
+      double fl = 1e2 * 2.2e-16 * fabs(out[1 + i] * h[i]) * (h[j] / hh);
+      if (href > 0) {
+        *eh = fmax(*eh, fmax(fabs(an - fdh) - fl, 0.0) / href);
+        *floor_ = fmax(*floor_, fl / href);
+      }
+    }
+  }
+  return 0;
+}
+
+int main(void)
+{
+  int nk;
+  const dsk_kernel *all = ds_kernels_all(&nk);
+  trng r = {0x9E3779B97F4A7C15ULL};
+  double worst_all = 0;
+  printf("%-46s %6s %10s %10s %10s %s\n", "kernel", "states", "err_grad", "err_hess", "floor", "worst state");
+  for (int ik = 0; ik < nk; ik++) {
+    const dsk_kernel *k = &all[ik];
+    TCHECK(k->nout == 1 + k->nin + k->nin * (k->nin + 1) / 2, "%s: nout", k->name);
+    TCHECK(k->nin <= MAXIN, "%s: too many inputs", k->name);
+    double prm[16];
+    fill_prm(k, prm);
+    double wg = 0, wh = 0, wf = 0;
+    const char *wl = "-";
+    int nst = 0;
+    struct { double s1, s2, R, t, lam, f; int rnd; const char *label; } cases[] = {
+        {1.1, 0.95, 0.02, 1e-3, 1.0, 0.3, 1, "random"},
+        {1.3, 1.2, 0.05, 1e-3, 0.8, 0.5, 1, "random"},
+        {0.9, 1.1, 0.01, 1e-3, 1.2, 0.1, 1, "random"},
+        {3.0, 3.0, 0.02, 1e-3, 1.0 / 9.0, 0.3, 0, "stretch 3"},
+        {1.0 / 3.0, 1.0 / 3.0, 0.02, 1e-3, 9.0, 0.3, 0, "stretch 1/3"},
+        {1.2, 1.2, 0.02, 1e-3, 0.2, 0.3, 0, "lam 0.2"},
+        {1.1, 1.0, 1e-2, 1e-3, 1.0, 0.3, 0, "t/R 1e-1"},
+        {1.1, 1.0, 1e-1, 1e-3, 1.0, 0.3, 0, "t/R 1e-2"},
+        {1.1, 1.0, 1.0, 1e-3, 1.0, 0.3, 0, "t/R 1e-3"},
+        {1.1, 1.0, 10.0, 1e-3, 1.0, 0.3, 0, "t/R 1e-4"},
+        {1.26, 1.26, 0.02, 1e-3, 0.63, 0.6874, 0, "pull-in field"},
+    };
+    for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+      for (int rep = 0; rep < (cases[c].rnd ? 4 : 1); rep++) {
+        state st;
+        double s1 = cases[c].s1, s2 = cases[c].s2;
+        if (k->kind == DSK_KIND_KOITER && s1 > 2) /* Saint-Venant is a small-strain law */
+          s1 = s2 = 1.5;
+        make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
+        double eg, eh, fl;
+        if (check(k, prm, &st, &eg, &eh, &fl) != 0) {
+          /* Gent lock-up (I1 - 3 >= Jm = 50) at the extreme stretches is a legitimate domain exit;
+           * anything else must evaluate */
+          TCHECK(!strcmp(k->law, "gent") && !strncmp(cases[c].label, "stretch", 7),
+                 "%s: state '%s' reported outside the domain", k->name, cases[c].label);
+          continue;
+        }
+        nst++;
+        if (eg > wg || eh > wh)
+          wl = cases[c].label;
+        wg = fmax(wg, eg);
+        wh = fmax(wh, eh);
+        wf = fmax(wf, fl);
+      }
+    }
+    printf("%-46s %6d %10.3e %10.3e %10.3e %s\n", k->name, nst, wg, wh, wf, wl);
+    TCHECK(nst >= 8, "%s: only %d states evaluated", k->name, nst);
+    TCHECK(wg < TOL && wh < TOL, "%s: tangent error grad %.3e hess %.3e > %.0e", k->name, wg, wh, TOL);
+    worst_all = fmax(worst_all, fmax(wg, wh));
+  }
+  /* domain reporting: a state with det g <= 0 must give a positive status */
+  const dsk_kernel *k = ds_kernel_find("shell_neohooke_field_exact");
+  TCHECK(k != NULL, "shell_neohooke_field_exact missing");
+  if (k) {
+    double prm[2] = {1e5, 4e-11}, out[MAXOUT];
+    double geo[9] = {1, 0, 1, 0, 0, 0, 1, 0, 1};
+    double in[10] = {-0.6, 0, 0, 0, 0, 0, 0, 1, 0, 0}; /* abar_11 = 1 - 1.2 < 0 */
+    TCHECK(k->fn(prm, 1, geo, in, out) == 1, "det g < 0 not reported");
+    double in2[10] = {0, 0, 0, 0, 0, 0, 0, -0.1, 0, 0};
+    TCHECK(k->fn(prm, 1, geo, in2, out) == 1, "lam < 0 not reported");
+  }
+  printf("kernels: %d, worst scaled tangent error %.3e (tolerance %.0e)\n", nk, worst_all, TOL);
+  printf("%d failures\n", t_failures);
+  return t_failures ? 1 : 0;
+}

@@ -1,0 +1,130 @@
+/* tests/t204_uniform_sector.c: the generated shell kernels in the uniform cylindrical state
+ * against the semi-analytic plane-strain 3D sector (FORMULATION §8, issue "toolchain" item 5).
+ *
+ * Shell reference: arc-length coordinates (s, z), a = I, b = diag(-1/R, 0) (outward normal).
+ * Uniform deformed state: midsurface radius r_m, opening ratio omega, hoop stretch
+ * l = omega r_m / R, i.e. E11 = (l^2 - 1)/2, K11 = 1/R - l^2/r_m, all other E, kappa zero
+ * (plane strain). Stationarity of w in (E11, K11) (free edges, no moment) and in the locals is
+ * solved by Newton with load stepping in V; omega = l R / r_m. Error measure: the relative
+ * error of the change of opening angle, |omega_shell - omega_3D| / |omega_3D - 1|.
+ * R = 20 mm, t = 1 mm, neo-Hooke mu = 1e5 Pa, eps = 4e-11 F/m, V = 0.5 t sqrt(mu/eps) = 25 kV,
+ * exact kinematics, n_xi = 8. Expected (the model's own accuracy, verified independently):
+ * coupled (K,KE) = (2,1) < 1e-2, (3,2) < 1e-5, (4,3) < 1e-9, K = 1 > 0.5; constant field with
+ * K = 1 exact (the 3D solution is homogeneous, representable with constant lam): < 1e-10;
+ * uncoupled K = 2 < 1e-2.
+ */
+#include "reference.h"
+#include "testutil.h"
+#include "thickness.h"
+#include <string.h>
+
+static int solve_uniform(ds_ctx *ctx, ds_thick *th, double R, double V, double *omega, double *lam0, int *iters)
+{
+  const int n = ds_thick_nunk(th);
+  const double a[3] = {1, 0, 1}, b[3] = {-1.0 / R, 0, 0};
+  double y[32];
+  ds_thick_initial(th, NULL, y);
+  int fr[32], nf = 0;
+  fr[nf++] = 0;
+  fr[nf++] = 3;
+  for (int i = 6; i < n; i++)
+    fr[nf++] = i;
+  const int nsteps = 10;
+  *iters = 0;
+  for (int step = 1; step <= nsteps; step++) {
+    double Vs = V * step / nsteps;
+    int conv = 0, conv_next = 0;
+    for (int it = 0; it < 60 && !conv; it++) {
+      double w, g[32], H[32 * 32], J[32 * 32], rhs[32], dz[32];
+      if (ds_thick_eval(th, a, b, NULL, Vs, y, &w, g, H, NULL)) {
+        (void)ctx;
+        return -1;
+      }
+      for (int r = 0; r < nf; r++) {
+        rhs[r] = -g[fr[r]];
+        for (int c = 0; c < nf; c++)
+          J[r * nf + c] = H[fr[r] * n + fr[c]];
+      }
+      if (tsolve(nf, J, rhs, dz))
+        return -2;
+      double dn = 0;
+      for (int c = 0; c < nf; c++) {
+        y[fr[c]] += dz[c];
+      }
+      dn = fmax(fabs(dz[0]), fabs(dz[1]) * R);
+      (*iters)++;
+      /* quadratic convergence: once the update is below 1e-12 (unknowns are O(0.1)), the next
+       * iterate is at round-off; take that one and stop */
+      if (dn < 1e-12 && it > 0)
+        conv = conv_next ? 1 : (conv_next = 1, 0);
+    }
+    if (!conv)
+      return -3;
+  }
+  double l = sqrt(1 + 2 * y[0]);
+  double bb = -1.0 / R + y[3];
+  double rm = -l * l / bb;
+  *omega = l * R / rm;
+  *lam0 = y[6];
+  return 0;
+}
+
+int main(void)
+{
+  ds_ctx *ctx;
+  if (ds_ctx_create(&ctx))
+    return 1;
+  const double R = 0.02, t = 1e-3, mu = 1e5, eps = 4e-11, V = 0.5 * t * sqrt(mu / eps);
+  double prm[2] = {mu, eps};
+  struct { int K, KE, efield, ref; double lo, hi; const char *label; } cases[] = {
+      {2, 1, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, 1e-2, "coupled K=2 KE=1"},
+      {3, 2, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, 1e-5, "coupled K=3 KE=2"},
+      {4, 3, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, 1e-9, "coupled K=4 KE=3"},
+      {1, 1, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0.5, INFINITY, "coupled K=1 KE=1"},
+      {1, 0, DS_EFIELD_CONSTANT, DS_REF_CONSTANT, 0, 1e-10, "constant K=1"},
+      {2, 0, DS_EFIELD_CONSTANT, DS_REF_CONSTANT, 0, 1e-10, "constant K=2"},
+      {1, 0, DS_EFIELD_UNCOUPLED, DS_REF_UNCOUPLED, 0.5, INFINITY, "uncoupled K=1"},
+      {2, 0, DS_EFIELD_UNCOUPLED, DS_REF_UNCOUPLED, 0, 1e-2, "uncoupled K=2"},
+      {3, 0, DS_EFIELD_UNCOUPLED, DS_REF_UNCOUPLED, 0, 1e-2, "uncoupled K=3"},
+  };
+  printf("%-20s %14s %14s %12s  (3D omega-1)\n", "model", "omega shell", "omega 3D", "rel.err");
+  for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
+    ds_sector_in in;
+    memset(&in, 0, sizeof in);
+    TCHECK(ds_reference_material_init(ctx, &in.mat, "neohooke", prm, eps) == 0, "material");
+    in.R = R;
+    in.t = t;
+    in.a_half = 0.01;
+    in.V = V;
+    in.efield = cases[c].ref;
+    ds_sector_out ref;
+    if (ds_reference_sector(ctx, &in, &ref)) {
+      TCHECK(0, "reference: %s", ds_ctx_message(ctx));
+      ds_ctx_clear(ctx);
+      continue;
+    }
+    ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", cases[c].K, cases[c].KE, cases[c].efield, DS_KIN_EXACT,
+                       8, 0, 0, t, prm, 2};
+    ds_thick *th;
+    if (ds_thick_create(ctx, &o, &th)) {
+      TCHECK(0, "%s", ds_ctx_message(ctx));
+      ds_ctx_clear(ctx);
+      continue;
+    }
+    double om, l0;
+    int its;
+    int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its);
+    TCHECK(rc == 0, "%s: uniform solve failed (%d)", cases[c].label, rc);
+    if (rc == 0) {
+      double err = fabs(om - ref.omega) / fabs(ref.omega - 1);
+      printf("%-20s %14.10f %14.10f %12.3e  (%.4e, %d Newton its)\n", cases[c].label, om, ref.omega, err,
+             ref.omega - 1, its);
+      TCHECK(err >= cases[c].lo && err < cases[c].hi, "%s: error %.3e not in [%g, %g)", cases[c].label, err,
+             cases[c].lo, cases[c].hi);
+    }
+    ds_thick_destroy(&th);
+  }
+  printf("%d failures\n", t_failures);
+  ds_ctx_destroy(&ctx);
+  return t_failures ? 1 : 0;
+}

@@ -27,11 +27,22 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 from shell import shell_problem, kl_problem, koiter_problem, law_problem  # noqa: E402
+from hhj import membrane_problem, curvature_problem, edge_problem  # noqa: E402
 from variants import variants  # noqa: E402
 
-BUILDERS = {"shell": shell_problem, "kl": kl_problem, "koiter": koiter_problem, "law": law_problem}
+
+def geom_problem(which):
+    if which == "membrane":
+        return membrane_problem()
+    if which == "curvature":
+        return curvature_problem()
+    return edge_problem(which.split("_", 1)[1])
+
+
+BUILDERS = {"shell": shell_problem, "kl": kl_problem, "koiter": koiter_problem, "law": law_problem,
+            "geom": geom_problem}
 KINDS = {"law": "DSK_KIND_LAW", "shell": "DSK_KIND_SHELL", "kl": "DSK_KIND_KL",
-         "koiter": "DSK_KIND_KOITER"}
+         "koiter": "DSK_KIND_KOITER", "geom": "DSK_KIND_GEOM"}
 
 
 # ---------------------------------------------------------------------------------------------
@@ -120,6 +131,13 @@ class Emitter:
 
 
 def derive(problem):
+    names = [str(s) for s, _ in problem.inputs] + [str(s) for s, _ in problem.geo]
+    names += [str(s) for s, _, _ in problem.prm] + [str(s) for s, _ in problem.nodes]
+    for nm in names:
+        if nm[0] == "t" and nm[1:].isdigit() or nm in ("q", "nq", "in", "out", "geo", "prm"):
+            raise ValueError("%s: symbol name %s clashes with the generated code's names" % (problem.name, nm))
+    if len(set(names)) != len(names):
+        raise ValueError("%s: duplicate symbol names" % problem.name)
     xs = [s for s, _ in problem.inputs]
     n = len(xs)
     grad = {}                   # symbol -> list of n exprs
@@ -253,7 +271,11 @@ def build(item):
 def render(builder, kw, problem, em, shash):
     nin = len(problem.inputs)
     name = problem.name
-    unpack_prm = "".join("  const double %s = prm[%d]; /* %s [%s] */\n" % (s, i, h, u)
+    if not problem.prm:
+        unpack_prm = "  (void)prm;\n"
+    else:
+        unpack_prm = ""
+    unpack_prm += "".join("  const double %s = prm[%d]; /* %s [%s] */\n" % (s, i, h, u)
                          for i, (s, u, h) in enumerate(problem.prm))
     unpack = "".join("    const double %s = geo[%d*nq + q]; /* %s */\n" % (s, i, h)
                      for i, (s, h) in enumerate(problem.geo))
@@ -266,7 +288,7 @@ def render(builder, kw, problem, em, shash):
         doc=problem.doc.replace("\n", "\n * "),
         inputs="\n".join(" *   %2d %-6s %s" % (i, s, h) for i, (s, h) in enumerate(problem.inputs)),
         geo="\n".join(" *   %2d %-6s %s" % (i, s, h) for i, (s, h) in enumerate(problem.geo)) or " *   (none)",
-        prm="\n".join(" *   %2d %-6s %s [%s]" % (i, s, h, u) for i, (s, u, h) in enumerate(problem.prm)),
+        prm="\n".join(" *   %2d %-6s %s [%s]" % (i, s, h, u) for i, (s, u, h) in enumerate(problem.prm)) or " *   (none)",
         nout=1 + nin + nin * (nin + 1) // 2, nin=nin, nh=nin * (nin + 1) // 2,
         pad=" " * len("int dsk_%s(" % name), unpack_prm=unpack_prm, unpack=unpack, body=body)
     return src

@@ -19,6 +19,8 @@ def variants():
     for law in SHELL_LAWS:
         out.append(("law", dict(law=law)))
     out.append(("koiter", {}))
+    for which in ("membrane", "curvature", "edge_weighted", "edge_plain"):
+        out.append(("geom", dict(which=which)))
     for law in SHELL_LAWS:
         for field in (0, 1):
             for kin in ("exact", "truncated"):

@@ -23,7 +23,7 @@
 #include "testutil.h"
 #include <string.h>
 
-#define MAXIN 16
+#define MAXIN 20
 #define MAXOUT (1 + MAXIN + MAXIN * (MAXIN + 1) / 2)
 #define TOL 1e-7
 
@@ -141,6 +141,51 @@ static void make_state(const dsk_kernel *k, trng *r, double s1, double s2, doubl
   }
 }
 
+/* State of a geometric HHJ kernel (DSK_KIND_GEOM): a deformed frame x_,a stretched by (s1, s2)
+ * and rotated, second derivatives ~ 1/R, weights c, and for edge kernels an averaged normal
+ * tilted by up to 30 degrees from the element normal. */
+static void make_geom_state(const dsk_kernel *k, trng *r, double s1, double s2, double R, state *st)
+{
+  memset(st, 0, sizeof *st);
+  double x1[3] = {s1 * 1.0, 0.1 * trng_range(r, -1, 1), 0.2 * trng_range(r, -1, 1)};
+  double x2[3] = {0.1 * trng_range(r, -1, 1), s2 * 0.9, 0.2 * trng_range(r, -1, 1)};
+  double n[3] = {x1[1] * x2[2] - x1[2] * x2[1], x1[2] * x2[0] - x1[0] * x2[2], x1[0] * x2[1] - x1[1] * x2[0]};
+  double nl = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  double kap = 1.0 / (R != 0 ? R : 1.0);
+  for (int i = 0; i < k->ngeo; i++) {
+    const char *g = k->geo_names[i];
+    double v = 0;
+    if (!strncmp(g, "nb_", 3)) {
+      int c = g[3] - '0';
+      double tilt[3] = {0.4 * trng_range(r, -1, 1), 0.4 * trng_range(r, -1, 1), 0};
+      v = n[c] / nl + tilt[c];
+    } else if (!strcmp(g, "et1")) v = 1.0;
+    else if (!strcmp(g, "et2")) v = 0.0;
+    else if (!strcmp(g, "m1")) v = 0.1;
+    else if (!strcmp(g, "m2")) v = -1.0;
+    else if (!strcmp(g, "theta0")) v = M_PI / 2 + 0.05;
+    else if (!strcmp(g, "o")) v = -1.0;
+    else if (g[0] == 'a') v = (g[1] == g[2]) ? 1.0 : 0.1;
+    else if (g[0] == 'b') v = -kap * trng_range(r, 0.5, 1.5);
+    st->geo[i] = v;
+  }
+  for (int i = 0; i < k->nin; i++) {
+    const char *g = k->in_names[i];
+    double v = 0, sc = 1;
+    int c = g[strlen(g) - 1] - '0';
+    if (!strncmp(g, "x1_", 3)) { v = x1[c]; sc = 0.1 * fmin(s1, s2); }
+    else if (!strncmp(g, "x2_", 3)) { v = x2[c]; sc = 0.1 * fmin(s1, s2); }
+    else if (g[0] == 'x') { v = kap * trng_range(r, -1, 1); sc = kap; }
+    else if (g[0] == 'c') { v = trng_range(r, -1, 1); sc = 1; }
+    else if (!strcmp(g, "snn")) { v = trng_range(r, 0.5, 1.5); sc = 1; }
+    else if (!strcmp(g, "alpha")) { v = 0.1 * trng_range(r, -1, 1); sc = 0.1; }
+    st->in[i] = v;
+    st->scale[i] = (g[0] == 'x' && g[1] != '1' && g[1] != '2') ? sc : fmax(fabs(v), sc);
+    if (g[0] == 'x' && (g[1] == '1' || g[1] == '2') && g[2] == '_')
+      st->scale[i] = sc;
+  }
+}
+
 /* returns the worst scaled error of (gradient, Hessian); -1 if the state is outside the domain */
 static int check(const dsk_kernel *k, const double *prm, const state *st, double *eg, double *eh,
                  double *floor_)
@@ -227,7 +272,10 @@ int main(void)
         double s1 = cases[c].s1, s2 = cases[c].s2;
         if (k->kind == DSK_KIND_KOITER && s1 > 2) /* Saint-Venant is a small-strain law */
           s1 = s2 = 1.5;
-        make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
+        if (k->kind == DSK_KIND_GEOM)
+          make_geom_state(k, &r, s1, s2, cases[c].R, &st);
+        else
+          make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         double eg, eh, fl;
         if (check(k, prm, &st, &eg, &eh, &fl) != 0) {
           /* Gent lock-up (I1 - 3 >= Jm = 50) at the extreme stretches is a legitimate domain exit;

@@ -1,0 +1,807 @@
+/* runtime/element.c: the curved HHJ shell element: Lagrangian, residual and tangent (FORMULATION §6).
+ *
+ * Per element evaluation:
+ *   1. Regge samples s: x_,a(s) -> E_s (geom_membrane, weights c = 0: value and Jacobian dE_s/dx);
+ *      E_R(q) = sum_s Pi[q,s] E_s at the quadrature points q (plain membrane: Pi = identity, samples
+ *      = quadrature points).
+ *   2. Quadrature points q: y_q = (E_R, kappa, thickness fields) -> ds_thick_eval (w, g, H, dg/dV);
+ *      curvature pairing geom_curvature with c = W_q (sigma^11, 2 sigma^12, sigma^22) (value kappa^h,
+ *      Jacobian and sigma-weighted Hessian); -sigma:kappa.
+ *   3. Back to the samples: G_s = Pi^T (W g_E) and geom_membrane with c = G_s gives the
+ *      g-weighted second derivative of E.
+ *   4. Edge points: geom_edge_* with snn = sigma^{ab} mu_a mu_b and alpha.
+ * Chain maps: x_,a = X_,a + sum_a u_a dN_a/dtheta_a, x_,ab likewise with second derivatives; the
+ * local fields are sum_j Y_fj phi_j. The Hessian blocks are accumulated densely.
+ * Workspace (ds_elem_work): sized once per space; no allocation in ds_elem_eval.
+ */
+#include "element.h"
+#include "fe.h"
+#include "kernels.h"
+#include "quadrature.h"
+#include "regge.h"
+#include <math.h>
+#include <string.h>
+
+#define MAXF 40          /* local fields (6 + thickness) */
+#define NGEOM_IN 18
+
+struct ds_elem_space {
+  ds_ctx *ctx;
+  int k, nk, nd, nU, nY, nf, nth, ng;
+  int membrane, edge_measure;
+  ds_quad quad;            /* interior rule */
+  ds_fe_tab *tq;           /* P^k at quadrature points */
+  double *phq;             /* [nq][nd] local basis at quadrature points */
+  /* membrane samples */
+  int ns;
+  ds_fe_tab *ts;           /* P^k at samples */
+  double *Pi;              /* [3 nq][3 ns] (identity for plain membrane) */
+  ds_regge *R;
+  /* edges */
+  double es[DS_QUAD_EDGE_MAXPTS], ew[DS_QUAD_EDGE_MAXPTS];
+  ds_fe_tab *te[3];        /* P^k at edge points of local edge e */
+  double *phe[3];          /* [ng][nd] local basis at edge points */
+  double *palpha;          /* [2][ng][k]: P_m(2 s_glob - 1), [0]: o = +1, [1]: o = -1 */
+  const dsk_kernel *kmem, *kcurv, *kedge;
+};
+
+struct ds_elem_work {
+  ds_ctx *ctx;
+  double *Es;      /* [ns][3] */
+  double *JE;      /* [ns][3][6] dE_s / d(x1, x2) */
+  double *dER;     /* [nq][3][3nk] dE_R(q)/du */
+  double *GE;      /* [ns][3] */
+  double *yq;      /* [nunk] */
+  double *gq, *Hq, *gVq;
+  double *tmp;     /* [3nk][MAXF] scratch */
+};
+
+static int nd_of(int k) { return k * (k + 1) / 2; }
+
+static void local_basis(int k, const double th[2], double *phi)
+{
+  const double x = th[0] - 1.0 / 3.0, y = th[1] - 1.0 / 3.0;
+  int c = 0;
+  for (int d = 0; d < k; d++)
+    for (int a = d; a >= 0; a--) {
+      int b = d - a;
+      double v = 1.0;
+      for (int i = 0; i < a; i++) v *= x;
+      for (int i = 0; i < b; i++) v *= y;
+      phi[c++] = v;
+    }
+}
+
+int ds_elem_nk(const ds_elem_space *S) { return S->nk; }
+int ds_elem_nU(const ds_elem_space *S) { return S->nU; }
+int ds_elem_nY(const ds_elem_space *S) { return S->nY; }
+int ds_elem_nd(const ds_elem_space *S) { return S->nd; }
+int ds_elem_ng(const ds_elem_space *S) { return S->ng; }
+int ds_elem_order(const ds_elem_space *S) { return S->k; }
+const double *ds_elem_edge_points(const ds_elem_space *S) { return S->es; }
+
+void ds_elem_space_destroy(ds_elem_space **Sp)
+{
+  if (!Sp || !*Sp)
+    return;
+  ds_elem_space *S = *Sp;
+  ds_ctx *ctx = S->ctx;
+  ds_fe_tab_destroy(&S->tq);
+  ds_fe_tab_destroy(&S->ts);
+  for (int e = 0; e < 3; e++) {
+    ds_fe_tab_destroy(&S->te[e]);
+    ds_free(ctx, S->phe[e]);
+  }
+  ds_regge_destroy(&S->R);
+  ds_free(ctx, S->phq);
+  ds_free(ctx, S->Pi);
+  ds_free(ctx, S->palpha);
+  ds_free(ctx, S);
+  *Sp = NULL;
+}
+
+int ds_elem_space_create(ds_ctx *ctx, int k, int membrane, int edge_measure, int qdeg, int nthick,
+                         ds_elem_space **out)
+{
+  *out = NULL;
+  DS_CHECK(ctx, k >= 1 && k <= 4, DS_ERR_INPUT, "element order k = %d: must be in 1..4", k);
+  DS_CHECK(ctx, nthick >= 0 && 6 + nthick <= MAXF, DS_ERR_INPUT, "too many thickness fields (%d)", nthick);
+  ds_elem_space *S = ds_calloc(ctx, 1, sizeof *S);
+  if (!S)
+    return DS_ERR_MEMORY;
+  int rc = DS_OK;
+  S->ctx = ctx;
+  S->k = k;
+  S->nk = (k + 1) * (k + 2) / 2;
+  S->nd = nd_of(k);
+  S->nth = nthick;
+  S->nf = 6 + nthick;
+  S->nU = 3 * S->nk + 3 * k;
+  S->nY = S->nf * S->nd;
+  S->membrane = membrane;
+  S->edge_measure = edge_measure;
+  S->kmem = ds_kernel_find("geom_membrane");
+  S->kcurv = ds_kernel_find("geom_curvature");
+  S->kedge = ds_kernel_find(edge_measure == DS_EDGE_PLAIN ? "geom_edge_plain" : "geom_edge_weighted");
+  DS_CHECK_GOTO(ctx, rc, fail, S->kmem && S->kcurv && S->kedge, DS_ERR_INTERNAL, "HHJ geometric kernels missing");
+  if (qdeg <= 0)
+    qdeg = 2 * k + 2;
+  DS_CALL_GOTO(ctx, rc, fail, ds_quad_triangle(ctx, qdeg, &S->quad));
+  DS_CALL_GOTO(ctx, rc, fail, ds_fe_tab_create_quad(ctx, k, &S->quad, &S->tq));
+  const int nq = S->quad.n;
+  S->phq = ds_malloc(ctx, (size_t)nq * S->nd, sizeof(double));
+  DS_CHECK_GOTO(ctx, rc, fail, S->phq, DS_ERR_MEMORY, "element tables");
+  for (int q = 0; q < nq; q++)
+    local_basis(k, S->quad.x[q], S->phq + q * S->nd);
+  /* membrane samples and operator */
+  if (membrane == DS_MEMBRANE_REGGE) {
+    DS_CALL_GOTO(ctx, rc, fail, ds_regge_create(ctx, k, -1, NULL, &S->R));
+    S->ns = S->R->nsample;
+    DS_CALL_GOTO(ctx, rc, fail, ds_fe_tab_create(ctx, k, S->ns, S->R->xs, NULL, &S->ts));
+    S->Pi = ds_malloc(ctx, (size_t)9 * nq * S->ns, sizeof(double));
+    DS_CHECK_GOTO(ctx, rc, fail, S->Pi, DS_ERR_MEMORY, "Regge operator");
+    double *xt = ds_malloc(ctx, (size_t)2 * nq, sizeof(double));
+    DS_CHECK_GOTO(ctx, rc, fail, xt, DS_ERR_MEMORY, "Regge targets");
+    for (int q = 0; q < nq; q++) {
+      xt[2 * q] = S->quad.x[q][0];
+      xt[2 * q + 1] = S->quad.x[q][1];
+    }
+    rc = ds_regge_operator(ctx, S->R, nq, xt, S->Pi);
+    ds_free(ctx, xt);
+    if (rc)
+      goto fail;
+  } else {
+    S->ns = nq;
+    DS_CALL_GOTO(ctx, rc, fail, ds_fe_tab_create_quad(ctx, k, &S->quad, &S->ts));
+    S->Pi = ds_calloc(ctx, (size_t)9 * nq * nq, sizeof(double));
+    DS_CHECK_GOTO(ctx, rc, fail, S->Pi, DS_ERR_MEMORY, "membrane operator");
+    for (int i = 0; i < 3 * nq; i++)
+      S->Pi[(size_t)i * 3 * nq + i] = 1.0;
+  }
+  /* edges: k + 1 Gauss points integrate sigma_mm * alpha (degree 2k - 2) exactly */
+  S->ng = k + 1;
+  DS_CALL_GOTO(ctx, rc, fail, ds_quad_edge(ctx, S->ng, S->es, S->ew));
+  for (int e = 0; e < 3; e++) {
+    double pts[2 * DS_QUAD_EDGE_MAXPTS];
+    for (int g = 0; g < S->ng; g++)
+      ds_fe_ref_edge_point(e, S->es[g], pts + 2 * g);
+    DS_CALL_GOTO(ctx, rc, fail, ds_fe_tab_create(ctx, k, S->ng, pts, NULL, &S->te[e]));
+    S->phe[e] = ds_malloc(ctx, (size_t)S->ng * S->nd, sizeof(double));
+    DS_CHECK_GOTO(ctx, rc, fail, S->phe[e], DS_ERR_MEMORY, "edge tables");
+    for (int g = 0; g < S->ng; g++)
+      local_basis(k, pts + 2 * g, S->phe[e] + g * S->nd);
+  }
+  S->palpha = ds_malloc(ctx, (size_t)2 * S->ng * k, sizeof(double));
+  DS_CHECK_GOTO(ctx, rc, fail, S->palpha, DS_ERR_MEMORY, "alpha tables");
+  for (int side = 0; side < 2; side++)
+    for (int g = 0; g < S->ng; g++) {
+      double sg = side == 0 ? S->es[g] : 1.0 - S->es[g];
+      double x = 2 * sg - 1, P[8];
+      P[0] = 1;
+      if (k > 1) P[1] = x;
+      for (int m = 1; m + 1 < k; m++)
+        P[m + 1] = ((2 * m + 1) * x * P[m] - m * P[m - 1]) / (m + 1);
+      for (int m = 0; m < k; m++)
+        S->palpha[(side * S->ng + g) * k + m] = P[m];
+    }
+  *out = S;
+  return DS_OK;
+fail:
+  ds_elem_space_destroy(&S);
+  return rc ? rc : DS_ERR_INTERNAL;
+}
+
+int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
+{
+  *out = NULL;
+  ds_elem_work *w = ds_calloc(ctx, 1, sizeof *w);
+  if (!w)
+    return DS_ERR_MEMORY;
+  w->ctx = ctx;
+  const int nq = S->quad.n, nu = 3 * S->nk, nunk = S->nf;
+  w->Es = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
+  w->JE = ds_malloc(ctx, (size_t)18 * S->ns, sizeof(double));
+  w->dER = ds_malloc(ctx, (size_t)3 * nq * nu, sizeof(double));
+  w->GE = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
+  w->yq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
+  w->gq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
+  w->Hq = ds_malloc(ctx, (size_t)nunk * nunk, sizeof(double));
+  w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
+  w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
+  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp) {
+    ds_elem_work_destroy(&w);
+    return DS_ERR_MEMORY;
+  }
+  *out = w;
+  return DS_OK;
+}
+
+void ds_elem_work_destroy(ds_elem_work **wp)
+{
+  if (!wp || !*wp)
+    return;
+  ds_elem_work *w = *wp;
+  ds_ctx *ctx = w->ctx;
+  ds_free(ctx, w->Es);
+  ds_free(ctx, w->JE);
+  ds_free(ctx, w->dER);
+  ds_free(ctx, w->GE);
+  ds_free(ctx, w->yq);
+  ds_free(ctx, w->gq);
+  ds_free(ctx, w->Hq);
+  ds_free(ctx, w->gVq);
+  ds_free(ctx, w->tmp);
+  ds_free(ctx, w);
+  *wp = NULL;
+}
+
+/* x_,a (and x_,ab) at point p of a tabulation: X (reference) + U (displacement, may be NULL) */
+static void frame(const ds_fe_tab *t, int p, const double *X, const double *U, double x1[3], double x2[3],
+                  double *x11, double *x12, double *x22)
+{
+  const int nk = t->nk;
+  for (int i = 0; i < 3; i++) {
+    x1[i] = x2[i] = 0;
+    if (x11) x11[i] = x12[i] = x22[i] = 0;
+  }
+  for (int a = 0; a < nk; a++) {
+    const double *d1 = t->d1 + (size_t)(p * nk + a) * 2, *d2 = t->d2 + (size_t)(p * nk + a) * 3;
+    for (int i = 0; i < 3; i++) {
+      double xa = X[3 * a + i] + (U ? U[3 * a + i] : 0.0);
+      x1[i] += d1[0] * xa;
+      x2[i] += d1[1] * xa;
+      if (x11) {
+        x11[i] += d2[0] * xa;
+        x12[i] += d2[1] * xa;
+        x22[i] += d2[2] * xa;
+      }
+    }
+  }
+}
+
+static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void cross3(const double *a, const double *b, double *c)
+{
+  c[0] = a[1] * b[2] - a[2] * b[1];
+  c[1] = a[2] * b[0] - a[0] * b[2];
+  c[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* reference geometry at a point: metric a, sqrt(det a), unit normal n, curvature b (if X_ab given) */
+static int refgeo(const double A1[3], const double A2[3], const double *X11, const double *X12, const double *X22,
+                  double a[3], double *sq, double n[3], double b[3])
+{
+  a[0] = dot3(A1, A1);
+  a[1] = dot3(A1, A2);
+  a[2] = dot3(A2, A2);
+  cross3(A1, A2, n);
+  double l = sqrt(dot3(n, n));
+  if (!(l > 0))
+    return DS_DOMAIN;
+  for (int i = 0; i < 3; i++)
+    n[i] /= l;
+  *sq = l;
+  if (b) {
+    b[0] = dot3(X11, n);
+    b[1] = dot3(X12, n);
+    b[2] = dot3(X22, n);
+  }
+  return 0;
+}
+
+/* contravariant pre-stretch tensor Q^{ab} = (A^a . P A^b), P = lp1^2 d1 d1 + lp2^2 d2 d2, at a point */
+static void prestretch_Q(const ds_prestretch *pre, const double A1[3], const double A2[3], const double a[3],
+                         double Q[4])
+{
+  double det = a[0] * a[2] - a[1] * a[1];
+  double ai[3] = {a[2] / det, -a[1] / det, a[0] / det};
+  double G1[3], G2[3];
+  for (int i = 0; i < 3; i++) {
+    G1[i] = ai[0] * A1[i] + ai[1] * A2[i];
+    G2[i] = ai[1] * A1[i] + ai[2] * A2[i];
+  }
+  double l1 = pre->lp1 * pre->lp1, l2 = pre->lp2 * pre->lp2;
+  double g1d1 = dot3(G1, pre->d1), g1d2 = dot3(G1, pre->d2), g2d1 = dot3(G2, pre->d1), g2d2 = dot3(G2, pre->d2);
+  Q[0] = l1 * g1d1 * g1d1 + l2 * g1d2 * g1d2;
+  Q[1] = l1 * g1d1 * g2d1 + l2 * g1d2 * g2d2;
+  Q[2] = l1 * g2d1 * g2d1 + l2 * g2d2 * g2d2;
+  Q[3] = pre->lp1 * pre->lp2;
+}
+
+void ds_elem_initial_Y(const ds_elem_space *S, ds_thick *th, const ds_prestretch *pre, double *Y)
+{
+  double y[64], P[4];
+  for (int i = 0; i < S->nY; i++)
+    Y[i] = 0.0;
+  if (pre) {
+    P[0] = P[1] = P[2] = 0;
+    P[3] = pre->lp1 * pre->lp2;
+  }
+  ds_thick_initial(th, pre ? P : NULL, y);
+  for (int f = 6; f < S->nf; f++)
+    Y[f * S->nd] = y[f];
+}
+
+void ds_elem_eval_locals(const ds_elem_space *S, const double *Y, const double theta[2], double *vals)
+{
+  double phi[16];
+  local_basis(S->k, theta, phi);
+  for (int f = 0; f < S->nf; f++) {
+    double v = 0;
+    for (int j = 0; j < S->nd; j++)
+      v += Y[f * S->nd + j] * phi[j];
+    vals[f] = v;
+  }
+}
+
+int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *U, double *N)
+{
+  for (int e = 0; e < 3; e++)
+    for (int g = 0; g < S->ng; g++) {
+      double x1[3], x2[3], c[3];
+      frame(S->te[e], g, X, U, x1, x2, NULL, NULL, NULL);
+      cross3(x1, x2, c);
+      double l = sqrt(dot3(c, c));
+      if (!(l > 0))
+        return DS_DOMAIN;
+      for (int i = 0; i < 3; i++)
+        N[(e * S->ng + g) * 3 + i] = c[i] / l;
+    }
+  return DS_OK;
+}
+
+int ds_elem_edge_conormals(const ds_elem_space *S, const double *X, double *mu)
+{
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], n[3], t[3], m[3];
+      frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
+      cross3(A1, A2, n);
+      for (int i = 0; i < 3; i++)
+        t[i] = te[0] * A1[i] + te[1] * A2[i];
+      double ln = sqrt(dot3(n, n)), lt = sqrt(dot3(t, t));
+      if (!(ln > 0 && lt > 0))
+        return DS_DOMAIN;
+      for (int i = 0; i < 3; i++) {
+        n[i] /= ln;
+        t[i] /= lt;
+      }
+      cross3(t, n, m);
+      for (int i = 0; i < 3; i++)
+        mu[(e * S->ng + g) * 3 + i] = m[i];
+    }
+  }
+  return DS_OK;
+}
+
+/* parametric components m^a of the reference unit outward co-normal of local edge e at (A1, A2) */
+static int conormal_param(const double A1[3], const double A2[3], const double te[2], double m[2], double mc[2],
+                          double *dsl)
+{
+  double n[3], t[3], mu[3];
+  cross3(A1, A2, n);
+  for (int i = 0; i < 3; i++)
+    t[i] = te[0] * A1[i] + te[1] * A2[i];
+  double ln = sqrt(dot3(n, n)), lt = sqrt(dot3(t, t));
+  if (!(ln > 0 && lt > 0))
+    return DS_DOMAIN;
+  *dsl = lt;
+  for (int i = 0; i < 3; i++) {
+    n[i] /= ln;
+    t[i] /= lt;
+  }
+  cross3(t, n, mu);
+  /* covariant comps mu_a = mu . A_a; contravariant m^a = a^{ab} mu_b */
+  double a11 = dot3(A1, A1), a12 = dot3(A1, A2), a22 = dot3(A2, A2), det = a11 * a22 - a12 * a12;
+  mc[0] = dot3(mu, A1);
+  mc[1] = dot3(mu, A2);
+  m[0] = (a22 * mc[0] - a12 * mc[1]) / det;
+  m[1] = (-a12 * mc[0] + a11 * mc[1]) / det;
+  return 0;
+}
+
+int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const double *X, const double *nbar_ref,
+                             double *theta0)
+{
+  (void)w;
+  const dsk_kernel *kp = ds_kernel_find("geom_edge_plain");
+  if (!kp)
+    return DS_ERR_INTERNAL;
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], m[2], mc[2], dsl;
+      frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
+      if (conormal_param(A1, A2, te, m, mc, &dsl))
+        return DS_DOMAIN;
+      const double *nb = nbar_ref + (e * S->ng + g) * 3;
+      double geo[12] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], 0.0, 1.0};
+      double in[8] = {A1[0], A1[1], A1[2], A2[0], A2[1], A2[2], 1.0, 0.0};
+      double out[1 + 8 + 36];
+      if (kp->fn(NULL, 1, geo, in, out))
+        return DS_DOMAIN;
+      theta0[e * S->ng + g] = out[1 + 6]; /* d f / d snn = theta - 0 */
+    }
+  }
+  return DS_OK;
+}
+
+int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, ds_elem_out *o)
+{
+  const int k = S->k, nk = S->nk, nd = S->nd, nf = S->nf, nU = S->nU, nY = S->nY, nq = S->quad.n, ns = S->ns;
+  const int nu = 3 * nk;
+  const int nunk = ds_thick_nunk(th);
+  if (nunk != nf)
+    return ds_error(S->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
+                    "element space has %d local fields, thickness model %d", nf, nunk);
+  const double *U = in->U, *Y = in->Y;
+  const int wantr = o->rU != NULL, wantK = o->KUU != NULL, wantV = o->rVU != NULL;
+  o->L = 0;
+  if (wantr) {
+    memset(o->rU, 0, sizeof(double) * nU);
+    memset(o->rY, 0, sizeof(double) * nY);
+  }
+  if (wantK) {
+    memset(o->KUU, 0, sizeof(double) * nU * nU);
+    memset(o->KUY, 0, sizeof(double) * nU * nY);
+    memset(o->KYY, 0, sizeof(double) * nY * nY);
+  }
+  if (wantV) {
+    memset(o->rVU, 0, sizeof(double) * nU);
+    memset(o->rVY, 0, sizeof(double) * nY);
+  }
+  const double fk[3] = {1.0, 2.0, 1.0}; /* sigma:kappa = s11 k11 + 2 s12 k12 + s22 k22 */
+  double out[1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2];
+
+  /* ---- 1. membrane strain at the samples ---------------------------------------------------- */
+  for (int s = 0; s < ns; s++) {
+    double x1[3], x2[3], A1[3], A2[3];
+    frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
+    frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
+    double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
+    double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], 0, 0, 0};
+    if (S->kmem->fn(NULL, 1, geo, xin, out))
+      return DS_DOMAIN;
+    for (int c = 0; c < 3; c++) {
+      w->Es[3 * s + c] = out[1 + 6 + c];
+      for (int j = 0; j < 6; j++)
+        w->JE[(3 * s + c) * 6 + j] = out[1 + 9 + dsk_sym_index(9, j, 6 + c)];
+    }
+  }
+  /* dE_R(q)/du = sum_s Pi[q,s] dE_s/du, dE_s/du_{a,i} = JE[s,c,(alpha,i)] dN_a/dtheta_alpha */
+  if (wantr) {
+    memset(w->dER, 0, sizeof(double) * 3 * nq * nu);
+    for (int s = 0; s < ns; s++) {
+      const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
+      for (int cp = 0; cp < 3; cp++) {
+        const double *J = w->JE + (3 * s + cp) * 6;
+        /* dE_s,cp / du_{a,i} */
+        for (int a = 0; a < nk; a++)
+          for (int i = 0; i < 3; i++) {
+            double v = J[i] * d1[2 * a] + J[3 + i] * d1[2 * a + 1];
+            if (v == 0.0)
+              continue;
+            for (int qc = 0; qc < 3 * nq; qc++) {
+              double p = S->Pi[(size_t)qc * 3 * ns + 3 * s + cp];
+              if (p != 0.0)
+                w->dER[(size_t)qc * nu + 3 * a + i] += p * v;
+            }
+          }
+      }
+    }
+    memset(w->GE, 0, sizeof(double) * 3 * ns);
+  }
+
+  /* ---- 2. quadrature points ------------------------------------------------------------------ */
+  for (int q = 0; q < nq; q++) {
+    double A1[3], A2[3], A11[3], A12[3], A22[3], a[3], n[3], b[3], sq;
+    frame(S->tq, q, in->X, NULL, A1, A2, A11, A12, A22);
+    if (refgeo(A1, A2, A11, A12, A22, a, &sq, n, b))
+      return DS_DOMAIN;
+    const double W = S->quad.w[q] * sq;
+    const double *phi = S->phq + q * nd;
+    /* local fields at q */
+    double loc[MAXF];
+    for (int f = 0; f < nf; f++) {
+      double v = 0;
+      for (int j = 0; j < nd; j++)
+        v += Y[f * nd + j] * phi[j];
+      loc[f] = v;
+    }
+    /* E_R(q) */
+    double ER[3];
+    for (int c = 0; c < 3; c++) {
+      double v = 0;
+      const double *Pr = S->Pi + (size_t)(3 * q + c) * 3 * ns;
+      for (int j = 0; j < 3 * ns; j++)
+        v += Pr[j] * w->Es[j];
+      ER[c] = v;
+    }
+    double *y = w->yq;
+    y[0] = ER[0];
+    y[1] = ER[1];
+    y[2] = ER[2];
+    for (int f = 3; f < nf; f++)
+      y[f] = loc[f];
+    double pre4[4], *pre = NULL;
+    if (in->pre) {
+      prestretch_Q(in->pre, A1, A2, a, pre4);
+      pre = pre4;
+    }
+    double wd;
+    int st = ds_thick_eval(th, a, b, pre, in->V, y, &wd, wantr ? w->gq : NULL, wantK ? w->Hq : NULL,
+                           wantV ? w->gVq : NULL);
+    if (st)
+      return st > 0 ? DS_DOMAIN : st;
+    o->L += W * wd;
+    if (wantr) {
+      const double *g = w->gq;
+      for (int c = 0; c < 3; c++) {
+        /* G_s += Pi[q c, s c']^T W g_c */
+        const double *Pr = S->Pi + (size_t)(3 * q + c) * 3 * ns;
+        for (int j = 0; j < 3 * ns; j++)
+          w->GE[j] += Pr[j] * W * g[c];
+      }
+      for (int f = 3; f < nf; f++)
+        for (int j = 0; j < nd; j++)
+          o->rY[f * nd + j] += W * g[f] * phi[j];
+      if (wantK) {
+        const double *H = w->Hq;
+        const double *dE = w->dER + (size_t)3 * q * nu;
+        /* KUU += dE^T H_EE dE */
+        for (int c = 0; c < 3; c++)
+          for (int d = 0; d < 3; d++) {
+            double h = W * H[c * nf + d];
+            if (h == 0.0)
+              continue;
+            for (int i = 0; i < nu; i++) {
+              double vi = h * dE[c * nu + i];
+              if (vi == 0.0)
+                continue;
+              double *row = o->KUU + (size_t)i * nU;
+              const double *dd = dE + d * nu;
+              for (int j = 0; j < nu; j++)
+                row[j] += vi * dd[j];
+            }
+          }
+        /* KUY (E, f) and KYY */
+        for (int i = 0; i < nu; i++)
+          for (int f = 3; f < nf; f++) {
+            double v = 0;
+            for (int c = 0; c < 3; c++)
+              v += dE[c * nu + i] * H[c * nf + f];
+            v *= W;
+            if (v == 0.0)
+              continue;
+            for (int j = 0; j < nd; j++)
+              o->KUY[(size_t)i * nY + f * nd + j] += v * phi[j];
+          }
+        for (int f = 3; f < nf; f++)
+          for (int g2 = 3; g2 < nf; g2++) {
+            double h = W * H[f * nf + g2];
+            if (h == 0.0)
+              continue;
+            for (int i = 0; i < nd; i++)
+              for (int j = 0; j < nd; j++)
+                o->KYY[(size_t)(f * nd + i) * nY + g2 * nd + j] += h * phi[i] * phi[j];
+          }
+      }
+      if (wantV) {
+        const double *gV = w->gVq;
+        const double *dE = w->dER + (size_t)3 * q * nu;
+        for (int i = 0; i < nu; i++)
+          o->rVU[i] += W * (gV[0] * dE[i] + gV[1] * dE[nu + i] + gV[2] * dE[2 * nu + i]);
+        for (int f = 3; f < nf; f++)
+          for (int j = 0; j < nd; j++)
+            o->rVY[f * nd + j] += W * gV[f] * phi[j];
+      }
+    }
+    /* curvature coupling sigma:kappa^h and -sigma:kappa */
+    {
+      double x1[3], x2[3], x11[3], x12[3], x22[3];
+      frame(S->tq, q, in->X, U, x1, x2, x11, x12, x22);
+      double cin[NGEOM_IN];
+      for (int i = 0; i < 3; i++) {
+        cin[i] = x1[i];
+        cin[3 + i] = x2[i];
+        cin[6 + i] = x11[i];
+        cin[9 + i] = x12[i];
+        cin[12 + i] = x22[i];
+      }
+      for (int c = 0; c < 3; c++)
+        cin[15 + c] = W * fk[c] * loc[c];
+      if (S->kcurv->fn(NULL, 1, b, cin, out))
+        return DS_DOMAIN;
+      o->L += out[0];
+      for (int c = 0; c < 3; c++)
+        o->L -= W * fk[c] * loc[c] * loc[3 + c];
+      if (wantr) {
+        const double *d1 = S->tq->d1 + (size_t)q * nk * 2, *d2 = S->tq->d2 + (size_t)q * nk * 3;
+        /* shape derivative of input block v (0: x1, 1: x2, 2: x11, 3: x12, 4: x22) at node a */
+#define BV(v, a) ((v) < 2 ? d1[2 * (a) + (v)] : d2[3 * (a) + (v) - 2])
+        for (int a2 = 0; a2 < nk; a2++)
+          for (int i = 0; i < 3; i++) {
+            double s = 0;
+            for (int v = 0; v < 5; v++)
+              s += out[1 + 3 * v + i] * BV(v, a2);
+            o->rU[3 * a2 + i] += s;
+          }
+        for (int c = 0; c < 3; c++) {
+          double kh = out[1 + 15 + c]; /* kappa^h_c */
+          for (int j = 0; j < nd; j++) {
+            o->rY[c * nd + j] += W * fk[c] * (kh - loc[3 + c]) * phi[j];
+            o->rY[(3 + c) * nd + j] -= W * fk[c] * loc[c] * phi[j];
+          }
+        }
+        if (wantK) {
+          /* KUU += B^T H_xx B (same component blocks couple all components through N) */
+          for (int a2 = 0; a2 < nk; a2++)
+            for (int i = 0; i < 3; i++) {
+              double *row = o->KUU + (size_t)(3 * a2 + i) * nU;
+              for (int b2 = 0; b2 < nk; b2++)
+                for (int j = 0; j < 3; j++) {
+                  double s = 0;
+                  for (int v = 0; v < 5; v++) {
+                    double bv = BV(v, a2);
+                    if (bv == 0.0)
+                      continue;
+                    for (int u2 = 0; u2 < 5; u2++)
+                      s += bv * out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 3 * u2 + j)] * BV(u2, b2);
+                  }
+                  row[3 * b2 + j] += s;
+                }
+            }
+          /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j */
+          for (int a2 = 0; a2 < nk; a2++)
+            for (int i = 0; i < 3; i++)
+              for (int c = 0; c < 3; c++) {
+                double s = 0;
+                for (int v = 0; v < 5; v++)
+                  s += out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c)] * BV(v, a2);
+                s *= W * fk[c];
+                for (int j = 0; j < nd; j++)
+                  o->KUY[(size_t)(3 * a2 + i) * nY + c * nd + j] += s * phi[j];
+              }
+          /* KYY (sigma, kappa) = -W fk phi phi */
+          for (int c = 0; c < 3; c++)
+            for (int i = 0; i < nd; i++)
+              for (int j = 0; j < nd; j++) {
+                double v = -W * fk[c] * phi[i] * phi[j];
+                o->KYY[(size_t)(c * nd + i) * nY + (3 + c) * nd + j] += v;
+                o->KYY[(size_t)((3 + c) * nd + j) * nY + c * nd + i] += v;
+              }
+        }
+#undef BV
+      }
+    }
+  }
+
+  /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */
+  if (wantK) {
+    for (int s = 0; s < ns; s++) {
+      double x1[3], x2[3], A1[3], A2[3];
+      frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
+      frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
+      double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
+      double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], w->GE[3 * s], w->GE[3 * s + 1], w->GE[3 * s + 2]};
+      if (S->kmem->fn(NULL, 1, geo, xin, out))
+        return DS_DOMAIN;
+      const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
+      for (int a2 = 0; a2 < nk; a2++)
+        for (int i = 0; i < 3; i++)
+          for (int b2 = 0; b2 < nk; b2++)
+            for (int j = 0; j < 3; j++) {
+              double v = 0;
+              for (int al = 0; al < 2; al++)
+                for (int be = 0; be < 2; be++)
+                  v += d1[2 * a2 + al] * out[1 + 9 + dsk_sym_index(9, 3 * al + i, 3 * be + j)] * d1[2 * b2 + be];
+              o->KUU[(size_t)(3 * a2 + i) * nU + 3 * b2 + j] += v;
+            }
+    }
+  }
+  if (wantr) {
+    /* rU (membrane) = sum_q W g_E . dE_R/du */
+    for (int s = 0; s < ns; s++) {
+      const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
+      for (int cp = 0; cp < 3; cp++) {
+        const double G = w->GE[3 * s + cp];
+        if (G == 0.0)
+          continue;
+        const double *J = w->JE + (3 * s + cp) * 6;
+        for (int a2 = 0; a2 < nk; a2++)
+          for (int i = 0; i < 3; i++)
+            o->rU[3 * a2 + i] += G * (J[i] * d1[2 * a2] + J[3 + i] * d1[2 * a2 + 1]);
+      }
+    }
+  }
+
+  /* ---- 4. edges ------------------------------------------------------------------------------ */
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    const int side = in->o[e] > 0 ? 0 : 1;
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
+      frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
+      frame(S->te[e], g, in->X, U, x1, x2, NULL, NULL, NULL);
+      if (conormal_param(A1, A2, te, m, mc, &dsl))
+        return DS_DOMAIN;
+      const double W = S->ew[g] * dsl;
+      const double *phi = S->phe[e] + g * nd;
+      const double Mk[3] = {mc[0] * mc[0], 2 * mc[0] * mc[1], mc[1] * mc[1]};
+      double snn = 0;
+      for (int c = 0; c < 3; c++)
+        for (int j = 0; j < nd; j++)
+          snn += Mk[c] * Y[c * nd + j] * phi[j];
+      const double *pa = S->palpha + (side * S->ng + g) * k;
+      double al = 0;
+      for (int mm = 0; mm < k; mm++)
+        al += U[nu + e * k + mm] * pa[mm];
+      const double *nb = in->nbar + (e * S->ng + g) * 3;
+      double geo[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
+      double ein[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], snn, al};
+      double eo[1 + 8 + 36];
+      if (S->kedge->fn(NULL, 1, geo, ein, eo))
+        return DS_DOMAIN;
+      o->L += W * eo[0];
+      if (!wantr)
+        continue;
+      const double *d1 = S->te[e]->d1 + (size_t)g * nk * 2;
+      for (int a2 = 0; a2 < nk; a2++)
+        for (int i = 0; i < 3; i++)
+          o->rU[3 * a2 + i] += W * (eo[1 + i] * d1[2 * a2] + eo[1 + 3 + i] * d1[2 * a2 + 1]);
+      for (int c = 0; c < 3; c++)
+        for (int j = 0; j < nd; j++)
+          o->rY[c * nd + j] += W * eo[1 + 6] * Mk[c] * phi[j];
+      for (int mm = 0; mm < k; mm++)
+        o->rU[nu + e * k + mm] += W * eo[1 + 7] * pa[mm];
+      if (!wantK)
+        continue;
+      const double *Hh = eo + 1 + 8;
+#define HE(i, j) Hh[dsk_sym_index(8, (i), (j))]
+      for (int a2 = 0; a2 < nk; a2++)
+        for (int i = 0; i < 3; i++) {
+          double *row = o->KUU + (size_t)(3 * a2 + i) * nU;
+          for (int b2 = 0; b2 < nk; b2++)
+            for (int j = 0; j < 3; j++) {
+              double v = 0;
+              for (int al2 = 0; al2 < 2; al2++)
+                for (int be = 0; be < 2; be++)
+                  v += d1[2 * a2 + al2] * HE(3 * al2 + i, 3 * be + j) * d1[2 * b2 + be];
+              row[3 * b2 + j] += W * v;
+            }
+          /* u - alpha */
+          double ua = W * (HE(i, 7) * d1[2 * a2] + HE(3 + i, 7) * d1[2 * a2 + 1]);
+          for (int mm = 0; mm < k; mm++) {
+            o->KUU[(size_t)(3 * a2 + i) * nU + nu + e * k + mm] += ua * pa[mm];
+            o->KUU[(size_t)(nu + e * k + mm) * nU + 3 * a2 + i] += ua * pa[mm];
+          }
+          /* u - sigma */
+          double us = W * (HE(i, 6) * d1[2 * a2] + HE(3 + i, 6) * d1[2 * a2 + 1]);
+          for (int c = 0; c < 3; c++)
+            for (int j = 0; j < nd; j++)
+              o->KUY[(size_t)(3 * a2 + i) * nY + c * nd + j] += us * Mk[c] * phi[j];
+        }
+      /* alpha - sigma, alpha - alpha */
+      for (int mm = 0; mm < k; mm++) {
+        for (int c = 0; c < 3; c++)
+          for (int j = 0; j < nd; j++)
+            o->KUY[(size_t)(nu + e * k + mm) * nY + c * nd + j] += W * HE(6, 7) * pa[mm] * Mk[c] * phi[j];
+        for (int m2 = 0; m2 < k; m2++)
+          o->KUU[(size_t)(nu + e * k + mm) * nU + nu + e * k + m2] += W * HE(7, 7) * pa[mm] * pa[m2];
+      }
+      /* sigma - sigma (zero for the linear snn dependence, kept for generality) */
+      if (HE(6, 6) != 0.0)
+        for (int c = 0; c < 3; c++)
+          for (int i = 0; i < nd; i++)
+            for (int c2 = 0; c2 < 3; c2++)
+              for (int j = 0; j < nd; j++)
+                o->KYY[(size_t)(c * nd + i) * nY + c2 * nd + j] += W * HE(6, 6) * Mk[c] * phi[i] * Mk[c2] * phi[j];
+#undef HE
+    }
+  }
+  return DS_OK;
+}

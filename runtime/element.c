@@ -805,3 +805,62 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   }
   return DS_OK;
 }
+
+void ds_elem_edge_load(const ds_elem_space *S, const double *X, int e, int o, const double f[3], double m,
+                       double *fU)
+{
+  const int k = S->k, nk = S->nk, side = o > 0 ? 0 : 1;
+  for (int g = 0; g < S->ng; g++) {
+    double A1[3], A2[3], te[2], t[3];
+    ds_fe_ref_edge_tangent(e, te);
+    frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
+    for (int i = 0; i < 3; i++)
+      t[i] = te[0] * A1[i] + te[1] * A2[i];
+    const double W = S->ew[g] * sqrt(dot3(t, t));
+    const double *val = S->te[e]->val + (size_t)g * nk;
+    for (int a = 0; a < nk; a++)
+      for (int i = 0; i < 3; i++)
+        fU[3 * a + i] += W * f[i] * val[a];
+    const double *pa = S->palpha + (side * S->ng + g) * k;
+    for (int mm = 0; mm < k; mm++)
+      fU[3 * nk + e * k + mm] += W * m * o * pa[mm];
+  }
+}
+
+void ds_elem_surface_load(const ds_elem_space *S, const double *X, const double q[3], double *fU, double *area)
+{
+  const int nk = S->nk;
+  double A = 0;
+  for (int p = 0; p < S->quad.n; p++) {
+    double A1[3], A2[3], n[3];
+    frame(S->tq, p, X, NULL, A1, A2, NULL, NULL, NULL);
+    cross3(A1, A2, n);
+    const double W = S->quad.w[p] * sqrt(dot3(n, n));
+    A += W;
+    const double *val = S->tq->val + (size_t)p * nk;
+    if (fU)
+      for (int a = 0; a < nk; a++)
+        for (int i = 0; i < 3; i++)
+          fU[3 * a + i] += W * q[i] * val[a];
+  }
+  if (area)
+    *area = A;
+}
+
+void ds_elem_point(const ds_elem_space *S, const double *X, const double *U, const double theta[2], double xdef[3],
+                   double udisp[3])
+{
+  double val[64];
+  ds_fe_eval(S->ctx, S->k, theta, val, NULL, NULL);
+  for (int i = 0; i < 3; i++) {
+    double x = 0, u = 0;
+    for (int a = 0; a < S->nk; a++) {
+      x += val[a] * X[3 * a + i];
+      if (U)
+        u += val[a] * U[3 * a + i];
+    }
+    xdef[i] = x + u;
+    if (udisp)
+      udisp[i] = u;
+  }
+}

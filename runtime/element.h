@@ -107,3 +107,19 @@ void ds_elem_initial_Y(const ds_elem_space *S, ds_thick *th, const ds_prestretch
 
 /* Interpolate the local fields at a reference point: vals[nf] (sigma, kappa, thickness fields). */
 void ds_elem_eval_locals(const ds_elem_space *S, const double *Y, const double theta[2], double *vals);
+
+/* External work per unit load factor on local edge e of an element: a line force f[3] [N/m] and a
+ * moment m [N] about the edge (W = int f.u ds + int m o_{T,e} alpha ds, so sigma_mm = m at the
+ * edge). Adds dW/dU to fU[nU]. */
+void ds_elem_edge_load(const ds_elem_space *S, const double *X, int e, int o, const double f[3], double m,
+                       double *fU);
+
+/* External work per unit load factor of a surface load q[3] [N/m^2] per unit reference area
+ * (gravity: rho t g / det F_p): adds dW/dU = int q . N_a dA to fU[nU]. Also returns the element's
+ * reference area (may be NULL). */
+void ds_elem_surface_load(const ds_elem_space *S, const double *X, const double q[3], double *fU, double *area);
+
+/* Reference area element and normal at a reference point, and the displaced position:
+ * xdef[3] = X(theta) + u(theta) (U may be NULL). */
+void ds_elem_point(const ds_elem_space *S, const double *X, const double *U, const double theta[2], double xdef[3],
+                   double udisp[3]);

@@ -19,7 +19,7 @@
 #include "ctx.h"
 #include "kernel_abi.h"
 
-enum ds_model { DS_MODEL_SHELL = 0, DS_MODEL_KL = 1, DS_MODEL_KOITER = 2 };
+enum ds_shell_model { DS_MODEL_SHELL = 0, DS_MODEL_KL = 1, DS_MODEL_KOITER = 2 };
 enum ds_efield {
   DS_EFIELD_NONE = 0,             /* no electric term */
   DS_EFIELD_CONSTANT = 1,         /* E3 = V/t */
@@ -35,7 +35,7 @@ enum ds_kinematics { DS_KIN_EXACT = 0, DS_KIN_TRUNCATED = 1 };
 
 /* Options of a through-thickness model (all fields are inputs). */
 typedef struct ds_thick_opts {
-  int model;          /* enum ds_model */
+  int model;          /* enum ds_shell_model */
   const char *law;    /* "neohooke", "mooneyrivlin", "arrudaboyce", "gent" (not used by koiter) */
   int K;              /* terms of lam(xi), p(xi): 1..DS_THICK_MAX_K (model shell) */
   int KE;             /* terms e_1..e_KE of the coupled field: 1..DS_THICK_MAX_K */

@@ -1,0 +1,148 @@
+/* runtime/condense.c: static condensation of element-local unknowns with LAPACK's pivoted LDL^T. */
+#include "condense.h"
+#include <string.h>
+
+/* LAPACK / BLAS (Fortran interface) */
+extern void dsytrf_(const char *uplo, const int *n, double *a, const int *lda, int *ipiv, double *work,
+                    const int *lwork, int *info);
+extern void dsytrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda,
+                    const int *ipiv, double *b, const int *ldb, int *info);
+extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, const int *k, const double *alpha,
+                   const double *a, const int *lda, const double *b, const int *ldb, const double *beta, double *c,
+                   const int *ldc);
+
+struct ds_condense {
+  ds_ctx *ctx;
+  int nU, nY, lwork;
+  int *ipiv;
+  double *work, *B, *rhs;
+};
+
+int ds_condense_create(ds_ctx *ctx, int nU, int nY, ds_condense **out)
+{
+  *out = NULL;
+  DS_CHECK(ctx, nU >= 0 && nY >= 0, DS_ERR_INTERNAL, "bad condensation sizes %d, %d", nU, nY);
+  ds_condense *c = ds_calloc(ctx, 1, sizeof *c);
+  if (!c)
+    return DS_ERR_MEMORY;
+  c->ctx = ctx;
+  c->nU = nU;
+  c->nY = nY;
+  c->lwork = 64 * (nY > 0 ? nY : 1);
+  c->ipiv = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1), sizeof(int));
+  c->work = ds_malloc(ctx, (size_t)c->lwork, sizeof(double));
+  c->B = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU > 0 ? nU : 1), sizeof(double));
+  c->rhs = ds_malloc(ctx, (size_t)2 * (nY > 0 ? nY : 1), sizeof(double));
+  if (!c->ipiv || !c->work || !c->B || !c->rhs) {
+    ds_condense_destroy(&c);
+    return DS_ERR_MEMORY;
+  }
+  *out = c;
+  return DS_OK;
+}
+
+void ds_condense_destroy(ds_condense **cp)
+{
+  if (!cp || !*cp)
+    return;
+  ds_condense *c = *cp;
+  ds_free(c->ctx, c->ipiv);
+  ds_free(c->ctx, c->work);
+  ds_free(c->ctx, c->B);
+  ds_free(c->ctx, c->rhs);
+  ds_free(c->ctx, c);
+  *cp = NULL;
+}
+
+int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, double *KYY, const double *rU,
+                        const double *rY, const double *rVU, const double *rVY, double *S, double *rc, double *rcV,
+                        double *Z, double *z, double *zV, int *neg)
+{
+  const int nU = c->nU, nY = c->nY;
+  if (nY == 0) {
+    memcpy(S, KUU, sizeof(double) * nU * nU);
+    memcpy(rc, rU, sizeof(double) * nU);
+    if (rVU && rcV)
+      memcpy(rcV, rVU, sizeof(double) * nU);
+    if (neg)
+      *neg = 0;
+    return DS_OK;
+  }
+  int info = 0;
+  dsytrf_("L", &nY, KYY, &nY, c->ipiv, c->work, &c->lwork, &info);
+  if (info < 0)
+    return ds_error(c->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "dsytrf argument %d", -info);
+  if (info > 0)
+    return ds_error(c->ctx, DS_NOT_POSDEF, __FILE__, __LINE__, __func__,
+                    "singular local block: zero pivot %d of %d in the element's local unknowns", info, nY);
+  if (neg) {
+    /* inertia from the block diagonal: 1x1 pivots (ipiv > 0) and 2x2 blocks (ipiv < 0) */
+    int nn = 0;
+    for (int i = 0; i < nY; i++) {
+      if (c->ipiv[i] > 0) {
+        if (KYY[i + (size_t)i * nY] < 0)
+          nn++;
+      } else {
+        double a = KYY[i + (size_t)i * nY], b = KYY[i + 1 + (size_t)i * nY], d = KYY[i + 1 + (size_t)(i + 1) * nY];
+        double det = a * d - b * b;
+        if (det < 0)
+          nn += 1;
+        else if (a + d < 0)
+          nn += 2;
+        i++;
+      }
+    }
+    *neg = nn;
+  }
+  /* B = KYU (column-major nY x nU) = KUY row-major; plus the right-hand sides */
+  double *B = Z ? Z : c->B;
+  memcpy(B, KUY, sizeof(double) * nU * nY);
+  int nrhs = nU;
+  if (nU > 0) {
+    dsytrs_("L", &nY, &nrhs, KYY, &nY, c->ipiv, B, &nY, &info);
+    if (info != 0)
+      return ds_error(c->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "dsytrs info %d", info);
+  }
+  double *zz = z ? z : c->rhs, *zzV = zV ? zV : c->rhs + nY;
+  memcpy(zz, rY, sizeof(double) * nY);
+  int one = 1;
+  dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zz, &nY, &info);
+  if (rVY && rcV) {
+    memcpy(zzV, rVY, sizeof(double) * nY);
+    dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zzV, &nY, &info);
+  }
+  /* S = KUU - KYU^T Z (column-major product, S symmetric) */
+  memcpy(S, KUU, sizeof(double) * nU * nU);
+  const double m1 = -1.0, p1 = 1.0;
+  if (nU > 0)
+    dgemm_("T", "N", &nU, &nU, &nY, &m1, KUY, &nY, B, &nY, &p1, S, &nU);
+  for (int i = 0; i < nU; i++)
+    for (int j = i + 1; j < nU; j++) {
+      double v = 0.5 * (S[i * nU + j] + S[j * nU + i]);
+      S[i * nU + j] = S[j * nU + i] = v;
+    }
+  for (int i = 0; i < nU; i++) {
+    double s = rU[i], sv = (rVU && rcV) ? rVU[i] : 0.0;
+    const double *Ki = KUY + (size_t)i * nY;
+    for (int j = 0; j < nY; j++) {
+      s -= Ki[j] * zz[j];
+      if (rVU && rcV)
+        sv -= Ki[j] * zzV[j];
+    }
+    rc[i] = s;
+    if (rVU && rcV)
+      rcV[i] = sv;
+  }
+  return DS_OK;
+}
+
+void ds_condense_recover(int nU, int nY, const double *Z, const double *z, const double *zV, const double *dU,
+                         double dlam, double *dY)
+{
+  for (int j = 0; j < nY; j++) {
+    double s = z[j] + (zV ? dlam * zV[j] : 0.0);
+    for (int i = 0; i < nU; i++)
+      s += Z[j + (size_t)i * nY] * dU[i];
+    dY[j] = -s;
+  }
+}

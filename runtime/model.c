@@ -1,0 +1,674 @@
+/* runtime/model.c: dof numbering, constraints, loads, averaged edge normals, condensed assembly and
+ * recovery of the local unknowns for the HHJ shell on a mesh (FORMULATION §6-7).
+ *
+ * Averaged normals are stored per mesh edge at the ng edge points in the edge's global orientation
+ * (point g of the global edge is point g of an element whose local edge runs along it, point
+ * ng-1-g otherwise: the Gauss points are symmetric). Reference values nbar0 give theta0; after
+ * each converged step nbar is refreshed: the normalised sum of the adjacent elements' deformed
+ * normals, except on clamped edges (frozen nbar0) and symmetry edges (co-normal component removed).
+ */
+#include "model.h"
+#include "condense.h"
+#include <math.h>
+#include <string.h>
+
+enum { EDGE_NORMAL = 0, EDGE_CLAMPED = 1, EDGE_SYMMETRY = 2 };
+
+struct ds_model {
+  ds_ctx *ctx;
+  const ds_mesh *mesh;
+  ds_model_opts o;
+  ds_prestretch pre;
+  int has_pre;
+  ds_elem_space *S;
+  ds_thick *th;
+  ds_elem_work *w;
+  ds_condense *cd;
+  int k, nk, nU, nY, ng, nelem, nedge, nnode;
+  int ndof, nfree;
+  int *fixed;          /* [ndof] 1 if constrained */
+  double *pres;        /* [ndof] prescribed value per unit lambda */
+  int *dfree;          /* [ndof] free index or -1 */
+  int *edofs;          /* [nelem][nU] global dof index of each element dof */
+  int *efree;          /* [nelem][nU] free index or -1 */
+  double *x, *x0;      /* [ndof] current / committed */
+  double *Y, *Y0;      /* [nelem][nY] */
+  double lambda, lambda0;
+  double *Vmax;        /* [nelem] */
+  double *fext;        /* [ndof] per unit lambda */
+  int *edge_kind;      /* [nedge] */
+  double *nbar, *nbar0, *nbar_ref; /* [nedge][ng][3] current, committed, reference */
+  double *symmu;       /* [nedge][ng][3] reference co-normal for symmetry edges */
+  double *theta0;      /* [nelem][3][ng] */
+  double *Zs, *zs, *zVs; /* [nelem] recovery data */
+  ds_sparse *A;
+  /* element scratch */
+  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe, *dUe, *dYe;
+  int nbc;
+  ds_bc bc[64];
+  int nload;
+  ds_load load[64];
+};
+
+static int alloc_all(ds_model *m);
+
+int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds_model **out)
+{
+  *out = NULL;
+  DS_CHECK(ctx, mesh && o && o->thick, DS_ERR_INPUT, "model: mesh and thickness model required");
+  DS_CHECK(ctx, o->k == mesh->order, DS_ERR_INPUT, "model.order = %d but the mesh %s has order %d", o->k,
+           mesh->source ? mesh->source : "", mesh->order);
+  ds_model *m = ds_calloc(ctx, 1, sizeof *m);
+  if (!m)
+    return DS_ERR_MEMORY;
+  m->ctx = ctx;
+  m->mesh = mesh;
+  m->o = *o;
+  if (o->pre) {
+    m->pre = *o->pre;
+    m->has_pre = 1;
+  }
+  int rc = ds_thick_create(ctx, o->thick, &m->th);
+  if (!rc)
+    rc = ds_elem_space_create(ctx, o->k, o->membrane, o->edge_measure, o->qdeg, ds_thick_nunk(m->th) - 6, &m->S);
+  if (!rc)
+    rc = ds_elem_work_create(ctx, m->S, &m->w);
+  if (rc) {
+    ds_model_destroy(&m);
+    return rc;
+  }
+  m->k = o->k;
+  m->nk = ds_elem_nk(m->S);
+  m->nU = ds_elem_nU(m->S);
+  m->nY = ds_elem_nY(m->S);
+  m->ng = ds_elem_ng(m->S);
+  m->nelem = mesh->nelem;
+  m->nedge = mesh->nedge;
+  m->nnode = mesh->nnode;
+  m->ndof = 3 * m->nnode + m->k * m->nedge;
+  rc = ds_condense_create(ctx, m->nU, m->nY, &m->cd);
+  if (!rc)
+    rc = alloc_all(m);
+  if (rc) {
+    ds_model_destroy(&m);
+    return rc;
+  }
+  *out = m;
+  return DS_OK;
+}
+
+#define ALLOC(p, n, t)                                                                  \
+  do {                                                                                  \
+    (p) = ds_calloc(m->ctx, (size_t)(n) > 0 ? (size_t)(n) : 1, sizeof(t));              \
+    if (!(p))                                                                           \
+      return DS_ERR_MEMORY;                                                             \
+  } while (0)
+
+static int alloc_all(ds_model *m)
+{
+  const size_t ne = m->nelem, nU = m->nU, nY = m->nY, ng = m->ng;
+  ALLOC(m->fixed, m->ndof, int);
+  ALLOC(m->pres, m->ndof, double);
+  ALLOC(m->dfree, m->ndof, int);
+  ALLOC(m->edofs, ne * nU, int);
+  ALLOC(m->efree, ne * nU, int);
+  ALLOC(m->x, m->ndof, double);
+  ALLOC(m->x0, m->ndof, double);
+  ALLOC(m->Y, ne * nY, double);
+  ALLOC(m->Y0, ne * nY, double);
+  ALLOC(m->Vmax, ne, double);
+  ALLOC(m->fext, m->ndof, double);
+  ALLOC(m->edge_kind, m->nedge, int);
+  ALLOC(m->nbar, (size_t)m->nedge * ng * 3, double);
+  ALLOC(m->nbar0, (size_t)m->nedge * ng * 3, double);
+  ALLOC(m->nbar_ref, (size_t)m->nedge * ng * 3, double);
+  ALLOC(m->symmu, (size_t)m->nedge * ng * 3, double);
+  ALLOC(m->theta0, ne * 3 * ng, double);
+  ALLOC(m->Zs, ne * nY * nU, double);
+  ALLOC(m->zs, ne * nY, double);
+  ALLOC(m->zVs, ne * nY, double);
+  ALLOC(m->X, 3 * m->nk, double);
+  ALLOC(m->Ue, nU, double);
+  ALLOC(m->KUU, nU * nU, double);
+  ALLOC(m->KUY, nU * nY, double);
+  ALLOC(m->KYY, nY * nY, double);
+  ALLOC(m->rU, nU, double);
+  ALLOC(m->rY, nY, double);
+  ALLOC(m->rVU, nU, double);
+  ALLOC(m->rVY, nY, double);
+  ALLOC(m->Se, nU * nU, double);
+  ALLOC(m->rc, nU, double);
+  ALLOC(m->rcV, nU, double);
+  ALLOC(m->nbe, 3 * ng * 3, double);
+  ALLOC(m->dUe, nU, double);
+  ALLOC(m->dYe, nY, double);
+  return DS_OK;
+}
+
+void ds_model_destroy(ds_model **mp)
+{
+  if (!mp || !*mp)
+    return;
+  ds_model *m = *mp;
+  ds_ctx *c = m->ctx;
+  void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
+                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->Zs, m->zs, m->zVs, m->X,
+                  m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->rVU, m->rVY, m->Se, m->rc, m->rcV, m->nbe,
+                  m->dUe, m->dYe};
+  for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
+    ds_free(c, ptrs[i]);
+  ds_sparse_destroy(&m->A);
+  ds_condense_destroy(&m->cd);
+  ds_elem_work_destroy(&m->w);
+  ds_elem_space_destroy(&m->S);
+  ds_thick_destroy(&m->th);
+  ds_free(c, m);
+  *mp = NULL;
+}
+
+int ds_model_nfree(const ds_model *m) { return m->nfree; }
+int ds_model_ndof(const ds_model *m) { return m->ndof; }
+const double *ds_model_x(const ds_model *m) { return m->x; }
+const double *ds_model_Y(const ds_model *m) { return m->Y; }
+int ds_model_nY(const ds_model *m) { return m->nY; }
+ds_sparse *ds_model_matrix(ds_model *m) { return m->A; }
+const ds_elem_space *ds_model_space(const ds_model *m) { return m->S; }
+ds_thick *ds_model_thick(ds_model *m) { return m->th; }
+double ds_model_lambda(const ds_model *m) { return m->lambda; }
+
+int ds_model_add_bc(ds_model *m, const ds_bc *bc)
+{
+  DS_CHECK(m->ctx, m->nbc < 64, DS_ERR_INPUT, "too many boundary conditions (max 64)");
+  m->bc[m->nbc++] = *bc;
+  return DS_OK;
+}
+
+int ds_model_add_load(ds_model *m, const ds_load *ld)
+{
+  DS_CHECK(m->ctx, m->nload < 64, DS_ERR_INPUT, "too many loads (max 64)");
+  m->load[m->nload++] = *ld;
+  return DS_OK;
+}
+
+int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax)
+{
+  if (!region) {
+    for (int e = 0; e < m->nelem; e++)
+      m->Vmax[e] = Vmax;
+    return DS_OK;
+  }
+  DS_CHECK(m->ctx, region->dim == DS_MESH_ELEMENTS, DS_ERR_INPUT, "voltage region '%s' is not an element label",
+           region->name);
+  for (int i = 0; i < region->n; i++)
+    m->Vmax[region->items[i]] = Vmax;
+  return DS_OK;
+}
+
+static int alpha_dof(const ds_model *m, int edge, int mm) { return 3 * m->nnode + m->k * edge + mm; }
+
+/* constrain dof d to value v (per unit lambda); conflicting values are an input error */
+static int constrain(ds_model *m, int d, double v, const char *who)
+{
+  if (m->fixed[d] && fabs(m->pres[d] - v) > 1e-14 * (fabs(v) + fabs(m->pres[d]) + 1e-300))
+    return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                    "boundary condition '%s' conflicts with an earlier one on dof %d (value %g vs %g)", who, d, v,
+                    m->pres[d]);
+  m->fixed[d] = 1;
+  m->pres[d] = v;
+  return DS_OK;
+}
+
+static int apply_bcs(ds_model *m)
+{
+  const ds_mesh *me = m->mesh;
+  for (int b = 0; b < m->nbc; b++) {
+    const ds_bc *bc = &m->bc[b];
+    const char *nm = bc->name ? bc->name : "?";
+    if (bc->type == DS_BC_FREE)
+      continue;
+    if (bc->has_point) {
+      int nd = ds_mesh_nearest_node(me, bc->point);
+      DS_CHECK(m->ctx, nd >= 0, DS_ERR_INPUT, "bc '%s': no node near the point", nm);
+      for (int i = 0; i < 3; i++)
+        if (bc->type == DS_BC_FIX ? (bc->mask >> i) & 1 : 1)
+          DS_CALL(m->ctx, constrain(m, 3 * nd + i, bc->type == DS_BC_FIX ? bc->value[i] : 0.0, nm));
+      continue;
+    }
+    DS_CHECK(m->ctx, bc->label && bc->label->dim == DS_MESH_EDGES, DS_ERR_INPUT,
+             "bc '%s': needs an edge label", nm);
+    for (int it = 0; it < bc->label->n; it++) {
+      int E = bc->label->items[it];
+      const int *en = me->edge_node + (size_t)E * (m->k + 1);
+      for (int j = 0; j <= m->k; j++) {
+        int nd = en[j];
+        for (int i = 0; i < 3; i++) {
+          int on = 0;
+          double v = 0;
+          switch (bc->type) {
+          case DS_BC_CLAMPED:
+          case DS_BC_SIMPLE: on = 1; break;
+          case DS_BC_SYMMETRY: on = (i == bc->mask); break;
+          case DS_BC_FIX: on = (bc->mask >> i) & 1; v = bc->value[i]; break;
+          }
+          if (on)
+            DS_CALL(m->ctx, constrain(m, 3 * nd + i, v, nm));
+        }
+      }
+      if (bc->type == DS_BC_CLAMPED || bc->type == DS_BC_SYMMETRY || (bc->type == DS_BC_FIX && bc->fix_alpha))
+        for (int mm = 0; mm < m->k; mm++)
+          DS_CALL(m->ctx, constrain(m, alpha_dof(m, E, mm), 0.0, nm));
+      if (bc->type == DS_BC_CLAMPED)
+        m->edge_kind[E] = EDGE_CLAMPED;
+      else if (bc->type == DS_BC_SYMMETRY && m->edge_kind[E] != EDGE_CLAMPED)
+        m->edge_kind[E] = EDGE_SYMMETRY;
+    }
+  }
+  return DS_OK;
+}
+
+/* gather element e: reference nodes X, element dofs U_e (from x) */
+static void gather(ds_model *m, int e, const double *x, double *Ue)
+{
+  const ds_mesh *me = m->mesh;
+  const int *en = me->elem + (size_t)e * me->nloc;
+  for (int a = 0; a < m->nk; a++)
+    for (int i = 0; i < 3; i++)
+      m->X[3 * a + i] = me->x[en[a]][i];
+  const int *ed = m->edofs + (size_t)e * m->nU;
+  if (Ue)
+    for (int i = 0; i < m->nU; i++)
+      Ue[i] = x[ed[i]];
+}
+
+/* averaged normals of element e in element point order from the per-edge global storage */
+static void gather_nbar(const ds_model *m, int e, const double *nb, double *out)
+{
+  const int ng = m->ng;
+  for (int le = 0; le < 3; le++) {
+    int E = m->mesh->elem_edge[e][le], o = m->mesh->elem_sign[e][le];
+    for (int g = 0; g < ng; g++) {
+      int gg = o > 0 ? g : ng - 1 - g;
+      for (int i = 0; i < 3; i++)
+        out[(le * ng + g) * 3 + i] = nb[((size_t)E * ng + gg) * 3 + i];
+    }
+  }
+}
+
+/* nbar <- normalised sum of the adjacent elements' normals (U = NULL: reference) */
+static int average_normals(ds_model *m, const double *x, double *nb, int respect_kinds)
+{
+  const int ng = m->ng;
+  const size_t nn = (size_t)m->nedge * ng * 3;
+  double *acc = ds_calloc(m->ctx, nn, sizeof(double));
+  if (!acc)
+    return DS_ERR_MEMORY;
+  for (int e = 0; e < m->nelem; e++) {
+    gather(m, e, x, x ? m->Ue : NULL);
+    if (ds_elem_edge_normals(m->S, m->X, x ? m->Ue : NULL, m->nbe)) {
+      ds_free(m->ctx, acc);
+      return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__, "degenerate normal in element %d", e);
+    }
+    for (int le = 0; le < 3; le++) {
+      int E = m->mesh->elem_edge[e][le], o = m->mesh->elem_sign[e][le];
+      for (int g = 0; g < ng; g++) {
+        int gg = o > 0 ? g : ng - 1 - g;
+        for (int i = 0; i < 3; i++)
+          acc[((size_t)E * ng + gg) * 3 + i] += m->nbe[(le * ng + g) * 3 + i];
+      }
+    }
+  }
+  for (int E = 0; E < m->nedge; E++)
+    for (int g = 0; g < ng; g++) {
+      double *v = acc + ((size_t)E * ng + g) * 3;
+      if (respect_kinds && m->edge_kind[E] == EDGE_CLAMPED) {
+        memcpy(v, m->nbar_ref + ((size_t)E * ng + g) * 3, 3 * sizeof(double));
+      } else if (respect_kinds && m->edge_kind[E] == EDGE_SYMMETRY) {
+        const double *mu = m->symmu + ((size_t)E * ng + g) * 3;
+        double d = v[0] * mu[0] + v[1] * mu[1] + v[2] * mu[2];
+        for (int i = 0; i < 3; i++)
+          v[i] -= d * mu[i];
+      }
+      double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+      if (!(l > 1e-8)) {
+        ds_free(m->ctx, acc);
+        return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
+                        "averaged normal of edge %d vanishes (opposite element normals: inconsistent orientation or "
+                        "a fold)", E);
+      }
+      for (int i = 0; i < 3; i++)
+        nb[((size_t)E * ng + g) * 3 + i] = v[i] / l;
+    }
+  ds_free(m->ctx, acc);
+  return DS_OK;
+}
+
+int ds_model_setup(ds_model *m)
+{
+  const ds_mesh *me = m->mesh;
+  DS_CALL(m->ctx, apply_bcs(m));
+  /* free numbering */
+  m->nfree = 0;
+  for (int d = 0; d < m->ndof; d++)
+    m->dfree[d] = m->fixed[d] ? -1 : m->nfree++;
+  DS_CHECK(m->ctx, m->nfree > 0, DS_ERR_INPUT, "every dof is constrained");
+  /* element dof maps */
+  for (int e = 0; e < m->nelem; e++) {
+    int *ed = m->edofs + (size_t)e * m->nU, *ef = m->efree + (size_t)e * m->nU;
+    const int *en = me->elem + (size_t)e * me->nloc;
+    for (int a = 0; a < m->nk; a++)
+      for (int i = 0; i < 3; i++)
+        ed[3 * a + i] = 3 * en[a] + i;
+    for (int le = 0; le < 3; le++)
+      for (int mm = 0; mm < m->k; mm++)
+        ed[3 * m->nk + le * m->k + mm] = alpha_dof(m, me->elem_edge[e][le], mm);
+    for (int i = 0; i < m->nU; i++)
+      ef[i] = m->dfree[ed[i]];
+  }
+  /* sparse pattern */
+  {
+    int *nd = ds_malloc(m->ctx, (size_t)m->nelem, sizeof(int));
+    const int **ptr = ds_malloc(m->ctx, (size_t)m->nelem, sizeof(int *));
+    if (!nd || !ptr) {
+      ds_free(m->ctx, nd);
+      ds_free(m->ctx, (void *)ptr);
+      return DS_ERR_MEMORY;
+    }
+    for (int e = 0; e < m->nelem; e++) {
+      nd[e] = m->nU;
+      ptr[e] = m->efree + (size_t)e * m->nU;
+    }
+    int rc = ds_sparse_create(m->ctx, m->nfree, m->nelem, nd, ptr, &m->A);
+    ds_free(m->ctx, nd);
+    ds_free(m->ctx, (void *)ptr);
+    if (rc)
+      return rc;
+  }
+  /* symmetry co-normals (reference, physical) */
+  for (int e = 0; e < m->nelem; e++) {
+    int need = 0;
+    for (int le = 0; le < 3; le++)
+      need |= m->edge_kind[me->elem_edge[e][le]] == EDGE_SYMMETRY;
+    if (!need)
+      continue;
+    gather(m, e, NULL, NULL);
+    double mu[3 * 16 * 3];
+    if (ds_elem_edge_conormals(m->S, m->X, mu))
+      return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__, "degenerate element %d", e);
+    for (int le = 0; le < 3; le++) {
+      int E = me->elem_edge[e][le], o = me->elem_sign[e][le];
+      if (m->edge_kind[E] != EDGE_SYMMETRY)
+        continue;
+      for (int g = 0; g < m->ng; g++) {
+        int gg = o > 0 ? g : m->ng - 1 - g;
+        memcpy(m->symmu + ((size_t)E * m->ng + gg) * 3, mu + (le * m->ng + g) * 3, 3 * sizeof(double));
+      }
+    }
+  }
+  /* reference averaged normals and angles */
+  DS_CALL(m->ctx, average_normals(m, NULL, m->nbar_ref, 0));
+  memcpy(m->nbar, m->nbar_ref, sizeof(double) * m->nedge * m->ng * 3);
+  memcpy(m->nbar0, m->nbar_ref, sizeof(double) * m->nedge * m->ng * 3);
+  for (int e = 0; e < m->nelem; e++) {
+    gather(m, e, NULL, NULL);
+    gather_nbar(m, e, m->nbar_ref, m->nbe);
+    if (ds_elem_reference_angles(m->S, m->w, m->X, m->nbe, m->theta0 + (size_t)e * 3 * m->ng))
+      return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                      "element %d: reference edge angle undefined (kink of 90 degrees or more)", e);
+    ds_elem_initial_Y(m->S, m->th, m->has_pre ? &m->pre : NULL, m->Y + (size_t)e * m->nY);
+  }
+  memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
+  /* external loads per unit lambda */
+  memset(m->fext, 0, sizeof(double) * m->ndof);
+  for (int l = 0; l < m->nload; l++) {
+    const ds_load *ld = &m->load[l];
+    if (ld->type == DS_LOAD_POINT) {
+      int nd = ds_mesh_nearest_node(me, ld->point);
+      for (int i = 0; i < 3; i++)
+        m->fext[3 * nd + i] += ld->vec[i];
+    } else if (ld->type == DS_LOAD_SURFACE) {
+      for (int e = 0; e < m->nelem; e++) {
+        gather(m, e, NULL, NULL);
+        memset(m->rU, 0, sizeof(double) * m->nU);
+        ds_elem_surface_load(m->S, m->X, ld->vec, m->rU, NULL);
+        const int *ed = m->edofs + (size_t)e * m->nU;
+        for (int i = 0; i < m->nU; i++)
+          m->fext[ed[i]] += m->rU[i];
+      }
+    } else {
+      DS_CHECK(m->ctx, ld->label && ld->label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge load needs an edge label");
+      for (int it = 0; it < ld->label->n; it++) {
+        int E = ld->label->items[it], e = me->edge_elem[E][0], le = me->edge_ledge[E][0];
+        DS_CHECK(m->ctx, me->edge_elem[E][1] < 0, DS_ERR_INPUT, "edge load on label '%s': edge %d is not a boundary edge",
+                 ld->label->name, E);
+        gather(m, e, NULL, NULL);
+        memset(m->rU, 0, sizeof(double) * m->nU);
+        double f0[3] = {0, 0, 0};
+        if (ld->type == DS_LOAD_EDGE_FORCE)
+          ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], ld->vec, 0.0, m->rU);
+        else
+          ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], f0, ld->value, m->rU);
+        const int *ed = m->edofs + (size_t)e * m->nU;
+        for (int i = 0; i < m->nU; i++)
+          m->fext[ed[i]] += m->rU[i];
+      }
+    }
+  }
+  m->lambda = m->lambda0 = 0;
+  ds_model_set_lambda(m, 0.0);
+  memcpy(m->x0, m->x, sizeof(double) * m->ndof);
+  return DS_OK;
+}
+
+void ds_model_set_lambda(ds_model *m, double lambda)
+{
+  m->lambda = lambda;
+  for (int d = 0; d < m->ndof; d++)
+    if (m->fixed[d])
+      m->x[d] = lambda * m->pres[d];
+}
+
+int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
+{
+  memset(r, 0, sizeof(double) * m->nfree);
+  if (rl)
+    memset(rl, 0, sizeof(double) * m->nfree);
+  if (wantK)
+    ds_sparse_zero(m->A);
+  const int nU = m->nU, nY = m->nY;
+  for (int e = 0; e < m->nelem; e++) {
+    gather(m, e, m->x, m->Ue);
+    gather_nbar(m, e, m->nbar, m->nbe);
+    ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
+                     {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
+                     m->lambda * m->Vmax[e], m->has_pre ? &m->pre : NULL};
+    ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, m->rVU, m->rVY};
+    int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
+    if (rc > 0)
+      return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
+                      "element %d left the model's domain (J <= 0, thickness stretch <= 0, or an edge rotated too far "
+                      "within the step)", e);
+    if (rc < 0)
+      return ds_ctx_trace(m->ctx, rc, __FILE__, __LINE__, __func__);
+    for (int i = 0; i < nU; i++)
+      m->rVU[i] *= m->Vmax[e];
+    for (int i = 0; i < nY; i++)
+      m->rVY[i] *= m->Vmax[e];
+    rc = ds_condense_element(m->cd, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->rVU, m->rVY, m->Se, m->rc, m->rcV,
+                             m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
+    if (rc)
+      return ds_error(m->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(m->ctx));
+    const int *ef = m->efree + (size_t)e * nU;
+    for (int i = 0; i < nU; i++)
+      if (ef[i] >= 0) {
+        r[ef[i]] += m->rc[i];
+        if (rl)
+          rl[ef[i]] += m->rcV[i];
+      }
+    if (wantK)
+      DS_CALL(m->ctx, ds_sparse_add_element(m->A, e, m->Se));
+  }
+  for (int d = 0; d < m->ndof; d++)
+    if (m->dfree[d] >= 0) {
+      r[m->dfree[d]] -= m->lambda * m->fext[d];
+      if (rl)
+        rl[m->dfree[d]] -= m->fext[d];
+    }
+  return DS_OK;
+}
+
+void ds_model_update(ds_model *m, const double *dx, double dlam)
+{
+  const int nU = m->nU, nY = m->nY;
+  for (int e = 0; e < m->nelem; e++) {
+    const int *ef = m->efree + (size_t)e * nU, *ed = m->edofs + (size_t)e * nU;
+    for (int i = 0; i < nU; i++)
+      m->dUe[i] = ef[i] >= 0 ? dx[ef[i]] : dlam * m->pres[ed[i]];
+    ds_condense_recover(nU, nY, m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY,
+                        m->dUe, dlam, m->dYe);
+    double *Ye = m->Y + (size_t)e * nY;
+    for (int j = 0; j < nY; j++)
+      Ye[j] += m->dYe[j];
+  }
+  for (int d = 0; d < m->ndof; d++)
+    if (m->dfree[d] >= 0)
+      m->x[d] += dx[m->dfree[d]];
+  ds_model_set_lambda(m, m->lambda + dlam);
+}
+
+int ds_model_commit(ds_model *m)
+{
+  DS_CALL(m->ctx, average_normals(m, m->x, m->nbar, 1));
+  memcpy(m->nbar0, m->nbar, sizeof(double) * m->nedge * m->ng * 3);
+  memcpy(m->x0, m->x, sizeof(double) * m->ndof);
+  memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
+  m->lambda0 = m->lambda;
+  return DS_OK;
+}
+
+void ds_model_restore(ds_model *m)
+{
+  memcpy(m->nbar, m->nbar0, sizeof(double) * m->nedge * m->ng * 3);
+  memcpy(m->x, m->x0, sizeof(double) * m->ndof);
+  memcpy(m->Y, m->Y0, sizeof(double) * m->nelem * m->nY);
+  m->lambda = m->lambda0;
+}
+
+/* ---- monitors ----------------------------------------------------------------------------- */
+
+static double comp_value(const double X[3], const double u[3], int comp)
+{
+  if (comp < 3)
+    return u[comp];
+  if (comp == 3) {
+    double l = sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
+    return l > 0 ? (u[0] * X[0] + u[1] * X[1] + u[2] * X[2]) / l : 0.0;
+  }
+  double l = sqrt(X[0] * X[0] + X[1] * X[1]);
+  return l > 0 ? (u[0] * X[0] + u[1] * X[1]) / l : 0.0;
+}
+
+int ds_model_point_value(ds_model *m, const double p[3], int comp, double *v)
+{
+  int nd = ds_mesh_nearest_node(m->mesh, p);
+  DS_CHECK(m->ctx, nd >= 0, DS_ERR_INPUT, "monitor point: empty mesh");
+  if (comp == 5) {
+    /* thickness stretch: element containing the node, at that node's reference point */
+    for (int e = 0; e < m->nelem; e++) {
+      const int *en = m->mesh->elem + (size_t)e * m->mesh->nloc;
+      for (int a = 0; a < m->nk; a++)
+        if (en[a] == nd) {
+          double th[64 * 2], vals[64];
+          ds_mesh_ref_nodes(m->k, th);
+          ds_elem_eval_locals(m->S, m->Y + (size_t)e * m->nY, th + 2 * a, vals);
+          /* lam(0) = sum lam_i P_i(0) */
+          double P0[8] = {1, 0, -0.5, 0, 0.375, 0, -0.3125, 0};
+          int K = (m->nY / ds_elem_nd(m->S) - 6) > 0 ? m->o.thick->K : 0;
+          double lam = 0;
+          for (int i = 0; i < K; i++)
+            lam += vals[6 + i] * P0[i];
+          *v = K ? lam : 1.0;
+          return DS_OK;
+        }
+    }
+  }
+  *v = comp_value(m->mesh->x[nd], m->x + 3 * nd, comp);
+  return DS_OK;
+}
+
+static int edge_integrals(ds_model *m, const ds_mesh_label *label, int comp, double *mean, double *vmax)
+{
+  DS_CHECK(m->ctx, label && label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge monitor needs an edge label");
+  const int k = m->k;
+  double sum = 0, len = 0, mx = -INFINITY;
+  const double gs[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
+  const double gw[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
+  for (int it = 0; it < label->n; it++) {
+    const int *en = m->mesh->edge_node + (size_t)label->items[it] * (k + 1);
+    for (int j = 0; j <= k; j++) {
+      double v = comp_value(m->mesh->x[en[j]], m->x + 3 * en[j], comp);
+      mx = fmax(mx, v);
+    }
+    for (int g = 0; g < 4; g++) {
+      /* 1-D Lagrange on equispaced nodes s_j = j/k */
+      double L[8], dL[8];
+      for (int j = 0; j <= k; j++) {
+        double p = 1, dp = 0;
+        for (int l = 0; l <= k; l++) {
+          if (l == j)
+            continue;
+          double den = (double)(j - l) / k;
+          double term = (gs[g] - (double)l / k) / den;
+          dp = dp * term + p / den;
+          p *= term;
+        }
+        L[j] = p;
+        dL[j] = dp;
+      }
+      double Xs[3] = {0, 0, 0}, us[3] = {0, 0, 0}, dX[3] = {0, 0, 0};
+      for (int j = 0; j <= k; j++)
+        for (int i = 0; i < 3; i++) {
+          Xs[i] += L[j] * m->mesh->x[en[j]][i];
+          dX[i] += dL[j] * m->mesh->x[en[j]][i];
+          us[i] += L[j] * m->x[3 * en[j] + i];
+        }
+      double ds = gw[g] * sqrt(dX[0] * dX[0] + dX[1] * dX[1] + dX[2] * dX[2]);
+      sum += ds * comp_value(Xs, us, comp);
+      len += ds;
+    }
+  }
+  DS_CHECK(m->ctx, len > 0, DS_ERR_INPUT, "edge monitor on empty label '%s'", label->name);
+  if (mean)
+    *mean = sum / len;
+  if (vmax)
+    *vmax = mx;
+  return DS_OK;
+}
+
+int ds_model_edge_mean(ds_model *m, const ds_mesh_label *label, int comp, double *v)
+{
+  return edge_integrals(m, label, comp, v, NULL);
+}
+
+int ds_model_edge_max(ds_model *m, const ds_mesh_label *label, int comp, double *v)
+{
+  return edge_integrals(m, label, comp, NULL, v);
+}
+
+double ds_model_mean_thickness(ds_model *m)
+{
+  if (m->o.thick->model != DS_MODEL_SHELL)
+    return 1.0;
+  double s = 0, A = 0;
+  const int nd = ds_elem_nd(m->S);
+  for (int e = 0; e < m->nelem; e++) {
+    gather(m, e, NULL, NULL);
+    double area;
+    ds_elem_surface_load(m->S, m->X, (double[3]){0, 0, 0}, NULL, &area);
+    double c[2] = {1.0 / 3.0, 1.0 / 3.0}, vals[64];
+    (void)nd;
+    ds_elem_eval_locals(m->S, m->Y + (size_t)e * m->nY, c, vals);
+    s += area * vals[6];
+    A += area;
+  }
+  return A > 0 ? s / A : 1.0;
+}

@@ -4,12 +4,14 @@
  * positive ds_status: not converged, domain, ...); 1 any other fatal error (memory, I/O, library,
  * internal). Results go to stdout as "name = value" lines (%.17g), errors to stderr.
  */
+#include "case.h"
 #include "ctx.h"
 #include "kernels.h"
 #include "params.h"
 #include "reference.h"
 
 #include <math.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -23,8 +25,10 @@ static void usage(FILE *f)
         "  deshell reference sector [options]   plane-strain dielectric sector (FORMULATION 8)\n"
         "  deshell reference plate  [options]   pull-in of a free flat plate (FORMULATION 8)\n"
         "  deshell kernels                      list the generated kernels\n"
-        "  deshell run ...                      (not available in this build yet)\n"
-        "  deshell --help | help [reference]\n"
+        "  deshell run CASE.ini [--set section.key=value]... [--out DIR] [-v|-q]\n"
+        "                                       follow the load path of a scene; writes DIR/history.csv,\n"
+        "                                       DIR/solution.h5 and DIR/solution.xdmf (default DIR: out)\n"
+        "  deshell --help | help [reference | run]\n"
         "options:\n"
         "  --set section.key=value   set a case key (repeatable; overrides --case files)\n"
         "  --case FILE.ini           read case keys from an INI file (repeatable)\n"
@@ -185,6 +189,65 @@ static int cmd_kernels(void)
   return DS_OK;
 }
 
+/* deshell run CASE.ini [--set k=v]... [--out DIR] [-v|-q] */
+static int cmd_run(int argc, char **argv)
+{
+  const char *casefile = NULL, *outdir = "out";
+  const char **sets = malloc(sizeof(char *) * (size_t)argc);
+  int nset = 0, verb = DS_LOG_INFO;
+  if (!sets) {
+    fputs("deshell: error: out of memory\n", stderr);
+    return EXIT_FATAL;
+  }
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i];
+    if ((strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0) && i + 1 >= argc) {
+      fprintf(stderr, "deshell: error: %s needs an argument\n", a);
+      free(sets);
+      return EXIT_INPUT;
+    }
+    if (strcmp(a, "--set") == 0)
+      sets[nset++] = argv[++i];
+    else if (strncmp(a, "--set=", 6) == 0)
+      sets[nset++] = a + 6;
+    else if (strcmp(a, "--out") == 0)
+      outdir = argv[++i];
+    else if (strncmp(a, "--out=", 6) == 0)
+      outdir = a + 6;
+    else if (strcmp(a, "-v") == 0 || strcmp(a, "--verbose") == 0)
+      verb++;
+    else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0)
+      verb = DS_LOG_QUIET;
+    else if (a[0] == '-' || casefile) {
+      fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--set k=v]... [--out DIR])\n", a);
+      free(sets);
+      return EXIT_INPUT;
+    } else
+      casefile = a;
+  }
+  if (!casefile) {
+    fputs("deshell: error: deshell run needs a case file (deshell run CASE.ini [--set k=v]... [--out DIR])\n", stderr);
+    free(sets);
+    return EXIT_INPUT;
+  }
+  ds_ctx *ctx = NULL;
+  if (ds_ctx_create(&ctx) != DS_OK) {
+    fputs("deshell: error: out of memory creating the context\n", stderr);
+    free(sets);
+    return EXIT_FATAL;
+  }
+  ds_ctx_set_verbosity(ctx, verb);
+  ds_case *c = NULL;
+  int st = ds_case_load(ctx, casefile, nset, sets, &c);
+  if (st == DS_OK)
+    st = ds_case_run(ctx, c, outdir);
+  int code = st == DS_OK ? EXIT_OK : fail(ctx, st);
+  ds_case_destroy(&c);
+  ds_ctx_destroy(&ctx);
+  free(sets);
+  return code;
+}
+
 int main(int argc, char **argv)
 {
   if (argc < 2) {
@@ -196,12 +259,15 @@ int main(int argc, char **argv)
     usage(stdout);
     if (argc > 2 && strcmp(argv[2], "reference") == 0)
       help_reference(stdout);
+    if (argc > 2 && strcmp(argv[2], "run") == 0) {
+      int n;
+      const ds_keyspec *k = ds_case_keys(&n);
+      print_keys(stdout, "scene files ('deshell run')", k, n);
+    }
     return EXIT_OK;
   }
-  if (strcmp(cmd, "run") == 0) {
-    fputs("deshell run: not available in this build yet\n", stderr);
-    return EXIT_INPUT;
-  }
+  if (strcmp(cmd, "run") == 0)
+    return cmd_run(argc, argv);
   if (strcmp(cmd, "kernels") == 0) {
     if (argc > 2) {
       fprintf(stderr, "deshell: error: 'deshell kernels' takes no arguments\n");

@@ -32,25 +32,46 @@ static double norm2(int n, const double *v)
   return sqrt(s);
 }
 
-/* Newton at fixed lambda from the current state. Returns DS_OK, or > 0 on failure (state dirty). */
-static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, double *dx, int *its, double *res,
-                  ds_solve_stats *st, int *fkind)
+/* Newton at fixed lambda from the current state. Returns DS_OK, or > 0 on failure (state dirty).
+ * Convergence: ||r|| <= rtol rref (rref = max(||r_1||, lambda_end ||dr/dlambda||): the residual at
+ * the first iteration or the scale of the full load, whichever is larger, so that tiny sub-steps
+ * are not asked to go below round-off) or ||r|| <= atol, and the last increment
+ * ||dx||_inf <= xtol (max |x| + xscale). */
+static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, double *rl, double *dx, int *its,
+                  double *res, ds_solve_stats *st, int *fkind)
 {
   const int n = ds_model_nfree(m);
   ds_sparse *A = ds_model_matrix(m);
-  double r1 = 0;
+  double rref = 0, prev_dmax = INFINITY;
   const double *x = ds_model_x(m);
-  for (int it = 1; it <= o->maxit; it++) {
+  for (int it = 1; it <= o->maxit + 1; it++) {
     double t0 = now();
-    int rc = ds_model_assemble(m, r, NULL, 1);
+    int rc = ds_model_assemble(m, r, it == 1 ? rl : NULL, 1);
     st->wall_assemble += now() - t0;
     if (rc)
-      return rc > 0 ? rc : rc;
+      return rc;
     double rn = norm2(n, r);
     if (!isfinite(rn))
       return ds_error(ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "residual is not finite");
     if (it == 1)
-      r1 = rn;
+      rref = fmax(rn, o->lambda_end * norm2(n, rl));
+    double xmax = 0;
+    for (int d = 0; d < ds_model_ndof(m); d++)
+      xmax = fmax(xmax, fabs(x[d]));
+    /* strict: residual reduced by rtol and the last increment small; or the increment is at the
+     * round-off level (Newton has converged quadratically) and the residual is within sqrt(rtol)
+     * of the reference: the residual's round-off floor is eps |K| |x|, which for stiff membranes
+     * can exceed rtol rref */
+    const int small_dx = prev_dmax <= o->xtol * (xmax + o->xscale);
+    const int conv_r = rn <= o->rtol * rref || rn <= o->atol;
+    const int floor_r = rn <= sqrt(o->rtol) * rref && prev_dmax <= 1e-3 * o->xtol * (xmax + o->xscale);
+    if ((conv_r && (small_dx || rn <= o->atol)) || floor_r) {
+      *its = it - 1;
+      *res = rn;
+      return DS_OK;
+    }
+    if (it > o->maxit)
+      break;
     t0 = now();
     rc = ds_sparse_factor(A);
     st->factorizations++;
@@ -68,31 +89,17 @@ static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, 
     st->wall_solve += now() - t0;
     if (rc)
       return rc;
-    double dmax = 0, xmax = 0;
+    double dmax = 0;
     for (int i = 0; i < n; i++) {
       dx[i] = -dx[i];
       dmax = fmax(dmax, fabs(dx[i]));
     }
-    for (int d = 0; d < ds_model_ndof(m); d++)
-      xmax = fmax(xmax, fabs(x[d]));
     if (!isfinite(dmax))
       return ds_error(ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "Newton increment is not finite");
     if (o->verbose)
-      ds_log(ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e  |dx| = %.3e", it, rn, dmax);
-    int conv_r = rn <= o->rtol * r1 || rn <= o->atol;
-    int conv_x = dmax <= o->xtol * (xmax + o->xscale);
-    if (conv_r && (conv_x || it > 1) && it > 1 && conv_x) {
-      *its = it - 1;
-      *res = rn;
-      return DS_OK;
-    }
-    if (conv_r && rn <= o->atol) {
-      /* exactly at equilibrium (e.g. lambda = 0): no update needed */
-      *its = it - 1;
-      *res = rn;
-      return DS_OK;
-    }
+      ds_log(ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e (ref %.3e)  |dx| = %.3e", it, rn, rref, dmax);
     ds_model_update(m, dx, 0.0);
+    prev_dmax = dmax;
   }
   return ds_error(ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "Newton did not converge in %d iterations",
                   o->maxit);
@@ -104,9 +111,11 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
   memset(st, 0, sizeof *st);
   const int n = ds_model_nfree(m);
   double *r = ds_malloc(ctx, (size_t)n, sizeof(double)), *dx = ds_malloc(ctx, (size_t)n, sizeof(double));
-  if (!r || !dx) {
+  double *rl = ds_malloc(ctx, (size_t)n, sizeof(double));
+  if (!r || !dx || !rl) {
     ds_free(ctx, r);
     ds_free(ctx, dx);
+    ds_free(ctx, rl);
     return DS_ERR_MEMORY;
   }
   const double t_start = now();
@@ -121,7 +130,7 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
     ds_model_set_lambda(m, lam + dl);
     int its = 0, fk = 0;
     double res = 0;
-    int nrc = newton(ctx, m, o, r, dx, &its, &res, st, &fk);
+    int nrc = newton(ctx, m, o, r, rl, dx, &its, &res, st, &fk);
     if (nrc < 0 && nrc != DS_ERR_INPUT) {
       rc = nrc;
       break;
@@ -174,5 +183,6 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
   st->wall_total = now() - t_start;
   ds_free(ctx, r);
   ds_free(ctx, dx);
+  ds_free(ctx, rl);
   return rc;
 }

@@ -6,8 +6,10 @@
  * sub-step (Newton not converged, a point outside the model's domain, a singular block, NaN) is
  * undone and retried with half the increment, at most max_cuts times in a row; after a sub-step
  * that converged in few iterations the increment grows again (never past the next target).
- * Newton convergence: ||r||_2 <= rtol ||r_1||_2 (r_1: residual at the first iteration of the
- * sub-step) or ||r||_2 <= atol, together with ||dx||_inf <= xtol (max |x| + xscale).
+ * Newton convergence: ||r||_2 <= rtol rref (rref = max(||r_1||, lambda_end ||dr/dlambda||)) or
+ * ||r||_2 <= atol, together with ||dx||_inf <= xtol (max |x| + xscale); or, when the residual sits
+ * on its round-off floor eps |K| |x| above rtol rref, an increment below 1e-3 xtol (max|x|+xscale)
+ * with ||r|| <= sqrt(rtol) rref.
  */
 #pragma once
 #include "ctx.h"

@@ -1,0 +1,807 @@
+/* runtime/case.c: scene files -> mesh + model + solver + monitors + output, and the `deshell run` driver.
+ *
+ * Every key is declared once in KEYS (type and one line of help); unknown keys are rejected with
+ * the closest valid one, values are validated by the typed getters (errors name file, line, key).
+ * The kernel variant is the leanest that covers the scene: flat meshes select the b = 0 kernels,
+ * scenes without voltage the field-free ones; the run prints the kernel it uses.
+ */
+#include "case.h"
+#include "kernels.h"
+#include "mesh.h"
+#include "model.h"
+#include "output.h"
+#include "solve.h"
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#define MAXMON 32
+#define MAXSEC 64
+
+static const ds_keyspec KEYS[] = {
+    {"mesh.generator", DS_KEY_CHOICE, "rectangle | arc | sphere | file (default rectangle)"},
+    {"mesh.file", DS_KEY_STRING, "Gmsh .msh or .geo file (generator = file), relative to the case file"},
+    {"mesh.nx", DS_KEY_INT, "cells along x / theta (rectangle, arc)"},
+    {"mesh.ny", DS_KEY_INT, "cells along y / z (rectangle, arc)"},
+    {"mesh.n", DS_KEY_INT, "element edges along a quarter circle (sphere)"},
+    {"mesh.part", DS_KEY_CHOICE, "quarter | half | full hemisphere (sphere)"},
+    {"mesh.pattern", DS_KEY_CHOICE, "right | left | alternate | crossed cell split"},
+    {"mesh.size", DS_KEY_DOUBLE, "Gmsh Mesh.MeshSizeMax for .geo files [m]"},
+    {"mesh.options", DS_KEY_STRING, "extra reader options (see ds_mesh_read_gmsh)"},
+    {"geometry.t", DS_KEY_DOUBLE, "reference thickness [m]"},
+    {"geometry.R", DS_KEY_DOUBLE, "radius of the arc / sphere midsurface [m]"},
+    {"geometry.a", DS_KEY_DOUBLE, "half chord of the arc [m]"},
+    {"geometry.h", DS_KEY_DOUBLE, "height of the arc along z [m]"},
+    {"geometry.lx", DS_KEY_DOUBLE, "rectangle length along x [m]"},
+    {"geometry.ly", DS_KEY_DOUBLE, "rectangle width along y [m]"},
+    {"geometry.x0", DS_KEY_DOUBLE, "rectangle origin x [m] (default 0)"},
+    {"geometry.y0", DS_KEY_DOUBLE, "rectangle origin y [m] (default 0)"},
+    {"material.law", DS_KEY_CHOICE, "neohooke | mooneyrivlin | arrudaboyce | gent | koiter"},
+    {"material.mu", DS_KEY_DOUBLE, "shear modulus [Pa]"},
+    {"material.mu1", DS_KEY_DOUBLE, "Mooney-Rivlin mu1 [Pa]"},
+    {"material.mu2", DS_KEY_DOUBLE, "Mooney-Rivlin mu2 [Pa]"},
+    {"material.N", DS_KEY_DOUBLE, "Arruda-Boyce chain segments (> 1)"},
+    {"material.Jm", DS_KEY_DOUBLE, "Gent locking parameter (> 0)"},
+    {"material.E", DS_KEY_DOUBLE, "Young's modulus of the Koiter law [Pa]"},
+    {"material.nu", DS_KEY_DOUBLE, "Poisson's ratio of the Koiter law"},
+    {"material.eps", DS_KEY_DOUBLE, "permittivity [F/m] (default 4e-11)"},
+    {"material.density", DS_KEY_DOUBLE, "mass density [kg/m^3]"},
+    {"material.prestretch", DS_KEY_DOUBLE_LIST, "pre-stretch lp1, lp2 along prestretch_dir and its in-plane normal"},
+    {"material.prestretch_dir", DS_KEY_DOUBLE_LIST, "pre-stretch direction d1 (default 1,0,0)"},
+    {"model.shell", DS_KEY_CHOICE, "hhj (3D-stretch shell or Koiter) | kl (Kirchhoff-Love comparison model)"},
+    {"model.K", DS_KEY_INT, "terms of the thickness stretch and pressure expansions (default 2)"},
+    {"model.KE", DS_KEY_INT, "terms of the coupled field expansion (default 1)"},
+    {"model.efield", DS_KEY_CHOICE, "none | constant | uncoupled | uncoupled_linear | coupled"},
+    {"model.kinematics", DS_KEY_CHOICE, "exact | truncated"},
+    {"model.membrane", DS_KEY_CHOICE, "regge | plain"},
+    {"model.edge_measure", DS_KEY_CHOICE, "weighted | plain"},
+    {"model.nxi", DS_KEY_INT, "thickness Gauss points (default K + 3)"},
+    {"model.order", DS_KEY_INT, "element order k (1..4, default 2)"},
+    {"model.qdeg", DS_KEY_INT, "triangle quadrature degree (default 2k + 2)"},
+    {"bc.*.type", DS_KEY_CHOICE, "clamped | simple | symmetry | fix | free"},
+    {"bc.*.label", DS_KEY_STRING, "edge label the condition acts on"},
+    {"bc.*.point", DS_KEY_DOUBLE_LIST, "point constraint at the nearest node: x, y, z [m]"},
+    {"bc.*.axis", DS_KEY_CHOICE, "x | y | z: normal of the symmetry plane"},
+    {"bc.*.ux", DS_KEY_DOUBLE, "prescribed u_x per unit load factor [m] (fix)"},
+    {"bc.*.uy", DS_KEY_DOUBLE, "prescribed u_y [m] (fix)"},
+    {"bc.*.uz", DS_KEY_DOUBLE, "prescribed u_z [m] (fix)"},
+    {"bc.*.alpha", DS_KEY_CHOICE, "free | fixed: the edge rotation (fix)"},
+    {"load.V", DS_KEY_DOUBLE, "voltage at load factor 1 [V] (all elements)"},
+    {"load.gravity", DS_KEY_DOUBLE_LIST, "gravity vector gx, gy, gz [m/s^2] (mass rho t / det F_p)"},
+    {"force.*.type", DS_KEY_CHOICE, "point | edge | moment | surface"},
+    {"force.*.label", DS_KEY_STRING, "edge label (edge, moment)"},
+    {"force.*.point", DS_KEY_DOUBLE_LIST, "point of a point force [m]"},
+    {"force.*.value", DS_KEY_DOUBLE_LIST, "force [N], line force [N/m], surface load [N/m^2] (3 comps) or moment [N]"},
+    {"voltage.*.label", DS_KEY_STRING, "element region label"},
+    {"voltage.*.V", DS_KEY_DOUBLE, "voltage of the region at load factor 1 [V]"},
+    {"solver.steps", DS_KEY_INT, "load levels (default 10)"},
+    {"solver.lambda", DS_KEY_DOUBLE, "final load factor (default 1)"},
+    {"solver.rtol", DS_KEY_DOUBLE, "relative residual tolerance (default 1e-9)"},
+    {"solver.atol", DS_KEY_DOUBLE, "absolute residual tolerance [N] (default 1e-13)"},
+    {"solver.xtol", DS_KEY_DOUBLE, "relative increment tolerance (default 1e-9)"},
+    {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
+    {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
+    {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting)"},
+    {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
+    {"monitor.*.label", DS_KEY_STRING, "edge label (edge_mean, edge_max)"},
+    {"monitor.*.point", DS_KEY_DOUBLE_LIST, "reference point (point) [m]"},
+    {"monitor.*.comp", DS_KEY_CHOICE, "ux | uy | uz | ur (spherical radial) | urho (cylindrical radial) | lam"},
+    {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only)"},
+    {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},
+};
+
+const ds_keyspec *ds_case_keys(int *n)
+{
+  *n = (int)(sizeof KEYS / sizeof KEYS[0]);
+  return KEYS;
+}
+
+typedef struct monitor {
+  char name[64];
+  int type; /* 0 point, 1 edge mean, 2 edge max */
+  const ds_mesh_label *label;
+  double point[3];
+  int comp;
+} monitor;
+
+struct ds_case {
+  ds_ctx *ctx;
+  ds_params *p;
+  char *path;
+  ds_mesh *mesh;
+  ds_model *model;
+  ds_thick_opts topt;
+  double prm[8];
+  char law[32];
+  ds_prestretch pre;
+  int has_pre;
+  ds_solver_opts sopt;
+  int nmon;
+  monitor mon[MAXMON];
+  double Vmax;
+  int every;
+  double t;
+};
+
+void ds_case_destroy(ds_case **cp)
+{
+  if (!cp || !*cp)
+    return;
+  ds_case *c = *cp;
+  ds_model_destroy(&c->model);
+  ds_mesh_destroy(&c->mesh);
+  ds_params_destroy(&c->p);
+  ds_free(c->ctx, c->path);
+  ds_free(c->ctx, c);
+  *cp = NULL;
+}
+
+/* distinct NAMEs of sections "prefix.NAME" in insertion order */
+static int sections(const ds_params *p, const char *prefix, char names[][64], int nmax)
+{
+  int n = 0;
+  size_t lp = strlen(prefix);
+  for (int i = 0; i < ds_params_count(p); i++) {
+    const char *sec, *key, *val, *org;
+    int eff;
+    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
+    if (strncmp(sec, prefix, lp) || sec[lp] != '.')
+      continue;
+    const char *nm = sec + lp + 1;
+    int found = 0;
+    for (int j = 0; j < n; j++)
+      found |= !strcmp(names[j], nm);
+    if (!found && n < nmax)
+      snprintf(names[n++], 64, "%s", nm);
+  }
+  return n;
+}
+
+static int need_label(ds_case *c, const char *key, int dim, const ds_mesh_label **out)
+{
+  const char *nm;
+  DS_CALL(c->ctx, ds_params_get_string(c->ctx, c->p, key, NULL, 0, &nm));
+  const ds_mesh_label *l = ds_mesh_label_find(c->mesh, nm);
+  if (!l)
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%s' does not exist in the mesh %s", nm,
+                           c->mesh->source);
+  if (l->dim != dim)
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%s' is a set of %s, not of %s", nm,
+                           l->dim == DS_MESH_EDGES ? "edges" : "elements", dim == DS_MESH_EDGES ? "edges" : "elements");
+  *out = l;
+  return DS_OK;
+}
+
+static int get3(ds_case *c, const char *key, double *v)
+{
+  int n;
+  DS_CALL(c->ctx, ds_params_get_double_list(c->ctx, c->p, key, -INFINITY, INFINITY, 0, 3, v, &n));
+  if (n != 3)
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "expected 3 numbers, got %d", n);
+  return DS_OK;
+}
+
+static int build_mesh(ds_case *c, int k)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  static const char *const gens[] = {"rectangle", "arc", "sphere", "file", NULL};
+  static const char *const pats[] = {"right", "left", "alternate", "crossed", NULL};
+  int gen, pat;
+  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.generator", "rectangle", DS_PARAM_DEFAULT, gens, &gen));
+  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.pattern", "right", DS_PARAM_DEFAULT, pats, &pat));
+  if (gen == 0) {
+    double lx, ly, x0, y0;
+    int nx, ny;
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.lx", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &lx));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.ly", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &ly));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.x0", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &x0));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.y0", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &y0));
+    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.nx", 4, 1, 100000, DS_PARAM_DEFAULT, &nx));
+    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.ny", 4, 1, 100000, DS_PARAM_DEFAULT, &ny));
+    DS_CALL(ctx, ds_mesh_rectangle_ex(ctx, k, x0, x0 + lx, y0, y0 + ly, nx, ny, pat, &c->mesh));
+  } else if (gen == 1) {
+    double R, a, h;
+    int nx, ny;
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.R", 0.02, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &R));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.a", 0.01, 0, R, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &a));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.h", 0.01, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &h));
+    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.nx", 8, 1, 100000, DS_PARAM_DEFAULT, &nx));
+    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.ny", 4, 1, 100000, DS_PARAM_DEFAULT, &ny));
+    DS_CALL(ctx, ds_mesh_arc_ex(ctx, k, R, a, h, nx, ny, pat, &c->mesh));
+  } else if (gen == 2) {
+    double R;
+    int n, part;
+    static const char *const parts[] = {"quarter", "half", "full", NULL};
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.R", 0.02, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &R));
+    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.n", 4, 1, 10000, DS_PARAM_DEFAULT, &n));
+    DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.part", "quarter", DS_PARAM_DEFAULT, parts, &part));
+    const int pv[3] = {DS_MESH_SPHERE_QUARTER, DS_MESH_SPHERE_HALF, DS_MESH_SPHERE_FULL};
+    DS_CALL(ctx, ds_mesh_sphere(ctx, k, R, pv[part], n, &c->mesh));
+  } else {
+    const char *file, *opts;
+    DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.file", NULL, 0, &file));
+    DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.options", "", DS_PARAM_DEFAULT, &opts));
+    char full[4096], optbuf[4096];
+    if (file[0] != '/' && c->path && strchr(c->path, '/')) {
+      int dl = (int)(strrchr(c->path, '/') - c->path);
+      snprintf(full, sizeof full, "%.*s/%s", dl, c->path, file);
+    } else {
+      snprintf(full, sizeof full, "%s", file);
+    }
+    double size = 0;
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "mesh.size", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &size));
+    if (size > 0)
+      snprintf(optbuf, sizeof optbuf, "size=%.17g %s", size, opts);
+    else
+      snprintf(optbuf, sizeof optbuf, "%s", opts);
+    int rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, &c->mesh);
+    if (rc)
+      return DS_PARAMS_ERROR(ctx, p, "mesh.file", rc, "%s", ds_ctx_message(ctx));
+  }
+  return DS_OK;
+}
+
+/* 1 if all nodes lie in one plane (relative tolerance 1e-12) */
+static int mesh_is_flat(const ds_mesh *m)
+{
+  double c[3] = {0, 0, 0}, n[3] = {0, 0, 0}, size = 0;
+  for (int i = 0; i < m->nnode; i++)
+    for (int j = 0; j < 3; j++)
+      c[j] += m->x[i][j] / m->nnode;
+  for (int e = 0; e < m->nelem; e++) {
+    const int *en = m->elem + (size_t)e * m->nloc;
+    const double *a = m->x[en[0]], *b = m->x[en[1]], *d = m->x[en[2]];
+    double u[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, v[3] = {d[0] - a[0], d[1] - a[1], d[2] - a[2]};
+    n[0] += u[1] * v[2] - u[2] * v[1];
+    n[1] += u[2] * v[0] - u[0] * v[2];
+    n[2] += u[0] * v[1] - u[1] * v[0];
+  }
+  double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+  if (!(l > 0))
+    return 0;
+  for (int i = 0; i < m->nnode; i++)
+    for (int j = 0; j < 3; j++)
+      size = fmax(size, fabs(m->x[i][j] - c[j]));
+  for (int i = 0; i < m->nnode; i++) {
+    double d = 0;
+    for (int j = 0; j < 3; j++)
+      d += (m->x[i][j] - c[j]) * n[j] / l;
+    if (fabs(d) > 1e-12 * size)
+      return 0;
+  }
+  return 1;
+}
+
+int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
+{
+  *out = NULL;
+  ds_case *c = ds_calloc(ctx, 1, sizeof *c);
+  if (!c)
+    return DS_ERR_MEMORY;
+  c->ctx = ctx;
+  int rc = ds_params_create(ctx, &c->p);
+  if (rc)
+    goto fail;
+  if (path) {
+    c->path = ds_strdup(ctx, path);
+    if (!c->path) {
+      rc = DS_ERR_MEMORY;
+      goto fail;
+    }
+    if ((rc = ds_params_read_ini(ctx, c->p, path)))
+      goto fail;
+  }
+  for (int i = 0; i < nset; i++)
+    if ((rc = ds_params_set(ctx, c->p, sets[i])))
+      goto fail;
+  if ((rc = ds_params_check_known(ctx, c->p, KEYS, (int)(sizeof KEYS / sizeof KEYS[0]))))
+    goto fail;
+  ds_params *p = c->p;
+#define CALL(x)                                                                                                  \
+  do {                                                                                                           \
+    if ((rc = (x)))                                                                                              \
+      goto fail;                                                                                                 \
+  } while (0)
+  /* ---- model ---- */
+  int k, shell, efield, kin, membrane, edgem, K, KE, nxi, qdeg, law;
+  static const char *const shells[] = {"hhj", "kl", NULL};
+  static const char *const efields[] = {"none", "constant", "uncoupled", "uncoupled_linear", "coupled", NULL};
+  static const char *const kins[] = {"exact", "truncated", NULL};
+  static const char *const membs[] = {"regge", "plain", NULL};
+  static const char *const edges[] = {"weighted", "plain", NULL};
+  static const char *const laws[] = {"neohooke", "mooneyrivlin", "arrudaboyce", "gent", "koiter", NULL};
+  CALL(ds_params_get_int(ctx, p, "model.order", 2, 1, 4, DS_PARAM_DEFAULT, &k));
+  CALL(ds_params_get_choice(ctx, p, "model.shell", "hhj", DS_PARAM_DEFAULT, shells, &shell));
+  CALL(ds_params_get_choice(ctx, p, "model.kinematics", "exact", DS_PARAM_DEFAULT, kins, &kin));
+  CALL(ds_params_get_choice(ctx, p, "model.membrane", "regge", DS_PARAM_DEFAULT, membs, &membrane));
+  CALL(ds_params_get_choice(ctx, p, "model.edge_measure", "weighted", DS_PARAM_DEFAULT, edges, &edgem));
+  CALL(ds_params_get_int(ctx, p, "model.K", 2, 1, DS_THICK_MAX_K, DS_PARAM_DEFAULT, &K));
+  CALL(ds_params_get_int(ctx, p, "model.KE", 1, 1, DS_THICK_MAX_K, DS_PARAM_DEFAULT, &KE));
+  CALL(ds_params_get_int(ctx, p, "model.nxi", 0, 1, DS_THICK_MAX_NXI, DS_PARAM_DEFAULT, &nxi));
+  CALL(ds_params_get_int(ctx, p, "model.qdeg", 0, 1, 31, DS_PARAM_DEFAULT, &qdeg));
+  CALL(ds_params_get_choice(ctx, p, "material.law", "neohooke", DS_PARAM_DEFAULT, laws, &law));
+  CALL(ds_params_get_double(ctx, p, "load.V", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &c->Vmax));
+  char vsec[MAXSEC][64];
+  int nvreg = sections(p, "voltage", vsec, MAXSEC);
+  int has_field_load = c->Vmax != 0.0 || nvreg > 0;
+  CALL(ds_params_get_choice(ctx, p, "model.efield", has_field_load ? "coupled" : "none", DS_PARAM_DEFAULT, efields,
+                            &efield));
+  if (efield == 0 && has_field_load) {
+    rc = DS_PARAMS_ERROR(ctx, p, "model.efield", DS_ERR_INPUT,
+                         "a voltage is applied (load.V or [voltage.*]) but the scene has no electric field");
+    goto fail;
+  }
+  CALL(ds_params_get_double(ctx, p, "geometry.t", 1e-3, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->t));
+  /* material constants */
+  int np = 0;
+  const int koiter = law == 4;
+  if (koiter) {
+    if (shell == 1 || efield != 0) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT,
+                           "the Koiter law is a purely elastic hhj shell (no kl model, no electric field)");
+      goto fail;
+    }
+    double E, nu;
+    CALL(ds_params_get_double(ctx, p, "material.E", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &E));
+    CALL(ds_params_get_double(ctx, p, "material.nu", 0.0, -1.0, 0.5, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &nu));
+    c->prm[np++] = c->t;
+    c->prm[np++] = E;
+    c->prm[np++] = nu;
+  } else {
+    const char *pn[4][2] = {{"material.mu", NULL}, {"material.mu1", "material.mu2"}, {"material.mu", "material.N"},
+                            {"material.mu", "material.Jm"}};
+    for (int j = 0; j < 2 && pn[law][j]; j++) {
+      double lo = 0;
+      if (!strcmp(pn[law][j], "material.N"))
+        lo = 1.0;
+      if (!strcmp(pn[law][j], "material.mu2"))
+        CALL(ds_params_get_double(ctx, p, pn[law][j], 0, 0, INFINITY, 0, &c->prm[np]));
+      else
+        CALL(ds_params_get_double(ctx, p, pn[law][j], 0, lo, INFINITY, DS_PARAM_LO_OPEN, &c->prm[np]));
+      np++;
+    }
+    if (law == 1 && c->prm[0] + c->prm[1] <= 0) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.mu1", DS_ERR_INPUT, "mu1 + mu2 must be > 0");
+      goto fail;
+    }
+    if (efield != 0) {
+      double eps;
+      CALL(ds_params_get_double(ctx, p, "material.eps", 4e-11, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &eps));
+      c->prm[np++] = eps;
+    }
+  }
+  snprintf(c->law, sizeof c->law, "%s", laws[law]);
+  /* pre-stretch */
+  if (ds_params_has(p, "material.prestretch")) {
+    double v[3];
+    int n;
+    CALL(ds_params_get_double_list(ctx, p, "material.prestretch", 0, INFINITY, DS_PARAM_LO_OPEN, 2, v, &n));
+    if (n != 2) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch", DS_ERR_INPUT, "expected two stretches lp1, lp2");
+      goto fail;
+    }
+    double d[3] = {1, 0, 0};
+    if (ds_params_has(p, "material.prestretch_dir"))
+      CALL(get3(c, "material.prestretch_dir", d));
+    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(l > 0)) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
+      goto fail;
+    }
+    c->has_pre = 1;
+    c->pre.lp1 = v[0];
+    c->pre.lp2 = v[1];
+    for (int i = 0; i < 3; i++)
+      c->pre.d1[i] = d[i] / l;
+  }
+  /* ---- mesh ---- */
+  CALL(build_mesh(c, k));
+  int flat = mesh_is_flat(c->mesh);
+  if (c->has_pre) {
+    if (!flat) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch", DS_ERR_INPUT, "pre-stretch needs a flat reference surface");
+      goto fail;
+    }
+    /* d2 = n x d1 with the mesh normal */
+    double A[6], X[3], th[2] = {1.0 / 3.0, 1.0 / 3.0};
+    ds_mesh_eval(c->mesh, 0, th, X, A);
+    double n[3] = {A[1] * A[5] - A[2] * A[4], A[2] * A[3] - A[0] * A[5], A[0] * A[4] - A[1] * A[3]};
+    double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double *d1 = c->pre.d1, dn = (d1[0] * n[0] + d1[1] * n[1] + d1[2] * n[2]) / ln;
+    if (fabs(dn) > 1e-8) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "direction is not in the membrane plane");
+      goto fail;
+    }
+    c->pre.d2[0] = (n[1] * d1[2] - n[2] * d1[1]) / ln;
+    c->pre.d2[1] = (n[2] * d1[0] - n[0] * d1[2]) / ln;
+    c->pre.d2[2] = (n[0] * d1[1] - n[1] * d1[0]) / ln;
+  }
+  ds_thick_opts to = {koiter ? DS_MODEL_KOITER : shell == 1 ? DS_MODEL_KL : DS_MODEL_SHELL, c->law, K, KE, efield,
+                      kin, nxi, flat, c->has_pre, c->t, c->prm, np};
+  c->topt = to;
+  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL};
+  CALL(ds_model_create(ctx, c->mesh, &mo, &c->model));
+  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
+         ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,
+         membrane ? "plain" : "Regge", edgem ? "plain" : "weighted");
+  /* ---- boundary conditions ---- */
+  char secs[MAXSEC][64];
+  int nb = sections(p, "bc", secs, MAXSEC);
+  for (int b = 0; b < nb; b++) {
+    char key[160];
+    static const char *const types[] = {"clamped", "simple", "symmetry", "fix", "free", NULL};
+    static const char *const axes[] = {"x", "y", "z", NULL};
+    static const char *const alph[] = {"free", "fixed", NULL};
+    const int tmap[5] = {DS_BC_CLAMPED, DS_BC_SIMPLE, DS_BC_SYMMETRY, DS_BC_FIX, DS_BC_FREE};
+    ds_bc bc;
+    memset(&bc, 0, sizeof bc);
+    int t;
+    snprintf(key, sizeof key, "bc.%s.type", secs[b]);
+    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, types, &t));
+    bc.type = tmap[t];
+    bc.name = secs[b];
+    snprintf(key, sizeof key, "bc.%s.point", secs[b]);
+    if (ds_params_has(p, key)) {
+      bc.has_point = 1;
+      CALL(get3(c, key, bc.point));
+    } else {
+      snprintf(key, sizeof key, "bc.%s.label", secs[b]);
+      CALL(need_label(c, key, DS_MESH_EDGES, &bc.label));
+    }
+    if (bc.type == DS_BC_SYMMETRY) {
+      snprintf(key, sizeof key, "bc.%s.axis", secs[b]);
+      CALL(ds_params_get_choice(ctx, p, key, NULL, 0, axes, &bc.mask));
+    }
+    if (bc.type == DS_BC_FIX) {
+      const char *cn[3] = {"ux", "uy", "uz"};
+      for (int i = 0; i < 3; i++) {
+        snprintf(key, sizeof key, "bc.%s.%s", secs[b], cn[i]);
+        if (ds_params_has(p, key)) {
+          bc.mask |= 1 << i;
+          CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &bc.value[i]));
+        }
+      }
+      int a;
+      snprintf(key, sizeof key, "bc.%s.alpha", secs[b]);
+      CALL(ds_params_get_choice(ctx, p, key, "free", DS_PARAM_DEFAULT, alph, &a));
+      bc.fix_alpha = a;
+      if (!bc.mask && !bc.fix_alpha) {
+        rc = DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT, "bc '%s' of type fix constrains nothing (give ux, uy or uz)",
+                             secs[b]);
+        goto fail;
+      }
+    }
+    CALL(ds_model_add_bc(c->model, &bc));
+  }
+  /* ---- loads ---- */
+  nb = sections(p, "force", secs, MAXSEC);
+  for (int b = 0; b < nb; b++) {
+    char key[160];
+    static const char *const types[] = {"point", "edge", "moment", "surface", NULL};
+    ds_load ld;
+    memset(&ld, 0, sizeof ld);
+    snprintf(key, sizeof key, "force.%s.type", secs[b]);
+    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, types, &ld.type));
+    snprintf(key, sizeof key, "force.%s.value", secs[b]);
+    if (ld.type == DS_LOAD_EDGE_MOMENT) {
+      int n;
+      CALL(ds_params_get_double_list(ctx, p, key, -INFINITY, INFINITY, 0, 1, &ld.value, &n));
+    } else {
+      CALL(get3(c, key, ld.vec));
+    }
+    if (ld.type == DS_LOAD_POINT) {
+      snprintf(key, sizeof key, "force.%s.point", secs[b]);
+      CALL(get3(c, key, ld.point));
+    } else if (ld.type != DS_LOAD_SURFACE) {
+      snprintf(key, sizeof key, "force.%s.label", secs[b]);
+      CALL(need_label(c, key, DS_MESH_EDGES, &ld.label));
+    }
+    CALL(ds_model_add_load(c->model, &ld));
+  }
+  if (ds_params_has(p, "load.gravity")) {
+    double g[3], rho;
+    CALL(get3(c, "load.gravity", g));
+    CALL(ds_params_get_double(ctx, p, "material.density", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &rho));
+    double mass = rho * c->t / (c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0);
+    ds_load ld = {DS_LOAD_SURFACE, NULL, {0, 0, 0}, {mass * g[0], mass * g[1], mass * g[2]}, 0};
+    CALL(ds_model_add_load(c->model, &ld));
+  }
+  CALL(ds_model_set_voltage(c->model, NULL, c->Vmax));
+  for (int b = 0; b < nvreg; b++) {
+    char key[160];
+    const ds_mesh_label *reg;
+    double V;
+    snprintf(key, sizeof key, "voltage.%s.label", vsec[b]);
+    CALL(need_label(c, key, DS_MESH_ELEMENTS, &reg));
+    snprintf(key, sizeof key, "voltage.%s.V", vsec[b]);
+    CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &V));
+    CALL(ds_model_set_voltage(c->model, reg, V));
+  }
+  /* ---- monitors ---- */
+  c->nmon = sections(p, "monitor", secs, MAXMON);
+  for (int b = 0; b < c->nmon; b++) {
+    char key[160];
+    static const char *const types[] = {"point", "edge_mean", "edge_max", NULL};
+    static const char *const comps[] = {"ux", "uy", "uz", "ur", "urho", "lam", NULL};
+    monitor *mn = &c->mon[b];
+    snprintf(mn->name, sizeof mn->name, "%s", secs[b]);
+    snprintf(key, sizeof key, "monitor.%s.type", secs[b]);
+    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, types, &mn->type));
+    snprintf(key, sizeof key, "monitor.%s.comp", secs[b]);
+    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, comps, &mn->comp));
+    if (mn->type == 0) {
+      snprintf(key, sizeof key, "monitor.%s.point", secs[b]);
+      CALL(get3(c, key, mn->point));
+    } else {
+      if (mn->comp == 5) {
+        rc = DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT, "comp lam is available for point monitors only");
+        goto fail;
+      }
+      snprintf(key, sizeof key, "monitor.%s.label", secs[b]);
+      CALL(need_label(c, key, DS_MESH_EDGES, &mn->label));
+    }
+  }
+  /* ---- solver and output ---- */
+  ds_solver_opts_default(&c->sopt);
+  static const char *const methods[] = {"load", NULL};
+  int method;
+  CALL(ds_params_get_choice(ctx, p, "solver.method", "load", DS_PARAM_DEFAULT, methods, &method));
+  CALL(ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.nsteps));
+  CALL(ds_params_get_double(ctx, p, "solver.lambda", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
+                            &c->sopt.lambda_end));
+  CALL(ds_params_get_double(ctx, p, "solver.rtol", 1e-9, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->sopt.rtol));
+  CALL(ds_params_get_double(ctx, p, "solver.atol", 1e-13, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.atol));
+  CALL(ds_params_get_double(ctx, p, "solver.xtol", 1e-9, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->sopt.xtol));
+  CALL(ds_params_get_int(ctx, p, "solver.maxit", 25, 1, 1000, DS_PARAM_DEFAULT, &c->sopt.maxit));
+  CALL(ds_params_get_int(ctx, p, "solver.max_cuts", 10, 0, 60, DS_PARAM_DEFAULT, &c->sopt.max_cuts));
+  CALL(ds_params_get_int(ctx, p, "output.every", 1, 0, 1000000, DS_PARAM_DEFAULT, &c->every));
+  CALL(ds_params_get_bool(ctx, p, "output.verbose", 0, DS_PARAM_DEFAULT, &c->sopt.verbose));
+  /* dof scale for the increment test: the mesh size */
+  {
+    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+    for (int i = 0; i < c->mesh->nnode; i++)
+      for (int j = 0; j < 3; j++) {
+        lo[j] = fmin(lo[j], c->mesh->x[i][j]);
+        hi[j] = fmax(hi[j], c->mesh->x[i][j]);
+      }
+    c->sopt.xscale = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+  }
+  CALL(ds_model_setup(c->model));
+#undef CALL
+  *out = c;
+  return DS_OK;
+fail:
+  ds_case_destroy(&c);
+  return rc;
+}
+
+/* ---- run driver --------------------------------------------------------------------------- */
+
+typedef struct runstate {
+  ds_case *c;
+  ds_output *out;
+  double *mon;
+  double t0;
+  int level;
+  /* output mesh: linear sub-triangles (k != 2) or Triangle_6 (k = 2) */
+  ds_output_mesh om;
+  int *conn;
+  int nsub;          /* output cells per element */
+  double *u, *cellbuf;
+} runstate;
+
+static double wall(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int eval_monitors(ds_case *c, double *v)
+{
+  for (int i = 0; i < c->nmon; i++) {
+    monitor *mn = &c->mon[i];
+    if (mn->type == 0)
+      DS_CALL(c->ctx, ds_model_point_value(c->model, mn->point, mn->comp, &v[i]));
+    else if (mn->type == 1)
+      DS_CALL(c->ctx, ds_model_edge_mean(c->model, mn->label, mn->comp, &v[i]));
+    else
+      DS_CALL(c->ctx, ds_model_edge_max(c->model, mn->label, mn->comp, &v[i]));
+  }
+  return DS_OK;
+}
+
+/* node index of lattice point (i, j) (Gmsh node order of a P^k triangle) */
+static int lattice_node(int k, int i, int j)
+{
+  double th[64 * 2];
+  int nl = ds_mesh_ref_nodes(k, th);
+  for (int a = 0; a < nl; a++)
+    if ((int)lround(th[2 * a] * k) == i && (int)lround(th[2 * a + 1] * k) == j)
+      return a;
+  return -1;
+}
+
+static int make_output_mesh(runstate *s)
+{
+  const ds_mesh *m = s->c->mesh;
+  const int k = m->order;
+  ds_ctx *ctx = s->c->ctx;
+  if (k == 1 || k == 2) {
+    s->nsub = 1;
+    s->conn = ds_malloc(ctx, (size_t)m->nelem * m->nloc, sizeof(int));
+    if (!s->conn)
+      return DS_ERR_MEMORY;
+    memcpy(s->conn, m->elem, sizeof(int) * m->nelem * m->nloc);
+    s->om.npe = m->nloc;
+  } else {
+    s->nsub = k * k;
+    s->conn = ds_malloc(ctx, (size_t)m->nelem * s->nsub * 3, sizeof(int));
+    if (!s->conn)
+      return DS_ERR_MEMORY;
+    int idx[9][9];
+    for (int i = 0; i <= k; i++)
+      for (int j = 0; i + j <= k; j++)
+        idx[i][j] = lattice_node(k, i, j);
+    for (int e = 0; e < m->nelem; e++) {
+      const int *en = m->elem + (size_t)e * m->nloc;
+      int *cc = s->conn + (size_t)e * s->nsub * 3, n = 0;
+      for (int i = 0; i < k; i++)
+        for (int j = 0; i + j < k; j++) {
+          cc[3 * n] = en[idx[i][j]];
+          cc[3 * n + 1] = en[idx[i + 1][j]];
+          cc[3 * n + 2] = en[idx[i][j + 1]];
+          n++;
+          if (i + j + 1 < k) {
+            cc[3 * n] = en[idx[i + 1][j]];
+            cc[3 * n + 1] = en[idx[i + 1][j + 1]];
+            cc[3 * n + 2] = en[idx[i][j + 1]];
+            n++;
+          }
+        }
+    }
+    s->om.npe = 3;
+  }
+  s->om.nnode = m->nnode;
+  s->om.x = &m->x[0][0];
+  s->om.nelem = m->nelem * s->nsub;
+  s->om.conn = s->conn;
+  return DS_OK;
+}
+
+static int write_fields(runstate *s, const ds_step_info *info)
+{
+  ds_case *c = s->c;
+  const ds_mesh *m = c->mesh;
+  const double *x = ds_model_x(c->model), *Y = ds_model_Y(c->model);
+  const int nY = ds_model_nY(c->model), ne = m->nelem, ncell = ne * s->nsub;
+  for (int i = 0; i < m->nnode; i++)
+    for (int j = 0; j < 3; j++)
+      s->u[3 * i + j] = x[3 * i + j];
+  /* cell fields at element centroids: thickness stretch lam(0), field at bottom/mid/top, moments */
+  double *lam = s->cellbuf, *ebot = lam + ncell, *emid = ebot + ncell, *etop = emid + ncell, *mom = etop + ncell;
+  const ds_elem_space *S = ds_model_space(c->model);
+  const double cen[2] = {1.0 / 3.0, 1.0 / 3.0};
+  for (int e = 0; e < ne; e++) {
+    double vals[64];
+    ds_elem_eval_locals(S, Y + (size_t)e * nY, cen, vals);
+    double l0 = 1, eb = 0, em = 0, et = 0;
+    if (c->topt.model == DS_MODEL_SHELL) {
+      const int K = c->topt.K;
+      double Pm[8], Pp[8], P0[8];
+      /* Legendre at eta = -1, 0, 1 */
+      for (int i = 0; i < 8; i++) {
+        Pm[i] = (i % 2) ? -1 : 1;
+        Pp[i] = 1;
+      }
+      P0[0] = 1; P0[1] = 0; P0[2] = -0.5; P0[3] = 0; P0[4] = 0.375; P0[5] = 0; P0[6] = -0.3125; P0[7] = 0;
+      double lb = 0, lt = 0;
+      l0 = 0;
+      for (int i = 0; i < K; i++) {
+        l0 += vals[6 + i] * P0[i];
+        lb += vals[6 + i] * Pm[i];
+        lt += vals[6 + i] * Pp[i];
+      }
+      const double V = info->lambda * c->Vmax;
+      double E3b = V / c->t, E3m = V / c->t, E3t = V / c->t;
+      if (c->topt.efield == DS_EFIELD_COUPLED)
+        for (int j = 1; j <= c->topt.KE; j++) {
+          E3b += vals[6 + 2 * K + j - 1] * Pm[j];
+          E3m += vals[6 + 2 * K + j - 1] * P0[j];
+          E3t += vals[6 + 2 * K + j - 1] * Pp[j];
+        }
+      if (c->topt.efield != DS_EFIELD_NONE) {
+        eb = E3b / lb;
+        em = E3m / l0;
+        et = E3t / lt;
+      }
+    }
+    /* moments as a physical tensor sigma = sigma^{ab} A_a (x) A_b at the centroid */
+    double X[3], A[6];
+    ds_mesh_eval(m, e, cen, X, A);
+    double sg[3] = {vals[0], vals[1], vals[2]}, T[3][3];
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        T[i][j] = sg[0] * A[i] * A[j] + sg[1] * (A[i] * A[3 + j] + A[3 + i] * A[j]) + sg[2] * A[3 + i] * A[3 + j];
+    for (int sc = 0; sc < s->nsub; sc++) {
+      int cidx = e * s->nsub + sc;
+      lam[cidx] = l0;
+      ebot[cidx] = eb;
+      emid[cidx] = em;
+      etop[cidx] = et;
+      double *mm = mom + 6 * (size_t)cidx;
+      mm[0] = T[0][0]; mm[1] = T[0][1]; mm[2] = T[0][2]; mm[3] = T[1][1]; mm[4] = T[1][2]; mm[5] = T[2][2];
+    }
+  }
+  ds_output_field f[6] = {
+      {"displacement", DS_OUTPUT_NODE, 3, s->u},  {"thickness_stretch", DS_OUTPUT_CELL, 1, lam},
+      {"E_bottom", DS_OUTPUT_CELL, 1, ebot},      {"E_mid", DS_OUTPUT_CELL, 1, emid},
+      {"E_top", DS_OUTPUT_CELL, 1, etop},         {"moments", DS_OUTPUT_CELL, 6, mom},
+  };
+  return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
+                        info->wall, NULL, 6, f);
+}
+
+static int on_step(void *user, ds_model *m, const ds_step_info *info)
+{
+  (void)m;
+  runstate *s = user;
+  ds_case *c = s->c;
+  DS_CALL(c->ctx, eval_monitors(c, s->mon));
+  if (info->at_target)
+    s->level++;
+  int save = info->at_target && ((c->every > 0 && s->level % c->every == 0) || s->level == c->sopt.nsteps);
+  if (save)
+    return write_fields(s, info);
+  /* history row only */
+  return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
+                        info->wall, NULL, 0, NULL);
+}
+
+int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
+{
+  runstate s;
+  memset(&s, 0, sizeof s);
+  s.c = c;
+  int rc = make_output_mesh(&s);
+  if (rc)
+    return rc;
+  const char *names[MAXMON];
+  for (int i = 0; i < c->nmon; i++)
+    names[i] = c->mon[i].name;
+  s.mon = ds_calloc(ctx, (size_t)(c->nmon + 1), sizeof(double));
+  s.u = ds_calloc(ctx, (size_t)c->mesh->nnode * 3, sizeof(double));
+  s.cellbuf = ds_calloc(ctx, (size_t)s.om.nelem * 10, sizeof(double));
+  if (!s.mon || !s.u || !s.cellbuf) {
+    rc = DS_ERR_MEMORY;
+    goto done;
+  }
+  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, NULL, 0, &s.out);
+  if (rc)
+    goto done;
+  ds_log(ctx, DS_LOG_INFO, "mesh %s: %d elements of order %d, %d nodes; %d global dofs (%d free), %d local per element",
+         c->mesh->source, c->mesh->nelem, c->mesh->order, c->mesh->nnode, ds_model_ndof(c->model),
+         ds_model_nfree(c->model), ds_model_nY(c->model));
+  ds_solve_stats st;
+  double t0 = wall();
+  rc = ds_solve_load_path(ctx, c->model, &c->sopt, on_step, &s, &st);
+  ds_log(ctx, DS_LOG_WARN,
+         "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
+         "assembly %.3f s, factor %.3f s, solve %.3f s, total %.3f s",
+         rc == 0 ? "completed" : "stopped", st.lambda_reached, st.steps, st.cuts, st.newton_total, st.factorizations,
+         st.lu_fallbacks, st.wall_assemble, st.wall_factor, st.wall_solve, wall() - t0);
+done:;
+  int crc = ds_output_close(&s.out);
+  if (!rc)
+    rc = crc;
+  ds_free(ctx, s.mon);
+  ds_free(ctx, s.u);
+  ds_free(ctx, s.cellbuf);
+  ds_free(ctx, s.conn);
+  return rc;
+}

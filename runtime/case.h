@@ -1,0 +1,26 @@
+/* runtime/case.h: scene files (INI + --set) -> mesh, model, solver options, monitors, output; and
+ * the driver of `deshell run` (load path, history.csv, solution.h5/.xdmf).
+ *
+ * Sections (every key is declared once in the table in case.c; `deshell help run` prints it):
+ *   [mesh] [geometry] [material] [model] [bc.NAME] [load] [force.NAME] [voltage.NAME] [solver]
+ *   [monitor.NAME] [output]
+ */
+#pragma once
+#include "ctx.h"
+#include "params.h"
+
+typedef struct ds_case ds_case;
+
+/* Read a scene: path (may be NULL for --set only), nset assignments "section.key=value".
+ * Validates every key and value (errors name file, line, key) and builds mesh and model.
+ * Returns DS_OK, DS_ERR_INPUT, DS_ERR_MEMORY, ... */
+int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **c);
+void ds_case_destroy(ds_case **c);
+
+/* Run the load path, writing history.csv, solution.h5 and solution.xdmf into outdir.
+ * Returns DS_OK if the requested path completed, DS_STEP_TOO_SMALL / DS_NOT_CONVERGED (> 0) if
+ * the solver gave up (converged steps are kept in the output), or a negative error. */
+int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir);
+
+/* The key table (for help output). */
+const ds_keyspec *ds_case_keys(int *n);

@@ -8,13 +8,22 @@ F itself -- everything the element needs to chain, from one scalar kernel of the
   geom_membrane   F = (E11, E12, E22),  E_ab = (x_a . x_b - a_ab)/2
   geom_curvature  F = (k11, k12, k22),  k_ab = x_ab . N - b_ab,  N = x_1 x x_2 / |x_1 x x_2|
   geom_edge_weighted / geom_edge_plain  (edge quadrature point of element T)
-      f = snn [ s_T (theta_T - pi/2) - (theta0 - pi/2) + o alpha ]      (weighted)
+      f = snn [ s_T (theta_T - pi/2 + o alpha) - (theta0 - pi/2) ]      (weighted)
       f = snn [ theta_T - theta0 + o alpha ]                             (plain)
       tau = x_a t^a / |.|, mu_T = tau x N, nbar_p = normalised projection of nbar onto tau-perp,
       theta_T = acos(mu_T . nbar_p), s_T = mu_T . (x_a m^a)
   with t^a the parametric components of T's edge direction (counter-clockwise in T), m^a those of
   the reference unit outward co-normal, theta0 the reference angle, o = +-1 the orientation of
   the edge's alpha relative to T.
+
+Weighted measure and the hybrid rotation: the co-normal stretch s_T multiplies alpha too. Only then
+is the discrete solution independent of the frozen averaged normal nbar: with nbar off the bisector
+by phi, T's share is Theta/2 + phi and its neighbour's Theta/2 - phi, and the edge terms of both
+sides depend on phi + o alpha only, which the free alpha absorbs. (With alpha unweighted the sum of
+the two sides keeps (s_1 - s_2) phi, a step-size dependent error that grows with the rotation in
+the step; FORMULATION §6 writes alpha outside the weight.) Stationarity in alpha then makes
+s_T sigma_mm -- the moment per unit reference edge length conjugate to the deformed kink --
+continuous across the edge and equal to the applied moment on loaded edges.
 """
 import sympy as sp
 
@@ -118,8 +127,8 @@ def edge_problem(measure):
     if measure == "weighted":
         sT = sp.Symbol("sT", real=True)
         nodes.append((sT, _dot(mu, x1 * m1 + x2 * m2)))
-        F = snn * (sT * (theta - sp.pi / 2) - (th0 - sp.pi / 2) + o * alpha)
-        doc = "f = snn [ s_T (theta_T - pi/2) - (theta0 - pi/2) + o alpha ],  s_T = mu_T . (x_a m^a)"
+        F = snn * (sT * (theta - sp.pi / 2 + o * alpha) - (th0 - sp.pi / 2))
+        doc = "f = snn [ s_T (theta_T - pi/2 + o alpha) - (theta0 - pi/2) ],  s_T = mu_T . (x_a m^a)"
     else:
         F = snn * (theta - th0 + o * alpha)
         doc = "f = snn [ theta_T - theta0 + o alpha ]"

@@ -3,7 +3,7 @@
  * element-local unknowns Y = (sigma, kappa, lam_i, p_i, e_j).
  *
  *   L_T = int_T w(R_T E(u), kappa, lam, p, e) dA + int_T sigma:(kappa^h(u) - kappa) dA
- *       + int_{dT} sigma_mm ( s_T(u)(theta_T(u) - pi/2) - (theta0_T - pi/2) + o_{T,E} alpha ) ds
+ *       + int_{dT} sigma_mm ( s_T(u)(theta_T(u) - pi/2 + o_{T,E} alpha) - (theta0_T - pi/2) ) ds
  *
  * (plain edge measure: sigma_mm (theta_T - theta0_T + o alpha)). All terms are evaluated in the
  * convected coordinates theta of the reference triangle; pointwise nonlinear pieces come from

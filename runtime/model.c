@@ -545,24 +545,6 @@ int ds_model_commit(ds_model *m)
   return DS_OK;
 }
 
-int ds_model_refresh_normals(ds_model *m, double *change)
-{
-  const size_t nn = (size_t)m->nedge * m->ng * 3;
-  double *old = ds_malloc(m->ctx, nn, sizeof(double));
-  if (!old)
-    return DS_ERR_MEMORY;
-  memcpy(old, m->nbar, nn * sizeof(double));
-  int rc = average_normals(m, m->x, m->nbar, 1);
-  double c = 0;
-  for (size_t i = 0; i < nn; i++)
-    c = fmax(c, fabs(m->nbar[i] - old[i]));
-  ds_free(m->ctx, old);
-  *change = c;
-  return rc;
-}
-
-int ds_model_weighted_edges(const ds_model *m) { return m->o.edge_measure == DS_EDGE_WEIGHTED; }
-
 void ds_model_restore(ds_model *m)
 {
   memcpy(m->nbar, m->nbar0, sizeof(double) * m->nedge * m->ng * 3);

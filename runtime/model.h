@@ -101,13 +101,6 @@ void ds_model_update(ds_model *m, const double *dx, double dlam);
 /* Converged step: refresh the averaged edge normals from the current state and remember the
  * state for ds_model_restore. Returns DS_OK or DS_DOMAIN (degenerate normals). */
 int ds_model_commit(ds_model *m);
-/* Refresh the averaged edge normals from the current state without committing; *change gets the
- * largest change of a normal (radians, approximately). Used to make a converged state consistent
- * with its own averaged normals (weighted edge measure). Returns DS_OK or DS_DOMAIN. */
-int ds_model_refresh_normals(ds_model *m, double *change);
-/* 1 if the element uses the weighted edge measure (whose kink shares depend on the frozen normals). */
-int ds_model_weighted_edges(const ds_model *m);
-
 /* Return to the last committed state. */
 void ds_model_restore(ds_model *m);
 

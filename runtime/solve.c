@@ -22,8 +22,6 @@ void ds_solver_opts_default(ds_solver_opts *o)
   o->xscale = 0.0;
   o->maxit = 25;
   o->max_cuts = 10;
-  o->max_refresh = 10;
-  o->normal_tol = 1e-6;
 }
 
 static double norm2(int n, const double *v)
@@ -133,22 +131,6 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
     int its = 0, fk = 0;
     double res = 0;
     int nrc = newton(ctx, m, o, r, rl, dx, &its, &res, st, &fk);
-    /* weighted edge measure: the kink shares are weighted by the co-normal stretch of each side,
-     * so the frozen averaged normal enters the discrete equations unless it is the bisector of the
-     * converged state itself; refresh and re-solve at the same load until that holds */
-    for (int round = 0; nrc == 0 && ds_model_weighted_edges(m) && round < o->max_refresh; round++) {
-      double change = 0;
-      nrc = ds_model_refresh_normals(m, &change);
-      if (o->verbose)
-        ds_log(ctx, DS_LOG_INFO, "    normal refresh %d: change %.3e", round + 1, change);
-      if (nrc || change <= o->normal_tol)
-        break;
-      int its2 = 0;
-      nrc = newton(ctx, m, o, r, rl, dx, &its2, &res, st, &fk);
-      its += its2;
-      if (round + 1 == o->max_refresh && nrc == 0)
-        ds_log(ctx, DS_LOG_INFO, "  averaged normals still change by %.2e after %d refreshes", change, o->max_refresh);
-    }
     if (nrc < 0 && nrc != DS_ERR_INPUT) {
       rc = nrc;
       break;

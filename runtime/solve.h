@@ -10,9 +10,7 @@
  * ||r||_2 <= atol, together with ||dx||_inf <= xtol (max |x| + xscale); or, when the residual sits
  * on its round-off floor eps |K| |x| above rtol rref, an increment below 1e-3 xtol (max|x|+xscale)
  * with ||r|| <= sqrt(rtol) rref.
- * Weighted edge measure: a converged sub-step is made consistent with its own averaged edge
- * normals (refresh, re-solve at the same load, until the normals change by < normal_tol), which
- * removes the dependence of the weighted kink shares on the step size.
+
  */
 #pragma once
 #include "ctx.h"
@@ -28,8 +26,6 @@ typedef struct ds_solver_opts {
   int maxit;           /* Newton iterations per sub-step (default 25) */
   int max_cuts;        /* successive step halvings before giving up (default 10) */
   int verbose;         /* log every Newton iteration */
-  int max_refresh;     /* weighted edge measure: normal refreshes per step (default 10) */
-  double normal_tol;   /* ... until the averaged normals change by less than this (default 1e-6) */
 } ds_solver_opts;
 
 void ds_solver_opts_default(ds_solver_opts *o);

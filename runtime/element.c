@@ -22,7 +22,11 @@
 #include <math.h>
 #include <string.h>
 
-#define MAXF 40          /* local fields (6 + thickness) */
+#define MAXF 40          /* local fields (6 + thickness); also >= 15 rows of scratch */
+
+extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, const int *k, const double *alpha,
+                   const double *a, const int *lda, const double *b, const int *ldb, const double *beta, double *c,
+                   const int *ldc);
 #define NGEOM_IN 18
 
 struct ds_elem_space {
@@ -53,7 +57,8 @@ struct ds_elem_work {
   double *GE;      /* [ns][3] */
   double *yq;      /* [nunk] */
   double *gq, *Hq, *gVq;
-  double *tmp;     /* [3nk][MAXF] scratch */
+  double *tmp;     /* [max(15, MAXF)][3nk] scratch */
+  double *JEu;     /* [3ns][3nk] dE_s/du */
 };
 
 static int nd_of(int k) { return k * (k + 1) / 2; }
@@ -208,7 +213,8 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Hq = ds_malloc(ctx, (size_t)nunk * nunk, sizeof(double));
   w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
-  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp) {
+  w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
+  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -231,6 +237,7 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->Hq);
   ds_free(ctx, w->gVq);
   ds_free(ctx, w->tmp);
+  ds_free(ctx, w->JEu);
   ds_free(ctx, w);
   *wp = NULL;
 }
@@ -471,27 +478,22 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         w->JE[(3 * s + c) * 6 + j] = out[1 + 9 + dsk_sym_index(9, j, 6 + c)];
     }
   }
-  /* dE_R(q)/du = sum_s Pi[q,s] dE_s/du, dE_s/du_{a,i} = JE[s,c,(alpha,i)] dN_a/dtheta_alpha */
+  /* dE_R(q)/du = sum_s Pi[q,s] dE_s/du, dE_s/du_{a,i} = JE[s,c,(alpha,i)] dN_a/dtheta_alpha:
+   * JEu [3ns][nu] then dER [3nq][nu] = Pi [3nq][3ns] JEu (one BLAS product) */
   if (wantr) {
-    memset(w->dER, 0, sizeof(double) * 3 * nq * nu);
     for (int s = 0; s < ns; s++) {
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
       for (int cp = 0; cp < 3; cp++) {
         const double *J = w->JE + (3 * s + cp) * 6;
-        /* dE_s,cp / du_{a,i} */
+        double *row = w->JEu + (size_t)(3 * s + cp) * nu;
         for (int a = 0; a < nk; a++)
-          for (int i = 0; i < 3; i++) {
-            double v = J[i] * d1[2 * a] + J[3 + i] * d1[2 * a + 1];
-            if (v == 0.0)
-              continue;
-            for (int qc = 0; qc < 3 * nq; qc++) {
-              double p = S->Pi[(size_t)qc * 3 * ns + 3 * s + cp];
-              if (p != 0.0)
-                w->dER[(size_t)qc * nu + 3 * a + i] += p * v;
-            }
-          }
+          for (int i = 0; i < 3; i++)
+            row[3 * a + i] = J[i] * d1[2 * a] + J[3 + i] * d1[2 * a + 1];
       }
     }
+    const int m3q = 3 * nq, k3s = 3 * ns;
+    const double one = 1.0, zero = 0.0;
+    dgemm_("N", "N", &nu, &m3q, &k3s, &one, w->JEu, &nu, S->Pi, &k3s, &zero, w->dER, &nu);
     memset(w->GE, 0, sizeof(double) * 3 * ns);
   }
 
@@ -551,22 +553,17 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       if (wantK) {
         const double *H = w->Hq;
         const double *dE = w->dER + (size_t)3 * q * nu;
-        /* KUU += dE^T H_EE dE */
+        /* KUU += dE^T (W H_EE) dE, via T = W H_EE dE [3][nu] */
+        double *T = w->tmp;
         for (int c = 0; c < 3; c++)
-          for (int d = 0; d < 3; d++) {
-            double h = W * H[c * nf + d];
-            if (h == 0.0)
-              continue;
-            for (int i = 0; i < nu; i++) {
-              double vi = h * dE[c * nu + i];
-              if (vi == 0.0)
-                continue;
-              double *row = o->KUU + (size_t)i * nU;
-              const double *dd = dE + d * nu;
-              for (int j = 0; j < nu; j++)
-                row[j] += vi * dd[j];
-            }
-          }
+          for (int j = 0; j < nu; j++)
+            T[c * nu + j] = W * (H[c * nf] * dE[j] + H[c * nf + 1] * dE[nu + j] + H[c * nf + 2] * dE[2 * nu + j]);
+        for (int i = 0; i < nu; i++) {
+          const double e0 = dE[i], e1 = dE[nu + i], e2 = dE[2 * nu + i];
+          double *row = o->KUU + (size_t)i * nU;
+          for (int j = 0; j < nu; j++)
+            row[j] += e0 * T[j] + e1 * T[nu + j] + e2 * T[2 * nu + j];
+        }
         /* KUY (E, f) and KYY */
         for (int i = 0; i < nu; i++)
           for (int f = 3; f < nf; f++) {
@@ -637,22 +634,35 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           }
         }
         if (wantK) {
-          /* KUU += B^T H_xx B (same component blocks couple all components through N) */
+          /* KUU += B^T H_xx B: Hx [15][15] dense, T [(v,i)][(b,j)] = sum_u Hx[3v+i][3u+j] B_u(b),
+           * then K[(a,i)][(b,j)] += sum_v B_v(a) T[(v,i)][(b,j)] */
+          double Hx[15][15], Bv[5][64];
+          for (int r = 0; r < 15; r++)
+            for (int c2 = r; c2 < 15; c2++)
+              Hx[r][c2] = Hx[c2][r] = out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, r, c2)];
+          for (int v = 0; v < 5; v++)
+            for (int a2 = 0; a2 < nk; a2++)
+              Bv[v][a2] = BV(v, a2);
+          double *T = w->tmp; /* [15][nu] */
+          for (int r = 0; r < 15; r++)
+            for (int b2 = 0; b2 < nk; b2++)
+              for (int j = 0; j < 3; j++) {
+                double sum = 0;
+                for (int u2 = 0; u2 < 5; u2++)
+                  sum += Hx[r][3 * u2 + j] * Bv[u2][b2];
+                T[r * nu + 3 * b2 + j] = sum;
+              }
           for (int a2 = 0; a2 < nk; a2++)
             for (int i = 0; i < 3; i++) {
               double *row = o->KUU + (size_t)(3 * a2 + i) * nU;
-              for (int b2 = 0; b2 < nk; b2++)
-                for (int j = 0; j < 3; j++) {
-                  double s = 0;
-                  for (int v = 0; v < 5; v++) {
-                    double bv = BV(v, a2);
-                    if (bv == 0.0)
-                      continue;
-                    for (int u2 = 0; u2 < 5; u2++)
-                      s += bv * out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 3 * u2 + j)] * BV(u2, b2);
-                  }
-                  row[3 * b2 + j] += s;
-                }
+              for (int v = 0; v < 5; v++) {
+                const double bv = Bv[v][a2];
+                if (bv == 0.0)
+                  continue;
+                const double *Tr = T + (3 * v + i) * nu;
+                for (int j = 0; j < nu; j++)
+                  row[j] += bv * Tr[j];
+              }
             }
           /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j */
           for (int a2 = 0; a2 < nk; a2++)

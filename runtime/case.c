@@ -127,6 +127,8 @@ struct ds_case {
   double t;
 };
 
+struct ds_model *ds_case_model(ds_case *c) { return c->model; }
+
 void ds_case_destroy(ds_case **cp)
 {
   if (!cp || !*cp)

@@ -22,5 +22,8 @@ void ds_case_destroy(ds_case **c);
  * the solver gave up (converged steps are kept in the output), or a negative error. */
 int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir);
 
+/* The model of a loaded scene (borrowed). */
+struct ds_model *ds_case_model(ds_case *c);
+
 /* The key table (for help output). */
 const ds_keyspec *ds_case_keys(int *n);

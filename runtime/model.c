@@ -516,6 +516,33 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
   return DS_OK;
 }
 
+int ds_model_element_system(ds_model *m, int e, const double **KUU, const double **KUY, const double **KYY,
+                            const double **rU, const double **rY, const int **efree)
+{
+  DS_CHECK(m->ctx, e >= 0 && e < m->nelem, DS_ERR_INPUT, "element %d out of range", e);
+  gather(m, e, m->x, m->Ue);
+  gather_nbar(m, e, m->nbar, m->nbe);
+  ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * m->nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
+                   {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
+                   m->lambda * m->Vmax[e], m->has_pre ? &m->pre : NULL};
+  ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL};
+  int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
+  if (rc)
+    return rc;
+  /* external loads belong to the global residual: subtract lambda f_ext on this element's dofs
+   * only once, by the element that owns them -- callers of this check use load-free scenes */
+  *KUU = m->KUU;
+  *KUY = m->KUY;
+  *KYY = m->KYY;
+  *rU = m->rU;
+  *rY = m->rY;
+  *efree = m->efree + (size_t)e * m->nU;
+  return DS_OK;
+}
+
+int ds_model_nU(const ds_model *m) { return m->nU; }
+int ds_model_nelem(const ds_model *m) { return m->nelem; }
+
 void ds_model_update(ds_model *m, const double *dx, double dlam)
 {
   const int nU = m->nU, nY = m->nY;

@@ -101,6 +101,14 @@ void ds_model_update(ds_model *m, const double *dx, double dlam);
 /* Converged step: refresh the averaged edge normals from the current state and remember the
  * state for ds_model_restore. Returns DS_OK or DS_DOMAIN (degenerate normals). */
 int ds_model_commit(ds_model *m);
+/* Uncondensed blocks of element e at the current state (for checks of the condensation):
+ * KUU[nU*nU], KUY[nU*nY], KYY[nY*nY], rU[nU], rY[nY] (model-owned scratch, valid until the next
+ * call) and the free index of each element U dof (efree[nU], -1 for constrained dofs). */
+int ds_model_element_system(ds_model *m, int e, const double **KUU, const double **KUY, const double **KYY,
+                            const double **rU, const double **rY, const int **efree);
+int ds_model_nU(const ds_model *m);
+int ds_model_nelem(const ds_model *m);
+
 /* Return to the last committed state. */
 void ds_model_restore(ds_model *m);
 

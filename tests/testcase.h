@@ -1,0 +1,81 @@
+/* tests/testcase.h: run a scene file through the library (as `deshell run` does) and read its history. */
+#pragma once
+#include "case.h"
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <math.h>
+
+#define TC_MAXCOL 32
+#define TC_MAXROW 4096
+
+typedef struct {
+  int ncol, nrow;
+  char name[TC_MAXCOL][64];
+  double *v; /* [nrow][ncol] */
+} tc_hist;
+
+static inline int tc_col(const tc_hist *h, const char *name)
+{
+  for (int i = 0; i < h->ncol; i++)
+    if (!strcmp(h->name[i], name))
+      return i;
+  return -1;
+}
+
+static inline double tc_get(const tc_hist *h, int row, const char *name)
+{
+  int c = tc_col(h, name);
+  return c < 0 ? NAN : h->v[row * h->ncol + c];
+}
+
+static inline int tc_read(const char *path, tc_hist *h)
+{
+  FILE *f = fopen(path, "r");
+  if (!f)
+    return -1;
+  char line[8192];
+  h->ncol = h->nrow = 0;
+  h->v = malloc(sizeof(double) * TC_MAXCOL * TC_MAXROW);
+  if (!h->v || !fgets(line, sizeof line, f)) {
+    fclose(f);
+    return -1;
+  }
+  for (char *tok = strtok(line, ",\n"); tok && h->ncol < TC_MAXCOL; tok = strtok(NULL, ",\n"))
+    snprintf(h->name[h->ncol++], 64, "%s", tok);
+  while (fgets(line, sizeof line, f) && h->nrow < TC_MAXROW) {
+    char *p = line;
+    for (int c = 0; c < h->ncol; c++) {
+      h->v[h->nrow * h->ncol + c] = strtod(p, &p);
+      if (*p == ',')
+        p++;
+    }
+    h->nrow++;
+  }
+  fclose(f);
+  return 0;
+}
+
+/* Run `path` with assignments sets[nset] into outdir; returns the run status and fills h. */
+static inline int tc_run(const char *path, int nset, const char *const *sets, const char *outdir, tc_hist *h,
+                         char *msg, size_t msgsize)
+{
+  ds_ctx *ctx;
+  if (ds_ctx_create(&ctx))
+    return -2;
+  ds_ctx_set_verbosity(ctx, DS_LOG_QUIET);
+  ds_case *c = NULL;
+  int rc = ds_case_load(ctx, path, nset, sets, &c);
+  if (!rc)
+    rc = ds_case_run(ctx, c, outdir);
+  if (msg)
+    snprintf(msg, msgsize, "%s", ds_ctx_message(ctx));
+  ds_case_destroy(&c);
+  ds_ctx_destroy(&ctx);
+  char hp[4096];
+  snprintf(hp, sizeof hp, "%s/history.csv", outdir);
+  if (h && tc_read(hp, h) != 0 && rc == 0)
+    rc = -3;
+  return rc;
+}

@@ -28,6 +28,14 @@ static int cmp(const void *a, const void *b)
 
 static double in_value(const char *n)
 {
+  /* geometric kernels: a slightly sheared deformed frame, unit weights */
+  if (!strcmp(n, "x1_0") || !strcmp(n, "x2_1")) return 1.05;
+  if (!strcmp(n, "x1_1") || !strcmp(n, "x2_0")) return 0.02;
+  if (!strncmp(n, "x1", 2) && n[2] != '_') return 0.3;
+  if (!strncmp(n, "x2", 2) && n[2] != '_') return -0.2;
+  if (n[0] == 'c' && n[1] >= '1' && n[1] <= '2') return 1.0;
+  if (!strcmp(n, "snn")) return 1.0;
+  if (!strcmp(n, "alpha")) return 0.01;
   if (!strcmp(n, "E11") || !strcmp(n, "E22")) return 0.1;
   if (!strcmp(n, "E12")) return 0.02;
   if (n[0] == 'K') return 5.0;
@@ -42,6 +50,10 @@ static double in_value(const char *n)
 
 static double geo_value(const char *n)
 {
+  if (!strcmp(n, "nb_2") || !strcmp(n, "et1") || !strcmp(n, "o")) return 1.0;
+  if (!strcmp(n, "nb_1")) return 0.1;
+  if (!strcmp(n, "m2")) return -1.0;
+  if (!strcmp(n, "theta0")) return 1.5707963267948966;
   if (!strcmp(n, "a11") || !strcmp(n, "a22") || !strcmp(n, "Gi11") || !strcmp(n, "Gi22")) return 1.0;
   if (!strcmp(n, "b11")) return -50.0;
   if (!strcmp(n, "Q11")) return 9.0;

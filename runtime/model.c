@@ -529,8 +529,6 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
   int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
   if (rc)
     return rc;
-  /* external loads belong to the global residual: subtract lambda f_ext on this element's dofs
-   * only once, by the element that owns them -- callers of this check use load-free scenes */
   *KUU = m->KUU;
   *KUY = m->KUY;
   *KYY = m->KYY;
@@ -541,6 +539,13 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
 }
 
 int ds_model_nU(const ds_model *m) { return m->nU; }
+
+void ds_model_external(const ds_model *m, double *f)
+{
+  for (int d = 0; d < m->ndof; d++)
+    if (m->dfree[d] >= 0)
+      f[m->dfree[d]] = m->lambda * m->fext[d];
+}
 int ds_model_nelem(const ds_model *m) { return m->nelem; }
 
 void ds_model_update(ds_model *m, const double *dx, double dlam)

@@ -107,6 +107,8 @@ int ds_model_commit(ds_model *m);
 int ds_model_element_system(ds_model *m, int e, const double **KUU, const double **KUY, const double **KYY,
                             const double **rU, const double **rY, const int **efree);
 int ds_model_nU(const ds_model *m);
+/* External load vector at the current load factor, lambda f_ext, on the free dofs: f[nfree]. */
+void ds_model_external(const ds_model *m, double *f);
 int ds_model_nelem(const ds_model *m);
 
 /* Return to the last committed state. */

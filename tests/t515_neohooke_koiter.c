@@ -1,0 +1,36 @@
+/* tests/t515_neohooke_koiter.c: the incompressible neo-Hooke 3D-stretch shell without field reduces to
+ * the Koiter shell at small strain. Cantilever of cases/cantilever_moment.ini at 5 % of the moment
+ * (curvature strain t/(2R) = 1.3e-3): neo-Hooke mu = E/3 (K = 2, exact kinematics) against Koiter
+ * E = 1.2e6 with nu = 1/2 (incompressible plane stress). The difference is O(strain) = 1e-3 at most
+ * from nonlinear material terms; asserted below 1e-3 relative in both tip components.
+ * TEST_TIMEOUT: 300
+ */
+#include "testcase.h"
+#include "testutil.h"
+
+int main(void)
+{
+  const char *nh[4] = {"material.law=neohooke", "material.mu=4e5", "solver.lambda=0.05", "solver.steps=2"};
+  const char *ko[3] = {"material.nu=0.5", "solver.lambda=0.05", "solver.steps=2"};
+  tc_hist a, b;
+  char msg[512];
+  int ra = tc_run("cases/cantilever_moment.ini", 4, nh, "/tmp/deshell_t515_nh", &a, msg, sizeof msg);
+  TCHECK(ra == 0, "neo-Hooke run: %s", msg);
+  int rb = tc_run("cases/cantilever_moment.ini", 3, ko, "/tmp/deshell_t515_ko", &b, msg, sizeof msg);
+  TCHECK(rb == 0, "Koiter run: %s", msg);
+  if (!ra && !rb) {
+    double ux1 = tc_get(&a, a.nrow - 1, "ux_tip"), uz1 = tc_get(&a, a.nrow - 1, "uz_tip");
+    double ux2 = tc_get(&b, b.nrow - 1, "ux_tip"), uz2 = tc_get(&b, b.nrow - 1, "uz_tip");
+    double ex = fabs(ux1 - ux2) / fabs(ux2), ez = fabs(uz1 - uz2) / fabs(uz2);
+    printf("neo-Hooke tip (%.8f, %.8f), Koiter nu=1/2 (%.8f, %.8f): relative differences %.2e, %.2e\n", ux1, uz1,
+           ux2, uz2, ex, ez);
+    TCHECK(ex < 1e-3 && ez < 1e-3, "neo-Hooke and Koiter differ: %.3e %.3e", ex, ez);
+  }
+  if (!ra)
+    free(a.v);
+  if (!rb)
+    free(b.v);
+  if (system("rm -rf /tmp/deshell_t515_nh /tmp/deshell_t515_ko")) {}
+  printf("%d failures\n", t_failures);
+  return t_failures ? 1 : 0;
+}

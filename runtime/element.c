@@ -409,6 +409,73 @@ static int conormal_param(const double A1[3], const double A2[3], const double t
   return 0;
 }
 
+int ds_elem_reference_lift(const ds_elem_space *S, const double *X, const double *theta0, double *blift)
+{
+  const int nd = S->nd, nq = S->quad.n;
+  double M[100], rhs[3][10];
+  memset(M, 0, sizeof M);
+  memset(rhs, 0, sizeof rhs);
+  for (int q = 0; q < nq; q++) {
+    double A1[3], A2[3], n[3];
+    frame(S->tq, q, X, NULL, A1, A2, NULL, NULL, NULL);
+    cross3(A1, A2, n);
+    const double W = S->quad.w[q] * sqrt(dot3(n, n));
+    const double *phi = S->phq + q * nd;
+    for (int i = 0; i < nd; i++)
+      for (int j = 0; j < nd; j++)
+        M[i * nd + j] += W * phi[i] * phi[j];
+  }
+  const double fk[3] = {1.0, 2.0, 1.0};
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], m[2], mc[2], dsl;
+      frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
+      if (conormal_param(A1, A2, te, m, mc, &dsl))
+        return DS_DOMAIN;
+      const double W = S->ew[g] * dsl * (theta0[e * S->ng + g] - M_PI / 2);
+      const double Mk[3] = {mc[0] * mc[0], 2 * mc[0] * mc[1], mc[1] * mc[1]};
+      const double *phi = S->phe[e] + g * nd;
+      for (int c = 0; c < 3; c++)
+        for (int i = 0; i < nd; i++)
+          rhs[c][i] += W * Mk[c] / fk[c] * phi[i];
+    }
+  }
+  /* Cholesky of the (SPD) local mass matrix */
+  for (int j = 0; j < nd; j++) {
+    double d = M[j * nd + j];
+    for (int k2 = 0; k2 < j; k2++)
+      d -= M[j * nd + k2] * M[j * nd + k2];
+    if (!(d > 0))
+      return DS_DOMAIN;
+    d = sqrt(d);
+    M[j * nd + j] = d;
+    for (int i = j + 1; i < nd; i++) {
+      double v = M[i * nd + j];
+      for (int k2 = 0; k2 < j; k2++)
+        v -= M[i * nd + k2] * M[j * nd + k2];
+      M[i * nd + j] = v / d;
+    }
+  }
+  for (int c = 0; c < 3; c++) {
+    double y[10];
+    for (int i = 0; i < nd; i++) {
+      double v = rhs[c][i];
+      for (int k2 = 0; k2 < i; k2++)
+        v -= M[i * nd + k2] * y[k2];
+      y[i] = v / M[i * nd + i];
+    }
+    for (int i = nd - 1; i >= 0; i--) {
+      double v = y[i];
+      for (int k2 = i + 1; k2 < nd; k2++)
+        v -= M[k2 * nd + i] * blift[c * nd + k2];
+      blift[c * nd + i] = v / M[i * nd + i];
+    }
+  }
+  return DS_OK;
+}
+
 int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const double *X, const double *nbar_ref,
                              double *theta0)
 {
@@ -505,6 +572,12 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       return DS_DOMAIN;
     const double W = S->quad.w[q] * sq;
     const double *phi = S->phq + q * nd;
+    /* reference curvature seen by the thickness density: pointwise X_,ab.n plus the lifted kinks */
+    double bt[3] = {b[0], b[1], b[2]};
+    if (in->blift)
+      for (int c = 0; c < 3; c++)
+        for (int j = 0; j < nd; j++)
+          bt[c] += in->blift[c * nd + j] * phi[j];
     /* local fields at q */
     double loc[MAXF];
     for (int f = 0; f < nf; f++) {
@@ -534,7 +607,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       pre = pre4;
     }
     double wd;
-    int st = ds_thick_eval(th, a, b, pre, in->V, y, &wd, wantr ? w->gq : NULL, wantK ? w->Hq : NULL,
+    int st = ds_thick_eval(th, a, bt, pre, in->V, y, &wd, wantr ? w->gq : NULL, wantK ? w->Hq : NULL,
                            wantV ? w->gVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;

@@ -62,6 +62,8 @@ typedef struct ds_elem_in {
   const double *nbar;     /* [3][ng][3] frozen averaged normals at the edge points, element point order */
   const double *theta0;   /* [3][ng] reference angles theta0_T at the edge points [rad] */
   int o[3];               /* o_{T,e}: +1 if local edge e runs along the global edge, else -1 */
+  const double *blift;    /* [3][nd] kink part of the discrete reference curvature (ds_elem_reference_lift),
+                             added to X_,ab.n in the thickness density; NULL for none */
   double V;               /* voltage on this element [V] */
   const ds_prestretch *pre; /* pre-stretch or NULL */
 } ds_elem_in;
@@ -100,6 +102,13 @@ int ds_elem_edge_conormals(const ds_elem_space *S, const double *X, double *mu);
  * averaged normals nbar_ref [3][ng][3]: theta0[3][ng]. Returns DS_OK or DS_DOMAIN. */
 int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const double *X, const double *nbar_ref,
                              double *theta0);
+
+/* Discrete reference curvature from the reference kinks (HHJ lifting): the P^{k-1} field l_ab with
+ *   int_T tau:l dA = int_{dT} tau_mm (theta0_T - pi/2) ds   for all tau in P^{k-1}(T; sym),
+ * so that b^h = X_,ab.n + l is the reference curvature the shell's through-thickness kinematics
+ * needs (for k = 1 flat facets, X_,ab.n = 0 and all of it is in l). blift[3][nd] coefficients of
+ * (l_11, l_12, l_22) in the local basis. Returns DS_OK or DS_DOMAIN. */
+int ds_elem_reference_lift(const ds_elem_space *S, const double *X, const double *theta0, double *blift);
 
 /* Initial local unknowns (sigma = kappa = 0, thickness fields from ds_thick_initial at the
  * element's first quadrature point, projected: constant fields). */

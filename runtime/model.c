@@ -20,6 +20,7 @@ struct ds_model {
   ds_model_opts o;
   ds_prestretch pre;
   int has_pre;
+  int flat;            /* thickness kernel specialised to b = 0: no reference curvature passed */
   ds_elem_space *S;
   ds_thick *th;
   ds_elem_work *w;
@@ -40,6 +41,7 @@ struct ds_model {
   double *nbar, *nbar0, *nbar_ref; /* [nedge][ng][3] current, committed, reference */
   double *symmu;       /* [nedge][ng][3] reference co-normal for symmetry edges */
   double *theta0;      /* [nelem][3][ng] */
+  double *blift;       /* [nelem][3][nd] lifted reference kinks */
   double *Zs, *zs, *zVs; /* [nelem] recovery data */
   ds_sparse *A;
   /* element scratch */
@@ -64,6 +66,7 @@ int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds
   m->ctx = ctx;
   m->mesh = mesh;
   m->o = *o;
+  m->flat = o->thick->flat;
   if (o->pre) {
     m->pre = *o->pre;
     m->has_pre = 1;
@@ -124,6 +127,7 @@ static int alloc_all(ds_model *m)
   ALLOC(m->nbar_ref, (size_t)m->nedge * ng * 3, double);
   ALLOC(m->symmu, (size_t)m->nedge * ng * 3, double);
   ALLOC(m->theta0, ne * 3 * ng, double);
+  ALLOC(m->blift, ne * 3 * ds_elem_nd(m->S), double);
   ALLOC(m->Zs, ne * nY * nU, double);
   ALLOC(m->zs, ne * nY, double);
   ALLOC(m->zVs, ne * nY, double);
@@ -152,7 +156,7 @@ void ds_model_destroy(ds_model **mp)
   ds_model *m = *mp;
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
-                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->Zs, m->zs, m->zVs, m->X,
+                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->rVU, m->rVY, m->Se, m->rc, m->rcV, m->nbe,
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
@@ -414,6 +418,9 @@ int ds_model_setup(ds_model *m)
     if (ds_elem_reference_angles(m->S, m->w, m->X, m->nbe, m->theta0 + (size_t)e * 3 * m->ng))
       return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
                       "element %d: reference edge angle undefined (kink of 90 degrees or more)", e);
+    if (ds_elem_reference_lift(m->S, m->X, m->theta0 + (size_t)e * 3 * m->ng,
+                               m->blift + (size_t)e * 3 * ds_elem_nd(m->S)))
+      return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__, "element %d: degenerate reference geometry", e);
     ds_elem_initial_Y(m->S, m->th, m->has_pre ? &m->pre : NULL, m->Y + (size_t)e * m->nY);
   }
   memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
@@ -480,7 +487,8 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
     gather_nbar(m, e, m->nbar, m->nbe);
     ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
                      {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                     m->lambda * m->Vmax[e], m->has_pre ? &m->pre : NULL};
+                     m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
+                     m->has_pre ? &m->pre : NULL};
     ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, m->rVU, m->rVY};
     int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
     if (rc > 0)
@@ -524,7 +532,8 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
   gather_nbar(m, e, m->nbar, m->nbe);
   ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * m->nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
                    {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                   m->lambda * m->Vmax[e], m->has_pre ? &m->pre : NULL};
+                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
+                   m->has_pre ? &m->pre : NULL};
   ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL};
   int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
   if (rc)

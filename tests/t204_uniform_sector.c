@@ -15,59 +15,9 @@
  */
 #include "reference.h"
 #include "testutil.h"
+#include "testuniform.h"
 #include "thickness.h"
 #include <string.h>
-
-static int solve_uniform(ds_ctx *ctx, ds_thick *th, double R, double V, double *omega, double *lam0, int *iters)
-{
-  const int n = ds_thick_nunk(th);
-  const double a[3] = {1, 0, 1}, b[3] = {-1.0 / R, 0, 0};
-  double y[32];
-  ds_thick_initial(th, NULL, y);
-  int fr[32], nf = 0;
-  fr[nf++] = 0;
-  fr[nf++] = 3;
-  for (int i = 6; i < n; i++)
-    fr[nf++] = i;
-  const int nsteps = 10;
-  *iters = 0;
-  for (int step = 1; step <= nsteps; step++) {
-    double Vs = V * step / nsteps;
-    int conv = 0, conv_next = 0;
-    for (int it = 0; it < 60 && !conv; it++) {
-      double w, g[32], H[32 * 32], J[32 * 32], rhs[32], dz[32];
-      if (ds_thick_eval(th, a, b, NULL, Vs, y, &w, g, H, NULL)) {
-        (void)ctx;
-        return -1;
-      }
-      for (int r = 0; r < nf; r++) {
-        rhs[r] = -g[fr[r]];
-        for (int c = 0; c < nf; c++)
-          J[r * nf + c] = H[fr[r] * n + fr[c]];
-      }
-      if (tsolve(nf, J, rhs, dz))
-        return -2;
-      double dn = 0;
-      for (int c = 0; c < nf; c++) {
-        y[fr[c]] += dz[c];
-      }
-      dn = fmax(fabs(dz[0]), fabs(dz[1]) * R);
-      (*iters)++;
-      /* quadratic convergence: once the update is below 1e-12 (unknowns are O(0.1)), the next
-       * iterate is at round-off; take that one and stop */
-      if (dn < 1e-12 && it > 0)
-        conv = conv_next ? 1 : (conv_next = 1, 0);
-    }
-    if (!conv)
-      return -3;
-  }
-  double l = sqrt(1 + 2 * y[0]);
-  double bb = -1.0 / R + y[3];
-  double rm = -l * l / bb;
-  *omega = l * R / rm;
-  *lam0 = y[6];
-  return 0;
-}
 
 int main(void)
 {
@@ -113,7 +63,7 @@ int main(void)
     }
     double om, l0;
     int its;
-    int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its);
+    int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its, NULL);
     TCHECK(rc == 0, "%s: uniform solve failed (%d)", cases[c].label, rc);
     if (rc == 0) {
       double err = fabs(om - ref.omega) / fabs(ref.omega - 1);

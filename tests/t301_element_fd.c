@@ -129,7 +129,10 @@ int main(void)
           Y[i] += sc * trng_range(&r, -0.3, 0.3) * (j == 0 ? 1.0 : 0.3);
           sY[i] = sc;
         }
-      ctxe c = {S, th, w, {X, U, Y, nbar, theta0, {1, -1, 1}, 1.5e4, NULL}, nU, nY};
+      double blift[3 * 16];
+      for (int i = 0; i < 3 * nd; i++)
+        blift[i] = 2e-4 * trng_range(&r, -1, 1); /* lifted reference kinks ~ h^2 / R */
+      ctxe c = {S, th, w, {X, U, Y, nbar, theta0, {1, -1, 1}, blift, 1.5e4, NULL}, nU, nY};
       const int n = nU + nY;
       double *K = calloc((size_t)n * n, sizeof(double)), *KUU = calloc((size_t)nU * nU, sizeof(double));
       double *KUY = calloc((size_t)nU * nY, sizeof(double)), *KYY = calloc((size_t)nY * nY, sizeof(double));

@@ -40,12 +40,9 @@ static const ds_keyspec KEYS[] = {
     {"geometry.ly", DS_KEY_DOUBLE, "rectangle width along y [m]"},
     {"geometry.x0", DS_KEY_DOUBLE, "rectangle origin x [m] (default 0)"},
     {"geometry.y0", DS_KEY_DOUBLE, "rectangle origin y [m] (default 0)"},
-    {"material.law", DS_KEY_CHOICE, "neohooke | mooneyrivlin | arrudaboyce | gent | koiter"},
-    {"material.mu", DS_KEY_DOUBLE, "shear modulus [Pa]"},
-    {"material.mu1", DS_KEY_DOUBLE, "Mooney-Rivlin mu1 [Pa]"},
-    {"material.mu2", DS_KEY_DOUBLE, "Mooney-Rivlin mu2 [Pa]"},
-    {"material.N", DS_KEY_DOUBLE, "Arruda-Boyce chain segments (> 1)"},
-    {"material.Jm", DS_KEY_DOUBLE, "Gent locking parameter (> 0)"},
+    {"material.law", DS_KEY_CHOICE, "a generated law (deshell kernels: law_*) or koiter; its constants are "
+                                    "material.<name> (neohooke: mu; mooneyrivlin: mu1, mu2; arrudaboyce: mu, N; "
+                                    "gent: mu, Jm)"},
     {"material.E", DS_KEY_DOUBLE, "Young's modulus of the Koiter law [Pa]"},
     {"material.nu", DS_KEY_DOUBLE, "Poisson's ratio of the Koiter law"},
     {"material.eps", DS_KEY_DOUBLE, "permittivity [F/m] (default 4e-11)"},
@@ -301,8 +298,32 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   for (int i = 0; i < nset; i++)
     if ((rc = ds_params_set(ctx, c->p, sets[i])))
       goto fail;
-  if ((rc = ds_params_check_known(ctx, c->p, KEYS, (int)(sizeof KEYS / sizeof KEYS[0]))))
-    goto fail;
+  {
+    /* the declared keys plus material.<constant> of every generated law (adding a law needs no
+     * runtime edit) */
+    enum { NK = sizeof KEYS / sizeof KEYS[0] };
+    ds_keyspec table[NK + 64];
+    char names[64][80];
+    int n = NK, nk;
+    memcpy(table, KEYS, sizeof KEYS);
+    const dsk_kernel *all = ds_kernels_all(&nk);
+    for (int i = 0; i < nk && n < NK + 64; i++) {
+      if (all[i].kind != DSK_KIND_LAW)
+        continue;
+      for (int j = 0; j < all[i].nprm && n < NK + 64; j++) {
+        snprintf(names[n - NK], sizeof names[0], "material.%s", all[i].prm_names[j]);
+        int dup = 0;
+        for (int l = 0; l < n; l++)
+          dup |= !strcmp(table[l].name, names[n - NK]);
+        if (!dup) {
+          table[n] = (ds_keyspec){names[n - NK], DS_KEY_DOUBLE, "constant of a material law"};
+          n++;
+        }
+      }
+    }
+    if ((rc = ds_params_check_known(ctx, c->p, table, n)))
+      goto fail;
+  }
   ds_params *p = c->p;
 #define CALL(x)                                                                                                  \
   do {                                                                                                           \
@@ -316,7 +337,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   static const char *const kins[] = {"exact", "truncated", NULL};
   static const char *const membs[] = {"regge", "plain", NULL};
   static const char *const edges[] = {"weighted", "plain", NULL};
-  static const char *const laws[] = {"neohooke", "mooneyrivlin", "arrudaboyce", "gent", "koiter", NULL};
+  const char *lawname;
   CALL(ds_params_get_int(ctx, p, "model.order", 2, 1, 4, DS_PARAM_DEFAULT, &k));
   CALL(ds_params_get_choice(ctx, p, "model.shell", "hhj", DS_PARAM_DEFAULT, shells, &shell));
   CALL(ds_params_get_choice(ctx, p, "model.kinematics", "exact", DS_PARAM_DEFAULT, kins, &kin));
@@ -326,7 +347,27 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_params_get_int(ctx, p, "model.KE", 1, 1, DS_THICK_MAX_K, DS_PARAM_DEFAULT, &KE));
   CALL(ds_params_get_int(ctx, p, "model.nxi", 0, 1, DS_THICK_MAX_NXI, DS_PARAM_DEFAULT, &nxi));
   CALL(ds_params_get_int(ctx, p, "model.qdeg", 0, 1, 31, DS_PARAM_DEFAULT, &qdeg));
-  CALL(ds_params_get_choice(ctx, p, "material.law", "neohooke", DS_PARAM_DEFAULT, laws, &law));
+  CALL(ds_params_get_string(ctx, p, "material.law", "neohooke", DS_PARAM_DEFAULT, &lawname));
+  const dsk_kernel *lawk = NULL;
+  law = !strcmp(lawname, "koiter") ? 4 : 0;
+  if (law != 4) {
+    char kn[80];
+    snprintf(kn, sizeof kn, "law_%s", lawname);
+    lawk = ds_kernel_find(kn);
+    if (!lawk || strlen(lawname) >= sizeof c->law) {
+      char list[512] = "";
+      int nk;
+      const dsk_kernel *all = ds_kernels_all(&nk);
+      for (int i = 0; i < nk; i++)
+        if (all[i].kind == DSK_KIND_LAW && strlen(list) + strlen(all[i].law) + 3 < sizeof list) {
+          strcat(list, all[i].law);
+          strcat(list, ", ");
+        }
+      rc = DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT, "unknown law '%s' (generated: %skoiter)", lawname,
+                           list);
+      goto fail;
+    }
+  }
   CALL(ds_params_get_double(ctx, p, "load.V", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &c->Vmax));
   char vsec[MAXSEC][64];
   int nvreg = sections(p, "voltage", vsec, MAXSEC);
@@ -355,21 +396,18 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     c->prm[np++] = E;
     c->prm[np++] = nu;
   } else {
-    const char *pn[4][2] = {{"material.mu", NULL}, {"material.mu1", "material.mu2"}, {"material.mu", "material.N"},
-                            {"material.mu", "material.Jm"}};
-    for (int j = 0; j < 2 && pn[law][j]; j++) {
-      double lo = 0;
-      if (!strcmp(pn[law][j], "material.N"))
-        lo = 1.0;
-      if (!strcmp(pn[law][j], "material.mu2"))
-        CALL(ds_params_get_double(ctx, p, pn[law][j], 0, 0, INFINITY, 0, &c->prm[np]));
+    /* the law's constants by the names the generator gave them: each must be > 0, except N > 1
+     * (Arruda-Boyce chain segments) and mu2 >= 0 (a Mooney-Rivlin law may have no I2 term) */
+    for (int j = 0; j < lawk->nprm; j++) {
+      char key[80];
+      const char *pname = lawk->prm_names[j];
+      snprintf(key, sizeof key, "material.%s", pname);
+      if (!strcmp(pname, "mu2"))
+        CALL(ds_params_get_double(ctx, p, key, 0, 0, INFINITY, 0, &c->prm[np]));
       else
-        CALL(ds_params_get_double(ctx, p, pn[law][j], 0, lo, INFINITY, DS_PARAM_LO_OPEN, &c->prm[np]));
+        CALL(ds_params_get_double(ctx, p, key, 0, !strcmp(pname, "N") ? 1.0 : 0.0, INFINITY, DS_PARAM_LO_OPEN,
+                                  &c->prm[np]));
       np++;
-    }
-    if (law == 1 && c->prm[0] + c->prm[1] <= 0) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.mu1", DS_ERR_INPUT, "mu1 + mu2 must be > 0");
-      goto fail;
     }
     if (efield != 0) {
       double eps;
@@ -377,7 +415,28 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       c->prm[np++] = eps;
     }
   }
-  snprintf(c->law, sizeof c->law, "%s", laws[law]);
+  snprintf(c->law, sizeof c->law, "%s", lawname);
+  /* a constant of another law is a mistake, not something to ignore */
+  for (int i = 0; i < ds_params_count(p); i++) {
+    const char *sec, *key, *val, *org;
+    int eff;
+    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
+    if (strcmp(sec, "material") || !strcmp(key, "law") || !strcmp(key, "eps") || !strcmp(key, "density") ||
+        !strncmp(key, "prestretch", 10))
+      continue;
+    int ok = 0;
+    if (koiter)
+      ok = !strcmp(key, "E") || !strcmp(key, "nu");
+    else
+      for (int j = 0; j < lawk->nprm; j++)
+        ok |= !strcmp(key, lawk->prm_names[j]);
+    if (!ok) {
+      char full[96];
+      snprintf(full, sizeof full, "material.%s", key);
+      rc = DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", lawname);
+      goto fail;
+    }
+  }
   /* pre-stretch */
   if (ds_params_has(p, "material.prestretch")) {
     double v[3];

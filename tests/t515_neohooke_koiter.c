@@ -8,13 +8,37 @@
 #include "testcase.h"
 #include "testutil.h"
 
+/* copy the cantilever scene with its [material] section replaced by neo-Hooke mu = E/3 */
+static int write_nh_case(const char *dst)
+{
+  FILE *in = fopen("cases/cantilever_moment.ini", "r"), *out = fopen(dst, "w");
+  if (!in || !out) {
+    if (in) fclose(in);
+    if (out) fclose(out);
+    return -1;
+  }
+  char line[1024];
+  while (fgets(line, sizeof line, in)) {
+    if (!strncmp(line, "law = koiter", 12))
+      fputs("law = neohooke\nmu = 4e5\n", out);
+    else if (strncmp(line, "E = ", 4) && strncmp(line, "nu = ", 5))
+      fputs(line, out);
+  }
+  fclose(in);
+  return fclose(out);
+}
+
 int main(void)
 {
-  const char *nh[4] = {"material.law=neohooke", "material.mu=4e5", "solver.lambda=0.05", "solver.steps=2"};
+  char nhcase[128];
+  snprintf(nhcase, sizeof nhcase, "/tmp/deshell_t515_%d.ini", (int)getpid());
+  TCHECK(write_nh_case(nhcase) == 0, "cannot write %s", nhcase);
+  const char *nh[2] = {"solver.lambda=0.05", "solver.steps=2"};
   const char *ko[3] = {"material.nu=0.5", "solver.lambda=0.05", "solver.steps=2"};
   tc_hist a, b;
   char msg[512];
-  int ra = tc_run("cases/cantilever_moment.ini", 4, nh, "/tmp/deshell_t515_nh", &a, msg, sizeof msg);
+  int ra = tc_run(nhcase, 2, nh, "/tmp/deshell_t515_nh", &a, msg, sizeof msg);
+  remove(nhcase);
   TCHECK(ra == 0, "neo-Hooke run: %s", msg);
   int rb = tc_run("cases/cantilever_moment.ini", 3, ko, "/tmp/deshell_t515_ko", &b, msg, sizeof msg);
   TCHECK(rb == 0, "Koiter run: %s", msg);

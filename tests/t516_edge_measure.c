@@ -5,7 +5,8 @@
  * angles) and k = 2 on meshes of 16, 32, 64 cells: the weighted measure converges to the uniform
  * state (k = 1 at second order: asserted error < 1e-4 at 64 cells and a rate > 1.5; k = 2 at fourth
  * order: < 1e-8 at 64 cells, rate > 3); the plain measure keeps an O(strain) bias (k = 1 > 1 % at 64 cells; k = 2
- * converges to a value off by > 1e-4). The converged values and rates are printed.
+ * converges to a value off by > 1e-4). The converged values and rates are printed. Orders k = 3, 4
+ * (weighted, 16 cells) are asserted below 1e-8 and 1e-10.
  * TEST_TIMEOUT: 600
  */
 #include "testcase.h"
@@ -71,6 +72,14 @@ int main(void)
   TCHECK(err[0][2][2] < 1e-8 && rate2 > 3, "weighted k=2: %.3e at 64 cells, rate %.2f", err[0][2][2], rate2);
   TCHECK(err[1][1][2] > 1e-2, "plain k=1 shows no bias (%.3e)", err[1][1][2]);
   TCHECK(err[1][2][2] > 1e-4, "plain k=2 shows no bias (%.3e)", err[1][2][2]);
+  /* higher orders on the cylinder (weighted): 8 and 16 cells */
+  for (int k = 3; k <= 4; k++) {
+    double e8, e16, uy;
+    e8 = fabs(fe_ux("weighted", k, 8, &uy) - ux0) / ux0;
+    e16 = fabs(fe_ux("weighted", k, 16, &uy) - ux0) / ux0;
+    printf("weighted k=%d:  8 cells err %.2e  16 cells err %.2e\n", k, e8, e16);
+    TCHECK(e16 < (k == 3 ? 1e-8 : 1e-10), "weighted k=%d, 16 cells: %.3e", k, e16);
+  }
   ds_thick_destroy(&th);
   ds_ctx_destroy(&ctx);
   printf("%d failures\n", t_failures);

@@ -702,8 +702,8 @@ static int sector_ws_init(ds_ctx *ctx, const ds_sector_in *in, sector_ws *w)
            "sector reference: non-finite input");
   DS_CHECK(ctx, in->R > 0.0 && in->t > 0.0 && in->t < 2.0 * in->R, DS_ERR_INPUT,
            "sector reference: need 0 < t < 2R (R = %g, t = %g)", in->R, in->t);
-  DS_CHECK(ctx, in->a_half > 0.0 && in->a_half < in->R, DS_ERR_INPUT,
-           "sector reference: need 0 < a < R for the half chord (a = %g, R = %g)", in->a_half, in->R);
+  DS_CHECK(ctx, in->a_half > 0.0 && in->a_half <= in->R, DS_ERR_INPUT,
+           "sector reference: need 0 < a <= R for the half chord (a = %g, R = %g)", in->a_half, in->R);
   DS_CHECK(ctx, in->efield >= DS_REF_COUPLED && in->efield <= DS_REF_CONSTANT, DS_ERR_INPUT,
            "sector reference: unknown field variant %d", in->efield);
   DS_CHECK(ctx, isfinite(in->mat.eps) && in->mat.eps > 0.0 && in->mat.mu0 > 0.0, DS_ERR_INPUT,
@@ -1006,9 +1006,9 @@ int ds_reference_sector_from_params(ds_ctx *ctx, const ds_params *p, ds_sector_i
   if (!(in->t < 2.0 * in->R))
     return DS_PARAMS_ERROR(ctx, p, "geometry.t", DS_ERR_INPUT, "must be < 2 geometry.R = %g (inner radius > 0)",
                            2.0 * in->R);
-  if (!(in->a_half < in->R))
+  if (!(in->a_half <= in->R))
     return DS_PARAMS_ERROR(ctx, p, "geometry.a", DS_ERR_INPUT,
-                           "the half chord must be < geometry.R = %g (Theta0 = asin(a/R))", in->R);
+                           "the half chord must be <= geometry.R = %g (Theta0 = asin(a/R))", in->R);
   in->nquad = NQUAD_DEFAULT;
   return DS_OK;
 }

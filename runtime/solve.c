@@ -58,13 +58,12 @@ static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, 
     double xmax = 0;
     for (int d = 0; d < ds_model_ndof(m); d++)
       xmax = fmax(xmax, fabs(x[d]));
-    /* strict: residual reduced by rtol and the last increment small; or the increment is at the
-     * round-off level (Newton has converged quadratically) and the residual is within sqrt(rtol)
-     * of the reference: the residual's round-off floor is eps |K| |x|, which for stiff membranes
-     * can exceed rtol rref */
+    /* strict: residual reduced by rtol and the last increment small; or the increment is below
+     * xtol (max|x| + xscale) and the residual within sqrt(rtol) of the reference: the residual's
+     * round-off floor is eps |K| |x|, which for stiff membranes can exceed rtol rref */
     const int small_dx = prev_dmax <= o->xtol * (xmax + o->xscale);
     const int conv_r = rn <= o->rtol * rref || rn <= o->atol;
-    const int floor_r = rn <= sqrt(o->rtol) * rref && prev_dmax <= 1e-3 * o->xtol * (xmax + o->xscale);
+    const int floor_r = rn <= sqrt(o->rtol) * rref && small_dx;
     if ((conv_r && (small_dx || rn <= o->atol)) || floor_r) {
       *its = it - 1;
       *res = rn;

@@ -8,7 +8,7 @@
  * that converged in few iterations the increment grows again (never past the next target).
  * Newton convergence: ||r||_2 <= rtol rref (rref = max(||r_1||, lambda_end ||dr/dlambda||)) or
  * ||r||_2 <= atol, together with ||dx||_inf <= xtol (max |x| + xscale); or, when the residual sits
- * on its round-off floor eps |K| |x| above rtol rref, an increment below 1e-3 xtol (max|x|+xscale)
+ * on its round-off floor eps |K| |x| above rtol rref, an increment below xtol (max|x| + xscale)
  * with ||r|| <= sqrt(rtol) rref.
 
  */

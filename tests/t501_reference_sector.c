@@ -200,8 +200,12 @@ int main(void)
     TCHECK(rc > 0, "expected a numerical failure, got %d: %s", rc, ds_ctx_message(ctx));
     ds_ctx_clear(ctx);
     setup(ctx, &in, 0, DS_REF_COUPLED, 25000.0);
-    in.a_half = 0.02;
-    TCHECK(ds_reference_sector(ctx, &in, &out) == DS_ERR_INPUT, "a_half = R accepted");
+    in.a_half = 0.021;
+    TCHECK(ds_reference_sector(ctx, &in, &out) == DS_ERR_INPUT, "a_half > R accepted");
+    ds_ctx_clear(ctx);
+    in.a_half = 0.02; /* a = R: the half circle of the paper's Fig. 9 (a/R = 1) */
+    TCHECK(ds_reference_sector(ctx, &in, &out) == DS_OK && fabs(out.theta0 - M_PI / 2) < 1e-15,
+           "a_half = R (half circle) rejected");
     ds_ctx_clear(ctx);
   }
 

@@ -131,6 +131,9 @@ static int cmd_sector(ds_ctx *ctx, const ds_params *p)
   put("thickness", out.thickness);
   put("ux_edge", out.ux_edge);
   put("uy_apex", out.uy_apex);
+  put("r_material", out.r_material);
+  put("ux_edge_material", out.ux_edge_material);
+  put("uy_apex_material", out.uy_apex_material);
   put("hoop_stretch_mean", out.hoop_mean);
   put("hoop_stretch_mid", out.hoop_mid);
   put("a_stationary", out.a_pi);

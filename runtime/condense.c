@@ -1,5 +1,6 @@
 /* runtime/condense.c: static condensation of element-local unknowns with LAPACK's pivoted LDL^T. */
 #include "condense.h"
+#include <math.h>
 #include <string.h>
 
 /* LAPACK / BLAS (Fortran interface) */
@@ -15,7 +16,7 @@ struct ds_condense {
   ds_ctx *ctx;
   int nU, nY, lwork;
   int *ipiv;
-  double *work, *B, *rhs;
+  double *work, *B, *rhs, *d, *KUYs;
 };
 
 int ds_condense_create(ds_ctx *ctx, int nU, int nY, ds_condense **out)
@@ -33,7 +34,9 @@ int ds_condense_create(ds_ctx *ctx, int nU, int nY, ds_condense **out)
   c->work = ds_malloc(ctx, (size_t)c->lwork, sizeof(double));
   c->B = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU > 0 ? nU : 1), sizeof(double));
   c->rhs = ds_malloc(ctx, (size_t)2 * (nY > 0 ? nY : 1), sizeof(double));
-  if (!c->ipiv || !c->work || !c->B || !c->rhs) {
+  c->d = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1), sizeof(double));
+  c->KUYs = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU > 0 ? nU : 1), sizeof(double));
+  if (!c->ipiv || !c->work || !c->B || !c->rhs || !c->d || !c->KUYs) {
     ds_condense_destroy(&c);
     return DS_ERR_MEMORY;
   }
@@ -50,6 +53,8 @@ void ds_condense_destroy(ds_condense **cp)
   ds_free(c->ctx, c->work);
   ds_free(c->ctx, c->B);
   ds_free(c->ctx, c->rhs);
+  ds_free(c->ctx, c->d);
+  ds_free(c->ctx, c->KUYs);
   ds_free(c->ctx, c);
   *cp = NULL;
 }
@@ -68,6 +73,20 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
       *neg = 0;
     return DS_OK;
   }
+  /* symmetric equilibration D KYY D, D = diag(1/sqrt(max_j |KYY_ij|)): the local unknowns span
+   * many orders of magnitude (moments, curvatures, stretches, pressures, field coefficients), and
+   * the pivoted LDL^T is far more accurate on the equilibrated block.
+   *   KYY^-1 = D (D KYY D)^-1 D,  Z = D Z',  Z' = (D KYY D)^-1 (D KYU),  S = KUU - (KUY D) Z' */
+  double *d = c->d;
+  for (int i = 0; i < nY; i++) {
+    double mx = 0;
+    for (int j = 0; j < nY; j++)
+      mx = fmax(mx, fabs(KYY[i + (size_t)j * nY]));
+    d[i] = mx > 0 ? 1.0 / sqrt(mx) : 1.0;
+  }
+  for (int j = 0; j < nY; j++)
+    for (int i = 0; i < nY; i++)
+      KYY[i + (size_t)j * nY] *= d[i] * d[j];
   int info = 0;
   dsytrf_("L", &nY, KYY, &nY, c->ipiv, c->work, &c->lwork, &info);
   if (info < 0)
@@ -76,27 +95,31 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
     return ds_error(c->ctx, DS_NOT_POSDEF, __FILE__, __LINE__, __func__,
                     "singular local block: zero pivot %d of %d in the element's local unknowns", info, nY);
   if (neg) {
-    /* inertia from the block diagonal: 1x1 pivots (ipiv > 0) and 2x2 blocks (ipiv < 0) */
+    /* inertia from the block diagonal: 1x1 pivots (ipiv > 0) and 2x2 blocks (ipiv < 0); a congruence
+     * (the scaling D) does not change it */
     int nn = 0;
     for (int i = 0; i < nY; i++) {
       if (c->ipiv[i] > 0) {
         if (KYY[i + (size_t)i * nY] < 0)
           nn++;
       } else {
-        double a = KYY[i + (size_t)i * nY], b = KYY[i + 1 + (size_t)i * nY], d = KYY[i + 1 + (size_t)(i + 1) * nY];
-        double det = a * d - b * b;
+        double a = KYY[i + (size_t)i * nY], b = KYY[i + 1 + (size_t)i * nY], dd = KYY[i + 1 + (size_t)(i + 1) * nY];
+        double det = a * dd - b * b;
         if (det < 0)
           nn += 1;
-        else if (a + d < 0)
+        else if (a + dd < 0)
           nn += 2;
         i++;
       }
     }
     *neg = nn;
   }
-  /* B = KYU (column-major nY x nU) = KUY row-major; plus the right-hand sides */
+  /* KUYs = KUY D (row-major nU x nY = column-major nY x nU = D KYU) */
+  for (int i = 0; i < nU; i++)
+    for (int j = 0; j < nY; j++)
+      c->KUYs[(size_t)i * nY + j] = KUY[(size_t)i * nY + j] * d[j];
   double *B = Z ? Z : c->B;
-  memcpy(B, KUY, sizeof(double) * nU * nY);
+  memcpy(B, c->KUYs, sizeof(double) * nU * nY);
   int nrhs = nU;
   if (nU > 0) {
     dsytrs_("L", &nY, &nrhs, KYY, &nY, c->ipiv, B, &nY, &info);
@@ -104,18 +127,20 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
       return ds_error(c->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "dsytrs info %d", info);
   }
   double *zz = z ? z : c->rhs, *zzV = zV ? zV : c->rhs + nY;
-  memcpy(zz, rY, sizeof(double) * nY);
+  for (int j = 0; j < nY; j++)
+    zz[j] = d[j] * rY[j];
   int one = 1;
   dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zz, &nY, &info);
   if (rVY && rcV) {
-    memcpy(zzV, rVY, sizeof(double) * nY);
+    for (int j = 0; j < nY; j++)
+      zzV[j] = d[j] * rVY[j];
     dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zzV, &nY, &info);
   }
-  /* S = KUU - KYU^T Z (column-major product, S symmetric) */
+  /* S = KUU - (KUY D) Z' (column-major product, S symmetric) */
   memcpy(S, KUU, sizeof(double) * nU * nU);
   const double m1 = -1.0, p1 = 1.0;
   if (nU > 0)
-    dgemm_("T", "N", &nU, &nU, &nY, &m1, KUY, &nY, B, &nY, &p1, S, &nU);
+    dgemm_("T", "N", &nU, &nU, &nY, &m1, c->KUYs, &nY, B, &nY, &p1, S, &nU);
   for (int i = 0; i < nU; i++)
     for (int j = i + 1; j < nU; j++) {
       double v = 0.5 * (S[i * nU + j] + S[j * nU + i]);
@@ -123,7 +148,7 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
     }
   for (int i = 0; i < nU; i++) {
     double s = rU[i], sv = (rVU && rcV) ? rVU[i] : 0.0;
-    const double *Ki = KUY + (size_t)i * nY;
+    const double *Ki = c->KUYs + (size_t)i * nY;
     for (int j = 0; j < nY; j++) {
       s -= Ki[j] * zz[j];
       if (rVU && rcV)
@@ -132,6 +157,15 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
     rc[i] = s;
     if (rVU && rcV)
       rcV[i] = sv;
+  }
+  /* back to the unscaled recovery data: Z = D Z', z = D z', zV = D zV' */
+  for (int i = 0; i < nU; i++)
+    for (int j = 0; j < nY; j++)
+      B[j + (size_t)i * nY] *= d[j];
+  for (int j = 0; j < nY; j++) {
+    zz[j] *= d[j];
+    if (rVY && rcV)
+      zzV[j] *= d[j];
   }
   return DS_OK;
 }

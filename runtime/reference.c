@@ -964,6 +964,14 @@ int ds_reference_sector(ds_ctx *ctx, const ds_sector_in *in, ds_sector_out *out)
   out->theta0 = T0;
   out->ux_edge = 2.0 * (rm * sin(om * T0) - Rm * sin(T0));
   out->uy_apex = Rm * cos(T0) - rm * cos(om * T0) + rm - Rm;
+  /* the same for the material midsurface R = R_mid, which is what a shell's midsurface is */
+  {
+    const double A = out->A, a = out->a;
+    const double rmat = sqrt(a * a + (Rm * Rm - A * A) / om);
+    out->r_material = rmat;
+    out->ux_edge_material = 2.0 * (rmat * sin(om * T0) - Rm * sin(T0));
+    out->uy_apex_material = Rm * cos(T0) - rmat * cos(om * T0) + rmat - Rm;
+  }
   out->a_pi = (double)apl;
   out->omega_pi = (double)ompl;
   out->stationarity_diff = (double)fmaxl(fabsl(al - apl) / al, fabsl(oml - ompl) / oml);

@@ -118,6 +118,9 @@ typedef struct ds_sector_out {
   double thickness;         /* b - a [m] */
   double ux_edge;           /* roller displacement 2(r_mid sin(omega Theta0) - R sin Theta0) [m] */
   double uy_apex;           /* apex displacement R cos Theta0 - r_mid cos(omega Theta0) + r_mid - R [m] */
+  double r_material;        /* deformed radius of the material midsurface R = R_mid: r(R_mid) [m] */
+  double ux_edge_material;  /* ux_edge, uy_apex with r_material instead of r_mid: the displacement of */
+  double uy_apex_material;  /* the material midsurface, i.e. what a shell model's midsurface measures [m] */
   double hoop_mean;         /* thickness average (1/t) int_A^B lambda_theta dR [-] */
   double hoop_mid;          /* lambda_theta at R = R_mid [-] */
   double a_pi, omega_pi;    /* solution of grad Pi = 0 (stationarity cross-check) */

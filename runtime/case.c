@@ -83,6 +83,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
     {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
     {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting)"},
+    {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores); results "
+                                   "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
     {"monitor.*.label", DS_KEY_STRING, "edge label (edge_mean, edge_max)"},
     {"monitor.*.point", DS_KEY_DOUBLE_LIST, "reference point (point) [m]"},
@@ -485,7 +487,9 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   ds_thick_opts to = {koiter ? DS_MODEL_KOITER : shell == 1 ? DS_MODEL_KL : DS_MODEL_SHELL, c->law, K, KE, efield,
                       kin, nxi, flat, c->has_pre, c->t, c->prm, np};
   c->topt = to;
-  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL};
+  int nthreads;
+  CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
+  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
   CALL(ds_model_create(ctx, c->mesh, &mo, &c->model));
   ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
          ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,

@@ -11,6 +11,20 @@
 #include "condense.h"
 #include <math.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+/* per-thread workspace of the element loop (one context each: error reporting is not thread-safe) */
+typedef struct tws {
+  ds_ctx *ctx;
+  ds_thick *th;
+  ds_elem_work *w;
+  ds_condense *cd;
+  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe;
+} tws;
+
+#define DS_MAX_THREADS 64
 
 enum { EDGE_NORMAL = 0, EDGE_CLAMPED = 1, EDGE_SYMMETRY = 2 };
 
@@ -46,6 +60,8 @@ struct ds_model {
   ds_sparse *A;
   /* element scratch */
   double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe, *dUe, *dYe;
+  int nthreads;        /* threads of the element loop */
+  tws *tw;             /* [nthreads] */
   int nbc;
   ds_bc bc[64];
   int nload;
@@ -161,6 +177,17 @@ void ds_model_destroy(ds_model **mp)
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
     ds_free(c, ptrs[i]);
+  for (int t = 0; m->tw && t < m->nthreads; t++) {
+    tws *w = &m->tw[t];
+    void *tp[] = {w->X, w->Ue, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU, w->rVY, w->Se, w->rc, w->rcV, w->nbe};
+    for (size_t i = 0; i < sizeof tp / sizeof tp[0]; i++)
+      ds_free(w->ctx, tp[i]);
+    ds_condense_destroy(&w->cd);
+    ds_elem_work_destroy(&w->w);
+    ds_thick_destroy(&w->th);
+    ds_ctx_destroy(&w->ctx);
+  }
+  ds_free(c, m->tw);
   ds_sparse_destroy(&m->A);
   ds_condense_destroy(&m->cd);
   ds_elem_work_destroy(&m->w);
@@ -282,6 +309,19 @@ static void gather(ds_model *m, int e, const double *x, double *Ue)
   if (Ue)
     for (int i = 0; i < m->nU; i++)
       Ue[i] = x[ed[i]];
+}
+
+/* gather into explicit buffers (thread-local) */
+static void gather_to(const ds_model *m, int e, const double *x, double *X, double *Ue)
+{
+  const ds_mesh *me = m->mesh;
+  const int *en = me->elem + (size_t)e * me->nloc;
+  for (int a = 0; a < m->nk; a++)
+    for (int i = 0; i < 3; i++)
+      X[3 * a + i] = me->x[en[a]][i];
+  const int *ed = m->edofs + (size_t)e * m->nU;
+  for (int i = 0; i < m->nU; i++)
+    Ue[i] = x[ed[i]];
 }
 
 /* averaged normals of element e in element point order from the per-edge global storage */
@@ -463,6 +503,49 @@ int ds_model_setup(ds_model *m)
   m->lambda = m->lambda0 = 0;
   ds_model_set_lambda(m, 0.0);
   memcpy(m->x0, m->x, sizeof(double) * m->ndof);
+  /* element colouring (no shared dof within a colour) and per-thread workspaces */
+  {
+    int nc;
+    const int *cp, *ce;
+    DS_CALL(m->ctx, ds_sparse_color_elements(m->A, &nc, &cp, &ce));
+  }
+  int nt = 1;
+#ifdef _OPENMP
+  nt = omp_get_max_threads();
+#endif
+  if (m->o.nthreads > 0)
+    nt = m->o.nthreads;
+  if (nt > DS_MAX_THREADS)
+    nt = DS_MAX_THREADS;
+  m->tw = ds_calloc(m->ctx, (size_t)nt, sizeof(tws));
+  if (!m->tw)
+    return DS_ERR_MEMORY;
+  m->nthreads = nt;
+  const size_t nU = m->nU, nY = m->nY, ng = m->ng;
+  for (int t = 0; t < nt; t++) {
+    tws *w = &m->tw[t];
+    if (ds_ctx_create(&w->ctx))
+      return ds_error(m->ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__, "thread context");
+    DS_CALL(m->ctx, ds_thick_create(w->ctx, m->o.thick, &w->th));
+    DS_CALL(m->ctx, ds_elem_work_create(w->ctx, m->S, &w->w));
+    DS_CALL(m->ctx, ds_condense_create(w->ctx, m->nU, m->nY, &w->cd));
+    w->X = ds_calloc(m->ctx, 3 * (size_t)m->nk, sizeof(double));
+    w->Ue = ds_calloc(m->ctx, nU, sizeof(double));
+    w->KUU = ds_calloc(m->ctx, nU * nU, sizeof(double));
+    w->KUY = ds_calloc(m->ctx, nU * nY, sizeof(double));
+    w->KYY = ds_calloc(m->ctx, nY * nY, sizeof(double));
+    w->rU = ds_calloc(m->ctx, nU, sizeof(double));
+    w->rY = ds_calloc(m->ctx, nY, sizeof(double));
+    w->rVU = ds_calloc(m->ctx, nU, sizeof(double));
+    w->rVY = ds_calloc(m->ctx, nY, sizeof(double));
+    w->Se = ds_calloc(m->ctx, nU * nU, sizeof(double));
+    w->rc = ds_calloc(m->ctx, nU, sizeof(double));
+    w->rcV = ds_calloc(m->ctx, nU, sizeof(double));
+    w->nbe = ds_calloc(m->ctx, 9 * ng, sizeof(double));
+    if (!w->X || !w->Ue || !w->KUU || !w->KUY || !w->KYY || !w->rU || !w->rY || !w->rVU || !w->rVY || !w->Se ||
+        !w->rc || !w->rcV || !w->nbe)
+      return DS_ERR_MEMORY;
+  }
   return DS_OK;
 }
 
@@ -474,6 +557,36 @@ void ds_model_set_lambda(ds_model *m, double lambda)
       m->x[d] = lambda * m->pres[d];
 }
 
+/* element e on thread workspace w: evaluate, condense, keep the recovery data. Returns a status
+ * (errors recorded in w->ctx). */
+static int element_condensed(ds_model *m, tws *w, int e)
+{
+  const int nU = m->nU, nY = m->nY;
+  gather_to(m, e, m->x, w->X, w->Ue);
+  gather_nbar(m, e, m->nbar, w->nbe);
+  ds_elem_in in = {w->X, w->Ue, m->Y + (size_t)e * nY, w->nbe, m->theta0 + (size_t)e * 3 * m->ng,
+                   {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
+                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
+                   m->has_pre ? &m->pre : NULL};
+  ds_elem_out out = {0, w->rU, w->rY, w->KUU, w->KUY, w->KYY, w->rVU, w->rVY};
+  int rc = ds_elem_eval(m->S, w->th, w->w, &in, &out);
+  if (rc > 0)
+    return ds_error(w->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
+                    "element %d left the model's domain (J <= 0, thickness stretch <= 0, or an edge rotated too far "
+                    "within the step)", e);
+  if (rc < 0)
+    return rc;
+  for (int i = 0; i < nU; i++)
+    w->rVU[i] *= m->Vmax[e];
+  for (int i = 0; i < nY; i++)
+    w->rVY[i] *= m->Vmax[e];
+  rc = ds_condense_element(w->cd, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU, w->rVY, w->Se, w->rc, w->rcV,
+                           m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
+  if (rc)
+    return ds_error(w->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(w->ctx));
+  return DS_OK;
+}
+
 int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
 {
   memset(r, 0, sizeof(double) * m->nfree);
@@ -481,39 +594,58 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
     memset(rl, 0, sizeof(double) * m->nfree);
   if (wantK)
     ds_sparse_zero(m->A);
-  const int nU = m->nU, nY = m->nY;
-  for (int e = 0; e < m->nelem; e++) {
-    gather(m, e, m->x, m->Ue);
-    gather_nbar(m, e, m->nbar, m->nbe);
-    ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
-                     {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                     m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
-                     m->has_pre ? &m->pre : NULL};
-    ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, m->rVU, m->rVY};
-    int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
-    if (rc > 0)
-      return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
-                      "element %d left the model's domain (J <= 0, thickness stretch <= 0, or an edge rotated too far "
-                      "within the step)", e);
-    if (rc < 0)
-      return ds_ctx_trace(m->ctx, rc, __FILE__, __LINE__, __func__);
-    for (int i = 0; i < nU; i++)
-      m->rVU[i] *= m->Vmax[e];
-    for (int i = 0; i < nY; i++)
-      m->rVY[i] *= m->Vmax[e];
-    rc = ds_condense_element(m->cd, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->rVU, m->rVY, m->Se, m->rc, m->rcV,
-                             m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
-    if (rc)
-      return ds_error(m->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(m->ctx));
-    const int *ef = m->efree + (size_t)e * nU;
-    for (int i = 0; i < nU; i++)
-      if (ef[i] >= 0) {
-        r[ef[i]] += m->rc[i];
-        if (rl)
-          rl[ef[i]] += m->rcV[i];
+  const int nU = m->nU;
+  int nc;
+  const int *cptr, *celem;
+  DS_CALL(m->ctx, ds_sparse_color_elements(m->A, &nc, &cptr, &celem));
+  /* colour by colour: elements of one colour share no free dof, so their scatter into the matrix
+   * and the residual is race-free, and every entry receives its contributions in the same order
+   * (colour order, element order within a colour) whatever the number of threads: the result is
+   * bitwise independent of it */
+  int fail = DS_OK, fail_elem = -1, fail_thread = 0;
+  for (int c = 0; c < nc && fail == DS_OK; c++) {
+    const int n = cptr[c + 1] - cptr[c];
+    const int *el = celem + cptr[c];
+#pragma omp parallel for schedule(dynamic, 4) num_threads(m->nthreads)
+    for (int i = 0; i < n; i++) {
+      int t = 0;
+#ifdef _OPENMP
+      t = omp_get_thread_num();
+#endif
+      int bad;
+#pragma omp atomic read
+      bad = fail;
+      if (bad)
+        continue;
+      tws *w = &m->tw[t];
+      const int e = el[i];
+      int rc = element_condensed(m, w, e);
+      if (rc) {
+#pragma omp critical(ds_model_fail)
+        if (fail == DS_OK || e < fail_elem) {
+          fail = rc;
+          fail_elem = e;
+          fail_thread = t;
+        }
+        continue;
       }
-    if (wantK)
-      DS_CALL(m->ctx, ds_sparse_add_element(m->A, e, m->Se));
+      const int *ef = m->efree + (size_t)e * nU;
+      for (int j = 0; j < nU; j++)
+        if (ef[j] >= 0) {
+          r[ef[j]] += w->rc[j];
+          if (rl)
+            rl[ef[j]] += w->rcV[j];
+        }
+      if (wantK)
+        ds_sparse_add_element(m->A, e, w->Se);
+    }
+  }
+  if (fail) {
+    tws *w = &m->tw[fail_thread];
+    int code = ds_error(m->ctx, fail, __FILE__, __LINE__, __func__, "%s", ds_ctx_message(w->ctx));
+    for (int t = 0; t < m->nthreads; t++)
+      ds_ctx_clear(m->tw[t].ctx);
+    return code;
   }
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0) {

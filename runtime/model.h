@@ -56,6 +56,7 @@ typedef struct ds_model_opts {
   int qdeg;              /* interior quadrature degree (0: 2k + 2) */
   const ds_thick_opts *thick; /* through-thickness model */
   const ds_prestretch *pre;   /* pre-stretch or NULL */
+  int nthreads;          /* threads of the element loop (0: OpenMP default, OMP_NUM_THREADS) */
 } ds_model_opts;
 
 typedef struct ds_model ds_model;

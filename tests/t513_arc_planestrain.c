@@ -1,8 +1,9 @@
 /* tests/t513_arc_planestrain.c: cases/arc_planestrain.ini (62 triangles, k = 2) at V_max against
- * the semi-analytic 3D plane-strain sector (runtime/reference.c) for each field variant:
+ * the semi-analytic 3D plane-strain sector (runtime/reference.c; displacements of the material
+ * midsurface R = R_mid, which is what the shell's midsurface is) for each field variant:
  * coupled (K, K_E) = (2, 1), uncoupled K = 2, constant K = 1: ux_edge and uy_apex within 1e-3
- * relative (the model's own error for K = 2 is ~2.5e-3 in the change of opening angle, 4e-4 in
- * these displacements; the discretisation error of this mesh is ~1e-4); the Kirchhoff-Love shell
+ * relative (the model's own error for K = 2 is ~2.5e-3 in the change of opening angle, < 3e-4 in
+ * these displacements; the discretisation error of this mesh is ~1e-7); the Kirchhoff-Love shell
  * (uncoupled field, its best case) deviates from the coupled 3D solution by more than 5 %.
  * TEST_TIMEOUT: 600
  */
@@ -27,8 +28,8 @@ static int sector(int efield, double *ux, double *uy)
   ds_sector_out o;
   if (!rc)
     rc = ds_reference_sector(ctx, &in, &o);
-  *ux = o.ux_edge;
-  *uy = o.uy_apex;
+  *ux = o.ux_edge_material;
+  *uy = o.uy_apex_material;
   ds_ctx_destroy(&ctx);
   return rc;
 }

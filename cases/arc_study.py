@@ -14,6 +14,11 @@ to each CSV:
   error_time.csv/png        mesh size x order k x (K, K_E): DOFs, Newton iterations, solver wall time
                             (median of 3), error against 3D; cheapest settings per error level
   thickness.csv             t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations, error
+
+The 3D reference values are those of the material midsurface R = R_mid (ux_edge_material,
+uy_apex_material of `deshell reference sector`), which is what the shell's midsurface is; the
+sector's geometric mid-thickness (a + b)/2 differs from it by O(t^2/R) and would put a floor of
+about 5e-4 under every error.
 """
 import argparse
 import csv
@@ -88,6 +93,7 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "deshell"))
     ap.add_argument("--out", default=os.path.join(ROOT, "study", "arc"))
     ap.add_argument("--quick", action="store_true", help="fewer meshes and repeats (smoke test)")
+    ap.add_argument("--only", choices=["thickness"], help="run only this study (needs nothing else)")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     tmp = os.path.join(args.out, "tmp_run")
@@ -99,6 +105,8 @@ def main():
         plt = None
         print("matplotlib not installed (apt-get install python3-matplotlib): CSV only")
     b = args.bin
+    if args.only == "thickness":
+        return thickness_study(b, args.out, tmp)
 
     # ---- Fig. 7: load paths -------------------------------------------------------------------
     variants = [("coupled K=2", ["model.efield=coupled", "model.K=2", "model.KE=1"], "coupled"),
@@ -118,7 +126,7 @@ def main():
     for ef in ("coupled", "uncoupled", "constant"):
         refs[ef] = [reference(b, ef, V) for V in Vs]
         for V, rf in zip(Vs, refs[ef]):
-            rows7.append(["planestrain", "3D " + ef, V, rf["ux_edge"], rf["uy_apex"]])
+            rows7.append(["planestrain", "3D " + ef, V, rf["ux_edge_material"], rf["uy_apex_material"]])
     write_csv(os.path.join(args.out, "fig7_paths.csv"), ["case", "model", "V", "ux_edge", "uy_apex"], rows7)
     if plt:
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -128,7 +136,7 @@ def main():
                 ax[i].plot([r["V"] / 1e3 for r in hist], [1e3 * r[key] for r in hist], ls,
                            label="%s (%s)" % (label, case_name))
         for ef, mk in (("coupled", "o"), ("uncoupled", "s"), ("constant", "^")):
-            for i, key in enumerate(("ux_edge", "uy_apex")):
+            for i, key in enumerate(("ux_edge_material", "uy_apex_material")):
                 ax[i].plot([V / 1e3 for V in Vs], [1e3 * r[key] for r in refs[ef]], mk, mfc="none",
                            label="3D %s (plane strain)" % ef)
         for i, key in enumerate(("ux_edge [mm]", "uy_apex [mm]")):
@@ -151,8 +159,8 @@ def main():
                               "model.order=3"], tmp)
         e = []
         for r, rf in zip(hist, refs["coupled"]):
-            eu = relerr(r["ux_edge"], rf["ux_edge"])
-            ev = relerr(r["uy_apex"], rf["uy_apex"])
+            eu = relerr(r["ux_edge"], rf["ux_edge_material"])
+            ev = relerr(r["uy_apex"], rf["uy_apex_material"])
             rows8.append([K, KE, r["V"], eu, ev])
             e.append(max(eu, ev))
         curves[(K, KE)] = e
@@ -178,8 +186,8 @@ def main():
             hist, _ = run(b, PS, sets + ["geometry.a=%.17g" % a], tmp)
             r = hist[-1]
             rf = reference(b, ef or "coupled", 25000.0, a=a)
-            rows9.append([aR, label, r["ux_edge"], r["uy_apex"], rf["ux_edge"], rf["uy_apex"],
-                          relerr(r["ux_edge"], rf["ux_edge"]), relerr(r["uy_apex"], rf["uy_apex"])])
+            rows9.append([aR, label, r["ux_edge"], r["uy_apex"], rf["ux_edge_material"], rf["uy_apex_material"],
+                          relerr(r["ux_edge"], rf["ux_edge_material"]), relerr(r["uy_apex"], rf["uy_apex_material"])])
     write_csv(os.path.join(args.out, "fig9_aspect.csv"),
               ["a_over_R", "model", "ux_edge", "uy_apex", "ux_edge_3D", "uy_apex_3D", "err_ux", "err_uy"], rows9)
     if plt:
@@ -207,8 +215,8 @@ def main():
             hist, _ = run(b, PS, sets + ["model.kinematics=" + kin], tmp)
             rf = refs[ef][-1]
             r = hist[-1]
-            rowsk.append([kin, label, r["ux_edge"], r["uy_apex"], relerr(r["ux_edge"], rf["ux_edge"]),
-                          relerr(r["uy_apex"], rf["uy_apex"])])
+            rowsk.append([kin, label, r["ux_edge"], r["uy_apex"], relerr(r["ux_edge"], rf["ux_edge_material"]),
+                          relerr(r["uy_apex"], rf["uy_apex_material"])])
     write_csv(os.path.join(args.out, "kinematics.csv"),
               ["kinematics", "model", "ux_edge", "uy_apex", "err_ux", "err_uy"], rowsk)
 
@@ -231,7 +239,7 @@ def main():
                     rowst.append([K, KE, k, nx, "", "", "", "", "", "failed"])
                     continue
                 r = hist[-1]
-                err = max(relerr(r["ux_edge"], rf["ux_edge"]), relerr(r["uy_apex"], rf["uy_apex"]))
+                err = max(relerr(r["ux_edge"], rf["ux_edge_material"]), relerr(r["uy_apex"], rf["uy_apex_material"]))
                 rowst.append([K, KE, k, nx, info["elements"], info["free"], info["elements"] * info["local_per_elem"],
                               int(info["newton"]), statistics.median(walls), err])
     write_csv(os.path.join(args.out, "error_time.csv"),
@@ -264,18 +272,27 @@ def main():
         fig.savefig(os.path.join(args.out, "error_time.png"), dpi=130)
         plt.close(fig)
 
-    # ---- thin and thick limits -----------------------------------------------------------------
+    thickness_study(b, args.out, tmp)
+
+
+def thickness_study(b, outdir, tmp):
+    """t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations per step, error vs 3D."""
     rowsth = []
     for tR in (1e-1, 1e-2, 1e-3, 1e-4):
         t = tR * 0.02
         V = 0.5 * t * math.sqrt(1e5 / 4e-11)
-        hist, info = run(b, PS, ["geometry.t=%.17g" % t, "load.V=%.17g" % V], tmp)
         rr = reference(b, "coupled", V, t=t)
+        try:
+            hist, info = run(b, PS, ["geometry.t=%.17g" % t, "load.V=%.17g" % V], tmp)
+        except RuntimeError as e:
+            print("  t/R = %g: %s" % (tR, e))
+            rowsth.append([tR, V, "", "", "", "failed", "failed", rr["omega"] - 1])
+            continue
         r = hist[-1]
         its = [h["newton_its"] for h in hist]
-        rowsth.append([tR, V, min(its), max(its), statistics.mean(its), relerr(r["ux_edge"], rr["ux_edge"]),
-                       relerr(r["uy_apex"], rr["uy_apex"]), rr["omega"] - 1])
-    write_csv(os.path.join(args.out, "thickness.csv"),
+        rowsth.append([tR, V, min(its), max(its), statistics.mean(its), relerr(r["ux_edge"], rr["ux_edge_material"]),
+                       relerr(r["uy_apex"], rr["uy_apex_material"]), rr["omega"] - 1])
+    write_csv(os.path.join(outdir, "thickness.csv"),
               ["t_over_R", "V", "newton_min", "newton_max", "newton_mean", "err_ux", "err_uy", "omega_minus_1_3D"],
               rowsth)
     for f in os.listdir(tmp) if os.path.isdir(tmp) else []:

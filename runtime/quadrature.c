@@ -55,16 +55,21 @@ int ds_quad_gauss_jacobi(ds_ctx *ctx, int m, int alpha, int beta, double *x, dou
     if (k > 0)
       r = 0.5L * (r + z[k - 1]);
     int converged = 0;
+    long double del = 1.0L;
     for (int it = 0; it < 100 && !converged; it++) {
       long double s = 0.0L, p, dp;
       for (int i = 0; i < k; i++)
         s += 1.0L / (r - z[i]);
       jacobi_eval(m, alpha, beta, r, &p, &dp);
-      long double del = -p / (dp - s * p);
+      del = -p / (dp - s * p);
       r += del;
       if (fabsl(del) <= tol * (1.0L + fabsl(r)))
         converged = 1;
     }
+    /* where long double is only double (some platforms, valgrind's emulation) the long-double
+     * tolerance is out of reach: the nodes are stored as double, so double accuracy suffices */
+    if (!converged && fabsl(del) <= 64.0L * DBL_EPSILON * (1.0L + fabsl(r)))
+      converged = 1;
     DS_CHECK(ctx, converged, DS_ERR_INTERNAL,
              "Gauss-Jacobi(m=%d, alpha=%d, beta=%d): Newton did not converge for root %d", m, alpha, beta, k);
     z[k] = r;

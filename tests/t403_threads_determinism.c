@@ -31,7 +31,8 @@ int main(void)
     free(h[0].v);
     free(h[1].v);
   }
-  if (system("rm -rf /tmp/deshell_t403_1 /tmp/deshell_t403_2")) {}
+  tc_rmdir("/tmp/deshell_t403_1");
+  tc_rmdir("/tmp/deshell_t403_2");
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;
 }

@@ -35,9 +35,7 @@ int main(void)
     TCHECK(worst < 1e-3, "tip error %.3e L > 1e-3 L", worst);
     TCHECK(maxit <= 20, "Newton iterations %d", maxit);
     free(h.v);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-    if (system(cmd)) {}
+    tc_rmdir(out);
   }
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;

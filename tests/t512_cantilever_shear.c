@@ -40,9 +40,7 @@ int main(void)
     printf("worst relative deviation %.3e\n", worst);
     free(h.v);
   }
-  char cmd[300];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-  if (system(cmd)) {}
+  tc_rmdir(out);
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;
 }

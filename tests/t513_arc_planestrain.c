@@ -64,9 +64,7 @@ int main(void)
     else
       TCHECK(eux < cases[i].tol && euy < cases[i].tol, "%s: deviation above %.0e", cases[i].label, cases[i].tol);
     free(h.v);
-    char cmd[300];
-    snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-    if (system(cmd)) {}
+    tc_rmdir(out);
   }
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;

@@ -30,9 +30,7 @@ static double tip_error(const char *mem, int k, int nx)
   int r = h.nrow - 1;
   double e = hypot(tc_get(&h, r, "ux_tip") + 12.0, tc_get(&h, r, "uz_tip") - 24.0 / M_PI) / 12.0;
   free(h.v);
-  char cmd[200];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-  if (system(cmd)) {}
+  tc_rmdir(out);
   return e;
 }
 

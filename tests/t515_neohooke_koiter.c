@@ -54,7 +54,8 @@ int main(void)
     free(a.v);
   if (!rb)
     free(b.v);
-  if (system("rm -rf /tmp/deshell_t515_nh /tmp/deshell_t515_ko")) {}
+  tc_rmdir("/tmp/deshell_t515_nh");
+  tc_rmdir("/tmp/deshell_t515_ko");
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;
 }

@@ -30,9 +30,7 @@ static double fe_ux(const char *measure, int k, int nx, double *uy)
   double ux = tc_get(&h, h.nrow - 1, "ux_edge");
   *uy = tc_get(&h, h.nrow - 1, "uy_apex");
   free(h.v);
-  char cmd[200];
-  snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-  if (system(cmd)) {}
+  tc_rmdir(out);
   return ux;
 }
 

@@ -102,9 +102,7 @@ int main(void)
       if (i == 2)
         TCHECK(fabs(up - ub) / ur0 < 1e-6, "k=%d n=%d: not uniform", k, ns[i]);
       free(h.v);
-      char cmd[200];
-      snprintf(cmd, sizeof cmd, "rm -rf %s", out);
-      if (system(cmd)) {}
+      tc_rmdir(out);
     }
     printf("\n");
     const double lim[5] = {0, 5e-3, 3e-4, 1e-4, 1e-5};

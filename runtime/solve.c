@@ -38,7 +38,7 @@ static double norm2(int n, const double *v)
  * are not asked to go below round-off) or ||r|| <= atol, and the last increment
  * ||dx||_inf <= xtol (max |x| + xscale). */
 static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, double *rl, double *dx, int *its,
-                  double *res, ds_solve_stats *st, int *fkind)
+                  double *res, ds_solve_stats *st, int *fkind, double *scale)
 {
   const int n = ds_model_nfree(m);
   ds_sparse *A = ds_model_matrix(m);
@@ -71,6 +71,23 @@ static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, 
     }
     if (it > o->maxit)
       break;
+    /* symmetric diagonal scaling D A D (D = diag(A)^-1/2): displacements and edge rotations
+     * differ in stiffness by (R/t)^2 and more for thin shells; the factorisation of the equilibrated
+     * matrix is far more accurate, and a congruence keeps the inertia */
+    {
+      const int *Ap, *Ai;
+      double *Ax;
+      ds_sparse_csc(A, &Ap, &Ai, &Ax);
+      for (int j = 0; j < n; j++) {
+        double dj = Ax[Ap[j + 1] - 1]; /* the diagonal is the last entry of its column */
+        scale[j] = dj > 0 ? 1.0 / sqrt(dj) : (dj < 0 ? 1.0 / sqrt(-dj) : 1.0);
+      }
+      for (int j = 0; j < n; j++)
+        for (int p = Ap[j]; p < Ap[j + 1]; p++)
+          Ax[p] *= scale[Ai[p]] * scale[j];
+      for (int i = 0; i < n; i++)
+        r[i] *= scale[i];
+    }
     t0 = now();
     rc = ds_sparse_factor(A);
     st->factorizations++;
@@ -90,7 +107,7 @@ static int newton(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, double *r, 
       return rc;
     double dmax = 0;
     for (int i = 0; i < n; i++) {
-      dx[i] = -dx[i];
+      dx[i] = -dx[i] * scale[i];
       dmax = fmax(dmax, fabs(dx[i]));
     }
     if (!isfinite(dmax))
@@ -110,11 +127,12 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
   memset(st, 0, sizeof *st);
   const int n = ds_model_nfree(m);
   double *r = ds_malloc(ctx, (size_t)n, sizeof(double)), *dx = ds_malloc(ctx, (size_t)n, sizeof(double));
-  double *rl = ds_malloc(ctx, (size_t)n, sizeof(double));
-  if (!r || !dx || !rl) {
+  double *rl = ds_malloc(ctx, (size_t)n, sizeof(double)), *scale = ds_malloc(ctx, (size_t)n, sizeof(double));
+  if (!r || !dx || !rl || !scale) {
     ds_free(ctx, r);
     ds_free(ctx, dx);
     ds_free(ctx, rl);
+    ds_free(ctx, scale);
     return DS_ERR_MEMORY;
   }
   const double t_start = now();
@@ -129,7 +147,7 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
     ds_model_set_lambda(m, lam + dl);
     int its = 0, fk = 0;
     double res = 0;
-    int nrc = newton(ctx, m, o, r, rl, dx, &its, &res, st, &fk);
+    int nrc = newton(ctx, m, o, r, rl, dx, &its, &res, st, &fk, scale);
     if (nrc < 0 && nrc != DS_ERR_INPUT) {
       rc = nrc;
       break;
@@ -183,5 +201,6 @@ int ds_solve_load_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_ste
   ds_free(ctx, r);
   ds_free(ctx, dx);
   ds_free(ctx, rl);
+  ds_free(ctx, scale);
   return rc;
 }

@@ -26,6 +26,10 @@ struct ds_thick {
   double *geo, *in, *out;
   /* L_q as a dense nin x nunk block per point, x0 and dx/dV per point */
   double *L, *x0, *xV;
+  /* the same maps in sparse form: row r of L_q has lnz[q][r] entries (lcol, lval) */
+  int lnz[DS_THICK_MAX_NXI][16];
+  int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
+  double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
 };
 
 static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
@@ -120,6 +124,24 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
       if (o->efield == DS_EFIELD_COUPLED)
         for (int j = 1; j <= o->KE; j++)
           Lq[9 * n + 6 + 2 * K + (j - 1)] = th->P[q][j]; /* E3 = V/t + sum e_j P_j */
+    }
+  }
+  /* sparse rows of L_q (at most K entries per row; nin <= 16) */
+  if (nin > 16) {
+    ds_thick_destroy(&th);
+    return ds_error(ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "kernel %s has %d inputs (> 16)", name, nin);
+  }
+  for (int q = 0; q < nxi; q++) {
+    const double *Lq = th->L + (size_t)q * nin * n;
+    for (int r = 0; r < nin; r++) {
+      int c = 0;
+      for (int j = 0; j < n; j++)
+        if (Lq[r * n + j] != 0.0 && c < DS_THICK_MAX_K) {
+          th->lcol[q][r][c] = j;
+          th->lval[q][r][c] = Lq[r * n + j];
+          c++;
+        }
+      th->lnz[q][r] = c;
     }
   }
   *out = th;
@@ -295,21 +317,18 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
       for (int s = r; s < nin; s++)
         fxx[r * nin + s] = fxx[s * nin + r] = W[q] * th->out[(1 + nin + dsk_sym_index(nin, r, s)) * nxi + q];
     if (H) {
-      /* H += L^T fxx L, exploiting that L has few nonzeros per column */
-      double tmp[64 * 64]; /* fxx L : nin x n */
+      /* H += L^T fxx L through the sparse rows of L (a few entries each) */
       for (int r = 0; r < nin; r++)
-        for (int j = 0; j < n; j++) {
-          double s = 0.0;
-          for (int m = 0; m < nin; m++)
-            s += fxx[r * nin + m] * Lq[m * n + j];
-          tmp[r * n + j] = s;
-        }
-      for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) {
-          double s = 0.0;
-          for (int r = 0; r < nin; r++)
-            s += Lq[r * n + i] * tmp[r * n + j];
-          H[i * n + j] += s;
+        for (int s2 = 0; s2 < nin; s2++) {
+          const double f = fxx[r * nin + s2];
+          if (f == 0.0)
+            continue;
+          for (int a = 0; a < th->lnz[q][r]; a++) {
+            const double fa = f * th->lval[q][r][a];
+            double *Hrow = H + (size_t)th->lcol[q][r][a] * n;
+            for (int b = 0; b < th->lnz[q][s2]; b++)
+              Hrow[th->lcol[q][s2][b]] += fa * th->lval[q][s2][b];
+          }
         }
     }
     if (gV) {

@@ -847,6 +847,8 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
     goto done;
   }
   rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, NULL, 0, &s.out);
+  if (rc == DS_ERR_IO)
+    rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)
     goto done;
   ds_log(ctx, DS_LOG_INFO, "mesh %s: %d elements of order %d, %d nodes; %d global dofs (%d free), %d local per element",

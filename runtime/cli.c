@@ -244,7 +244,13 @@ static int cmd_run(int argc, char **argv)
   int st = ds_case_load(ctx, casefile, nset, sets, &c);
   if (st == DS_OK)
     st = ds_case_run(ctx, c, outdir);
-  int code = st == DS_OK ? EXIT_OK : fail(ctx, st);
+  int code = EXIT_OK;
+  if (st != DS_OK) {
+    /* the log runs at INFO by default here: show the call trace only with -v */
+    if (verb <= DS_LOG_INFO)
+      ds_ctx_set_verbosity(ctx, DS_LOG_WARN);
+    code = fail(ctx, st);
+  }
   ds_case_destroy(&c);
   ds_ctx_destroy(&ctx);
   free(sets);

@@ -357,37 +357,11 @@ int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *
   return DS_OK;
 }
 
-int ds_elem_edge_conormals(const ds_elem_space *S, const double *X, double *mu)
+/* unit outward co-normal mu = tau x n of the reference edge with parametric direction te at the
+ * frame (A1, A2), and the edge's length element dsl = |A te| */
+static int edge_conormal(const double A1[3], const double A2[3], const double te[2], double mu[3], double *dsl)
 {
-  for (int e = 0; e < 3; e++) {
-    double te[2];
-    ds_fe_ref_edge_tangent(e, te);
-    for (int g = 0; g < S->ng; g++) {
-      double A1[3], A2[3], n[3], t[3], m[3];
-      frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
-      cross3(A1, A2, n);
-      for (int i = 0; i < 3; i++)
-        t[i] = te[0] * A1[i] + te[1] * A2[i];
-      double ln = sqrt(dot3(n, n)), lt = sqrt(dot3(t, t));
-      if (!(ln > 0 && lt > 0))
-        return DS_DOMAIN;
-      for (int i = 0; i < 3; i++) {
-        n[i] /= ln;
-        t[i] /= lt;
-      }
-      cross3(t, n, m);
-      for (int i = 0; i < 3; i++)
-        mu[(e * S->ng + g) * 3 + i] = m[i];
-    }
-  }
-  return DS_OK;
-}
-
-/* parametric components m^a of the reference unit outward co-normal of local edge e at (A1, A2) */
-static int conormal_param(const double A1[3], const double A2[3], const double te[2], double m[2], double mc[2],
-                          double *dsl)
-{
-  double n[3], t[3], mu[3];
+  double n[3], t[3];
   cross3(A1, A2, n);
   for (int i = 0; i < 3; i++)
     t[i] = te[0] * A1[i] + te[1] * A2[i];
@@ -400,7 +374,33 @@ static int conormal_param(const double A1[3], const double A2[3], const double t
     t[i] /= lt;
   }
   cross3(t, n, mu);
-  /* covariant comps mu_a = mu . A_a; contravariant m^a = a^{ab} mu_b */
+  return 0;
+}
+
+int ds_elem_edge_conormals(const ds_elem_space *S, const double *X, double *mu)
+{
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], dsl;
+      frame(S->te[e], g, X, NULL, A1, A2, NULL, NULL, NULL);
+      if (edge_conormal(A1, A2, te, mu + (e * S->ng + g) * 3, &dsl))
+        return DS_DOMAIN;
+    }
+  }
+  return DS_OK;
+}
+
+/* parametric components m^a of the reference unit outward co-normal of local edge e at (A1, A2),
+ * its covariant components mc_a = mu . A_a, and the edge's length element dsl = |A t| */
+static int conormal_param(const double A1[3], const double A2[3], const double te[2], double m[2], double mc[2],
+                          double *dsl)
+{
+  double mu[3];
+  if (edge_conormal(A1, A2, te, mu, dsl))
+    return DS_DOMAIN;
+  /* contravariant m^a = a^{ab} mu_b */
   double a11 = dot3(A1, A1), a12 = dot3(A1, A2), a22 = dot3(A2, A2), det = a11 * a22 - a12 * a12;
   mc[0] = dot3(mu, A1);
   mc[1] = dot3(mu, A2);

@@ -38,7 +38,6 @@ struct ds_model {
   ds_elem_space *S;
   ds_thick *th;
   ds_elem_work *w;
-  ds_condense *cd;
   int k, nk, nU, nY, ng, nelem, nedge, nnode;
   int ndof, nfree;
   int *fixed;          /* [ndof] 1 if constrained */
@@ -58,8 +57,8 @@ struct ds_model {
   double *blift;       /* [nelem][3][nd] lifted reference kinks */
   double *Zs, *zs, *zVs; /* [nelem] recovery data */
   ds_sparse *A;
-  /* element scratch */
-  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe, *dUe, *dYe;
+  /* scratch of the serial paths (setup, loads, normals, element checks); the assembly uses tw[] */
+  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *nbe, *dUe, *dYe;
   int nthreads;        /* threads of the element loop */
   tws *tw;             /* [nthreads] */
   int nbc;
@@ -105,9 +104,7 @@ int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds
   m->nedge = mesh->nedge;
   m->nnode = mesh->nnode;
   m->ndof = 3 * m->nnode + m->k * m->nedge;
-  rc = ds_condense_create(ctx, m->nU, m->nY, &m->cd);
-  if (!rc)
-    rc = alloc_all(m);
+  rc = alloc_all(m);
   if (rc) {
     ds_model_destroy(&m);
     return rc;
@@ -154,11 +151,6 @@ static int alloc_all(ds_model *m)
   ALLOC(m->KYY, nY * nY, double);
   ALLOC(m->rU, nU, double);
   ALLOC(m->rY, nY, double);
-  ALLOC(m->rVU, nU, double);
-  ALLOC(m->rVY, nY, double);
-  ALLOC(m->Se, nU * nU, double);
-  ALLOC(m->rc, nU, double);
-  ALLOC(m->rcV, nU, double);
   ALLOC(m->nbe, 3 * ng * 3, double);
   ALLOC(m->dUe, nU, double);
   ALLOC(m->dYe, nY, double);
@@ -173,7 +165,7 @@ void ds_model_destroy(ds_model **mp)
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
                   m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->X,
-                  m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->rVU, m->rVY, m->Se, m->rc, m->rcV, m->nbe,
+                  m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
     ds_free(c, ptrs[i]);
@@ -189,7 +181,6 @@ void ds_model_destroy(ds_model **mp)
   }
   ds_free(c, m->tw);
   ds_sparse_destroy(&m->A);
-  ds_condense_destroy(&m->cd);
   ds_elem_work_destroy(&m->w);
   ds_elem_space_destroy(&m->S);
   ds_thick_destroy(&m->th);
@@ -297,20 +288,6 @@ static int apply_bcs(ds_model *m)
   return DS_OK;
 }
 
-/* gather element e: reference nodes X, element dofs U_e (from x) */
-static void gather(ds_model *m, int e, const double *x, double *Ue)
-{
-  const ds_mesh *me = m->mesh;
-  const int *en = me->elem + (size_t)e * me->nloc;
-  for (int a = 0; a < m->nk; a++)
-    for (int i = 0; i < 3; i++)
-      m->X[3 * a + i] = me->x[en[a]][i];
-  const int *ed = m->edofs + (size_t)e * m->nU;
-  if (Ue)
-    for (int i = 0; i < m->nU; i++)
-      Ue[i] = x[ed[i]];
-}
-
 /* gather into explicit buffers (thread-local) */
 static void gather_to(const ds_model *m, int e, const double *x, double *X, double *Ue)
 {
@@ -319,10 +296,15 @@ static void gather_to(const ds_model *m, int e, const double *x, double *X, doub
   for (int a = 0; a < m->nk; a++)
     for (int i = 0; i < 3; i++)
       X[3 * a + i] = me->x[en[a]][i];
+  if (!Ue)
+    return;
   const int *ed = m->edofs + (size_t)e * m->nU;
   for (int i = 0; i < m->nU; i++)
     Ue[i] = x[ed[i]];
 }
+
+/* gather element e into the serial scratch: reference nodes X, element dofs U_e (from x) */
+static void gather(ds_model *m, int e, const double *x, double *Ue) { gather_to(m, e, x, m->X, Ue); }
 
 /* averaged normals of element e in element point order from the per-edge global storage */
 static void gather_nbar(const ds_model *m, int e, const double *nb, double *out)
@@ -557,17 +539,24 @@ void ds_model_set_lambda(ds_model *m, double lambda)
       m->x[d] = lambda * m->pres[d];
 }
 
+/* element e's inputs at the current state, gathered into the buffers X, Ue, nbe */
+static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe)
+{
+  gather_to(m, e, m->x, X, Ue);
+  gather_nbar(m, e, m->nbar, nbe);
+  ds_elem_in in = {X, Ue, m->Y + (size_t)e * m->nY, nbe, m->theta0 + (size_t)e * 3 * m->ng,
+                   {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
+                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
+                   m->has_pre ? &m->pre : NULL};
+  return in;
+}
+
 /* element e on thread workspace w: evaluate, condense, keep the recovery data. Returns a status
  * (errors recorded in w->ctx). */
 static int element_condensed(ds_model *m, tws *w, int e)
 {
   const int nU = m->nU, nY = m->nY;
-  gather_to(m, e, m->x, w->X, w->Ue);
-  gather_nbar(m, e, m->nbar, w->nbe);
-  ds_elem_in in = {w->X, w->Ue, m->Y + (size_t)e * nY, w->nbe, m->theta0 + (size_t)e * 3 * m->ng,
-                   {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
-                   m->has_pre ? &m->pre : NULL};
+  ds_elem_in in = element_input(m, e, w->X, w->Ue, w->nbe);
   ds_elem_out out = {0, w->rU, w->rY, w->KUU, w->KUY, w->KYY, w->rVU, w->rVY};
   int rc = ds_elem_eval(m->S, w->th, w->w, &in, &out);
   if (rc > 0)
@@ -660,12 +649,7 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
                             const double **rU, const double **rY, const int **efree)
 {
   DS_CHECK(m->ctx, e >= 0 && e < m->nelem, DS_ERR_INPUT, "element %d out of range", e);
-  gather(m, e, m->x, m->Ue);
-  gather_nbar(m, e, m->nbar, m->nbe);
-  ds_elem_in in = {m->X, m->Ue, m->Y + (size_t)e * m->nY, m->nbe, m->theta0 + (size_t)e * 3 * m->ng,
-                   {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
-                   m->has_pre ? &m->pre : NULL};
+  ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
   ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL};
   int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
   if (rc)

@@ -938,6 +938,14 @@ int ds_reference_sector_residual(ds_ctx *ctx, const ds_sector_in *in, double a, 
   return rc;
 }
 
+/* Hinge at x = -a, roller at x = +a, apex at (0, R): the displacements of the arc of reference
+ * radius R and half angle T0 that deforms into radius r with opening ratio om. */
+static void arc_displacements(double R, double T0, double r, double om, double *ux_edge, double *uy_apex)
+{
+  *ux_edge = 2.0 * (r * sin(om * T0) - R * sin(T0));
+  *uy_apex = R * cos(T0) - r * cos(om * T0) + r - R;
+}
+
 int ds_reference_sector(ds_ctx *ctx, const ds_sector_in *in, ds_sector_out *out)
 {
   DS_CHECK(ctx, out, DS_ERR_INTERNAL, "ds_reference_sector: NULL output");
@@ -962,16 +970,10 @@ int ds_reference_sector(ds_ctx *ctx, const ds_sector_in *in, ds_sector_out *out)
   out->thickness = (double)(bl - al);
   double T0 = asin(in->a_half / in->R), Rm = in->R, rm = out->r_mid;
   out->theta0 = T0;
-  out->ux_edge = 2.0 * (rm * sin(om * T0) - Rm * sin(T0));
-  out->uy_apex = Rm * cos(T0) - rm * cos(om * T0) + rm - Rm;
+  arc_displacements(Rm, T0, rm, om, &out->ux_edge, &out->uy_apex);
   /* the same for the material midsurface R = R_mid, which is what a shell's midsurface is */
-  {
-    const double A = out->A, a = out->a;
-    const double rmat = sqrt(a * a + (Rm * Rm - A * A) / om);
-    out->r_material = rmat;
-    out->ux_edge_material = 2.0 * (rmat * sin(om * T0) - Rm * sin(T0));
-    out->uy_apex_material = Rm * cos(T0) - rmat * cos(om * T0) + rmat - Rm;
-  }
+  out->r_material = sqrt(out->a * out->a + (Rm * Rm - out->A * out->A) / om);
+  arc_displacements(Rm, T0, out->r_material, om, &out->ux_edge_material, &out->uy_apex_material);
   out->a_pi = (double)apl;
   out->omega_pi = (double)ompl;
   out->stationarity_diff = (double)fmaxl(fabsl(al - apl) / al, fabsl(oml - ompl) / oml);

@@ -24,9 +24,9 @@ struct ds_thick {
   double P[DS_THICK_MAX_NXI][DS_THICK_MAX_K + 1];   /* P_i(eta_q) */
   double I[DS_THICK_MAX_NXI][DS_THICK_MAX_K + 1];   /* int_0^eta P_i */
   double *geo, *in, *out;
-  /* L_q as a dense nin x nunk block per point, x0 and dx/dV per point */
-  double *L, *x0, *xV;
-  /* the same maps in sparse form: row r of L_q has lnz[q][r] entries (lcol, lval) */
+  /* x0 and dx/dV per point; the linear maps L_q in sparse rows: row r of L_q has lnz[q][r]
+   * entries (lcol, lval) */
+  double *x0, *xV;
   int lnz[DS_THICK_MAX_NXI][16];
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
@@ -101,48 +101,40 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
   th->geo = ds_calloc(ctx, (size_t)(k->ngeo > 0 ? k->ngeo : 1) * (size_t)nxi, sizeof(double));
   th->in = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
   th->out = ds_calloc(ctx, (size_t)k->nout * (size_t)nxi, sizeof(double));
-  th->L = ds_calloc(ctx, (size_t)k->nin * (size_t)th->nunk * (size_t)nxi, sizeof(double));
   th->x0 = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
   th->xV = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
-  if (!th->geo || !th->in || !th->out || !th->L || !th->x0 || !th->xV) {
+  if (!th->geo || !th->in || !th->out || !th->x0 || !th->xV) {
     ds_thick_destroy(&th);
     return DS_ERR_MEMORY;
   }
-  /* the parts of L_q that do not depend on the geometry */
-  const int nin = k->nin, n = th->nunk;
-  for (int q = 0; q < nxi; q++) {
-    double *Lq = th->L + (size_t)q * nin * n;
-    for (int c = 0; c < 6; c++)
-      Lq[c * n + c] = 1.0;
-    if (o->model == DS_MODEL_SHELL) {
-      const int K = o->K;
-      for (int i = 0; i < K; i++) {
-        Lq[6 * n + 6 + i] = 0.5 * o->t * th->I[q][i];  /* zeta = sum lam_i (t/2) I_i(eta) */
-        Lq[7 * n + 6 + i] = th->P[q][i];               /* lam */
-        Lq[8 * n + 6 + K + i] = th->P[q][i];           /* p */
-      }
-      if (o->efield == DS_EFIELD_COUPLED)
-        for (int j = 1; j <= o->KE; j++)
-          Lq[9 * n + 6 + 2 * K + (j - 1)] = th->P[q][j]; /* E3 = V/t + sum e_j P_j */
-    }
-  }
-  /* sparse rows of L_q (at most K entries per row; nin <= 16) */
+  /* the maps L_q, in sparse rows: row r of L_q has lnz[q][r] entries (lcol, lval), at most K */
+  const int nin = k->nin;
   if (nin > 16) {
     ds_thick_destroy(&th);
     return ds_error(ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "kernel %s has %d inputs (> 16)", name, nin);
   }
   for (int q = 0; q < nxi; q++) {
-    const double *Lq = th->L + (size_t)q * nin * n;
-    for (int r = 0; r < nin; r++) {
-      int c = 0;
-      for (int j = 0; j < n; j++)
-        if (Lq[r * n + j] != 0.0 && c < DS_THICK_MAX_K) {
-          th->lcol[q][r][c] = j;
-          th->lval[q][r][c] = Lq[r * n + j];
-          c++;
-        }
-      th->lnz[q][r] = c;
+#define LADD(r, col, val)                                                                                          \
+  do {                                                                                                             \
+    th->lcol[q][r][th->lnz[q][r]] = (col);                                                                         \
+    th->lval[q][r][th->lnz[q][r]++] = (val);                                                                       \
+  } while (0)
+    for (int r = 0; r < nin; r++)
+      th->lnz[q][r] = 0;
+    for (int c = 0; c < 6; c++)
+      LADD(c, c, 1.0);
+    if (o->model == DS_MODEL_SHELL) {
+      const int K = o->K;
+      for (int i = 0; i < K; i++) {
+        LADD(6, 6 + i, 0.5 * o->t * th->I[q][i]); /* zeta = sum lam_i (t/2) I_i(eta) */
+        LADD(7, 6 + i, th->P[q][i]);              /* lam */
+        LADD(8, 6 + K + i, th->P[q][i]);          /* p */
+      }
+      if (o->efield == DS_EFIELD_COUPLED)
+        for (int j = 1; j <= o->KE; j++)
+          LADD(9, 6 + 2 * K + (j - 1), th->P[q][j]); /* E3 = V/t + sum e_j P_j */
     }
+#undef LADD
   }
   *out = th;
   return DS_OK;
@@ -156,7 +148,6 @@ void ds_thick_destroy(ds_thick **th)
   ds_free(ctx, (*th)->geo);
   ds_free(ctx, (*th)->in);
   ds_free(ctx, (*th)->out);
-  ds_free(ctx, (*th)->L);
   ds_free(ctx, (*th)->x0);
   ds_free(ctx, (*th)->xV);
   ds_free(ctx, *th);
@@ -261,7 +252,6 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
       return ds_error(th->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
                       "kernel %s expects %d geometric data, %d packed", k->name, ngeo, c);
     /* x_q = L_q y + x0_q */
-    const double *Lq = th->L + (size_t)q * nin * n;
     double *x0 = th->x0 + (size_t)q * nin, *xV = th->xV + (size_t)q * nin;
     for (int r = 0; r < nin; r++)
       x0[r] = xV[r] = 0.0;
@@ -277,8 +267,8 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
     }
     for (int r = 0; r < nin; r++) {
       double s = x0[r];
-      for (int j = 0; j < n; j++)
-        s += Lq[r * n + j] * y[j];
+      for (int a = 0; a < th->lnz[q][r]; a++)
+        s += th->lval[q][r][a] * y[th->lcol[q][r][a]];
       th->in[r * nxi + q] = s;
     }
   }
@@ -299,17 +289,13 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
   if (gV)
     for (int j = 0; j < n; j++)
       gV[j] = 0.0;
-  double fx[64], fxx[64 * 64];
+  double fxx[64 * 64];
   for (int q = 0; q < nxi; q++) {
-    const double *Lq = th->L + (size_t)q * nin * n;
     const double *xV = th->xV + (size_t)q * nin;
-    for (int r = 0; r < nin; r++)
-      fx[r] = W[q] * th->out[(1 + r) * nxi + q];
-    for (int j = 0; j < n; j++) {
-      double s = 0.0;
-      for (int r = 0; r < nin; r++)
-        s += Lq[r * n + j] * fx[r];
-      g[j] += s;
+    for (int r = 0; r < nin; r++) {
+      const double f = W[q] * th->out[(1 + r) * nxi + q];
+      for (int a = 0; a < th->lnz[q][r]; a++)
+        g[th->lcol[q][r][a]] += th->lval[q][r][a] * f;
     }
     if (!H && !gV)
       continue;
@@ -331,18 +317,14 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
           }
         }
     }
-    if (gV) {
-      for (int j = 0; j < n; j++) {
-        double s = 0.0;
-        for (int r = 0; r < nin; r++) {
-          double hv = 0.0;
-          for (int m = 0; m < nin; m++)
-            hv += fxx[r * nin + m] * xV[m];
-          s += Lq[r * n + j] * hv;
-        }
-        gV[j] += s;
+    if (gV)
+      for (int r = 0; r < nin; r++) {
+        double hv = 0.0;
+        for (int m = 0; m < nin; m++)
+          hv += fxx[r * nin + m] * xV[m];
+        for (int a = 0; a < th->lnz[q][r]; a++)
+          gV[th->lcol[q][r][a]] += th->lval[q][r][a] * hv;
       }
-    }
   }
   return DS_OK;
 }

@@ -94,8 +94,6 @@ static void make_state(const dsk_kernel *k, trng *r, double s1, double s2, doubl
   double K12 = kap * (randomise ? trng_range(r, -1, 1) : 0.5);
   double K22 = kap * (randomise ? trng_range(r, -1, 1) : -0.7);
   double mu = 1e5, eps = 4e-11;
-  double vals[][2] = {{0}};
-  (void)vals;
   const char *const *gn = k->geo_names;
   double gv[32];
   for (int i = 0; i < k->ngeo; i++) {

@@ -11,7 +11,7 @@ SetFactory("OpenCASCADE");
 If (!Exists(R)) R = 20; EndIf
 If (!Exists(h)) h = R / 4; EndIf
 Sphere(1) = {0, 0, 0, R, 0, Pi/2, Pi/2};
-e = 1e-6 * R;
+e = 1e-3 * R; // well above the OCC bounding-box tolerance (1e-7 absolute) for R in metres
 L = R + e;
 sb() = Surface In BoundingBox{-L, -L, -e, L, L, e};
 sx() = Surface In BoundingBox{-e, -L, -L, e, L, L};

@@ -27,7 +27,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 
 from shell import shell_problem, kl_problem, koiter_problem, law_problem  # noqa: E402
-from hhj import membrane_problem, curvature_problem, edge_problem  # noqa: E402
+from hhj import membrane_problem, curvature_problem, volume_problem, edge_problem  # noqa: E402
 from variants import variants  # noqa: E402
 
 
@@ -36,6 +36,8 @@ def geom_problem(which):
         return membrane_problem()
     if which == "curvature":
         return curvature_problem()
+    if which == "volume":
+        return volume_problem()
     return edge_problem(which.split("_", 1)[1])
 
 

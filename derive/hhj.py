@@ -7,6 +7,8 @@ F itself -- everything the element needs to chain, from one scalar kernel of the
 
   geom_membrane   F = (E11, E12, E22),  E_ab = (x_a . x_b - a_ab)/2
   geom_curvature  F = (k11, k12, k22),  k_ab = x_ab . N - b_ab,  N = x_1 x x_2 / |x_1 x x_2|
+  geom_volume     v = x . (x_1 x x_2) / 3: density of the enclosed volume over the parameter domain
+                  (the potential of a follower pressure, -p V; its Hessian is the load stiffness)
   geom_edge_weighted / geom_edge_plain  (edge quadrature point of element T)
       f = snn [ s_T (theta_T - pi/2 + o alpha) - (theta0 - pi/2) ]      (weighted)
       f = snn [ theta_T - theta0 + o alpha ]                             (plain)
@@ -59,6 +61,16 @@ def membrane_problem():
     F = sum(c[k] * E[k] for k in range(3))
     return Problem("geom_membrane", inputs, geo, [], [], F, [],
                    "m = c11 E11 + c12 E12 + c22 E22,  E_ab = (x_a.x_b - a_ab)/2")
+
+
+def volume_problem():
+    x, x1, x2 = _vec("x"), _vec("x1"), _vec("x2")
+    inputs = [(x[i], "deformed position component %d [m]" % i) for i in range(3)]
+    inputs += [(x1[i], "deformed tangent x_,1 component %d [m]" % i) for i in range(3)]
+    inputs += [(x2[i], "deformed tangent x_,2 component %d [m]" % i) for i in range(3)]
+    F = _dot(x, _cross(x1, x2)) / 3
+    return Problem("geom_volume", inputs, [], [], [], F, [],
+                   "v = x . (x_,1 x x_,2) / 3  (enclosed volume per unit parameter area)")
 
 
 def curvature_problem():

@@ -31,4 +31,5 @@ def variants():
             for flat in (0, 1):
                 out.append(("kl", dict(law=law, field=field, flat=flat, prestretch=0)))
             out.append(("kl", dict(law=law, field=field, flat=1, prestretch=1)))
+    out.append(("geom", dict(which="volume")))  # follower pressure (appended: keeps the order above)
     return out

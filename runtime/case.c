@@ -68,6 +68,8 @@ static const ds_keyspec KEYS[] = {
     {"bc.*.uz", DS_KEY_DOUBLE, "prescribed u_z [m] (fix)"},
     {"bc.*.alpha", DS_KEY_CHOICE, "free | fixed: the edge rotation (fix)"},
     {"load.V", DS_KEY_DOUBLE, "voltage at load factor 1 [V] (all elements)"},
+    {"load.pressure", DS_KEY_DOUBLE, "follower pressure on the midsurface at load factor 1 [Pa] (all elements; "
+                                     "along the element normal)"},
     {"load.gravity", DS_KEY_DOUBLE_LIST, "gravity vector gx, gy, gz [m/s^2] (mass rho t / det F_p)"},
     {"force.*.type", DS_KEY_CHOICE, "point | edge | moment | surface"},
     {"force.*.label", DS_KEY_STRING, "edge label (edge, moment)"},
@@ -82,13 +84,29 @@ static const ds_keyspec KEYS[] = {
     {"solver.xtol", DS_KEY_DOUBLE, "relative increment tolerance (default 1e-9)"},
     {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
     {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
-    {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting)"},
-    {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores); results "
+    {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting) | crisfield (arc-length, spherical "
+                                     "constraint) | riks (arc-length, linearised constraint)"},
+    {"solver.max_steps", DS_KEY_INT, "arc-length: steps before giving up (default 500)"},
+    {"solver.psi", DS_KEY_DOUBLE, "arc-length: load weight of the constraint [m] (default: from the first step)"},
+    {"solver.rot_scale", DS_KEY_DOUBLE, "arc-length: length that makes edge rotations displacements [m] (default: model size)"},
+    {"solver.target_its", DS_KEY_INT, "arc-length: Newton iterations the step adaptation aims for (default 5)"},
+    {"solver.ds_max", DS_KEY_DOUBLE, "arc-length: largest arc length as a multiple of the first (default 4)"},
+    {"solver.inertia", DS_KEY_BOOL, "negative eigenvalues of the tangent after every step (history neg_eig; default on)"},
+    {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on)"},
+    {"solver.locate_tol", DS_KEY_DOUBLE, "relative load tolerance of the location (default 1e-6)"},
+    {"solver.branch", DS_KEY_CHOICE, "off | plus | minus: switch to the bifurcated branch u_c +- tau phi at the first "
+                                     "bifurcation (arc-length; default off)"},
+    {"solver.branch_tau", DS_KEY_DOUBLE, "branch perturbation length tau [m] (default: the current arc length)"},
+    {"solver.stop_monitor", DS_KEY_STRING, "monitor whose crossing of stop_value completes the path"},
+    {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
+    {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
                                    "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
     {"monitor.*.label", DS_KEY_STRING, "edge label (edge_mean, edge_max)"},
     {"monitor.*.point", DS_KEY_DOUBLE_LIST, "reference point (point) [m]"},
     {"monitor.*.comp", DS_KEY_CHOICE, "ux | uy | uz | ur (spherical radial) | urho (cylindrical radial) | lam"},
+    {"monitor.*.scale", DS_KEY_DOUBLE, "the monitor is offset + scale * value (default 1)"},
+    {"monitor.*.offset", DS_KEY_DOUBLE, "see scale (default 0)"},
     {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only)"},
     {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},
 };
@@ -105,6 +123,7 @@ typedef struct monitor {
   const ds_mesh_label *label;
   double point[3];
   int comp;
+  double scale, offset;
 } monitor;
 
 struct ds_case {
@@ -123,6 +142,8 @@ struct ds_case {
   monitor mon[MAXMON];
   double Vmax;
   int every;
+  int stop_mon;        /* monitor index of the stop condition, -1 if none */
+  double stop_value;
   double t;
 };
 
@@ -577,6 +598,12 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(ds_model_add_load(c->model, &ld));
   }
   CALL(ds_model_set_voltage(c->model, NULL, c->Vmax));
+  {
+    double pr = 0.0;
+    CALL(ds_params_get_double(ctx, p, "load.pressure", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &pr));
+    if (pr != 0.0)
+      CALL(ds_model_set_pressure(c->model, NULL, pr));
+  }
   for (int b = 0; b < nvreg; b++) {
     char key[160];
     const ds_mesh_label *reg;
@@ -610,12 +637,53 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       snprintf(key, sizeof key, "monitor.%s.label", secs[b]);
       CALL(need_label(c, key, DS_MESH_EDGES, &mn->label));
     }
+    snprintf(key, sizeof key, "monitor.%s.scale", secs[b]);
+    CALL(ds_params_get_double(ctx, p, key, 1.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &mn->scale));
+    snprintf(key, sizeof key, "monitor.%s.offset", secs[b]);
+    CALL(ds_params_get_double(ctx, p, key, 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &mn->offset));
   }
   /* ---- solver and output ---- */
   ds_solver_opts_default(&c->sopt);
-  static const char *const methods[] = {"load", NULL};
-  int method;
+  static const char *const methods[] = {"load", "crisfield", "riks", NULL};
+  static const char *const branches[] = {"off", "plus", "minus", NULL};
+  int method, branch;
   CALL(ds_params_get_choice(ctx, p, "solver.method", "load", DS_PARAM_DEFAULT, methods, &method));
+  c->sopt.method = method; /* the choice order is enum ds_path_method */
+  CALL(ds_params_get_int(ctx, p, "solver.max_steps", 500, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.max_steps));
+  CALL(ds_params_get_double(ctx, p, "solver.psi", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.psi));
+  CALL(ds_params_get_double(ctx, p, "solver.rot_scale", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.rot_scale));
+  CALL(ds_params_get_int(ctx, p, "solver.target_its", 5, 1, 100, DS_PARAM_DEFAULT, &c->sopt.target_its));
+  CALL(ds_params_get_double(ctx, p, "solver.ds_max", 4.0, 1, INFINITY, DS_PARAM_DEFAULT, &c->sopt.ds_max));
+  CALL(ds_params_get_bool(ctx, p, "solver.inertia", 1, DS_PARAM_DEFAULT, &c->sopt.inertia));
+  CALL(ds_params_get_bool(ctx, p, "solver.locate", 1, DS_PARAM_DEFAULT, &c->sopt.locate));
+  CALL(ds_params_get_double(ctx, p, "solver.locate_tol", 1e-6, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
+                            &c->sopt.locate_tol));
+  CALL(ds_params_get_choice(ctx, p, "solver.branch", "off", DS_PARAM_DEFAULT, branches, &branch));
+  c->sopt.branch = branch == 0 ? 0 : (branch == 1 ? 1 : -1);
+  if (branch && method == DS_PATH_LOAD) {
+    rc = DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs solver.method = crisfield or riks");
+    goto fail;
+  }
+  if (branch && !(c->sopt.inertia && c->sopt.locate)) {
+    rc = DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs solver.inertia and solver.locate on");
+    goto fail;
+  }
+  CALL(ds_params_get_double(ctx, p, "solver.branch_tau", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.branch_tau));
+  {
+    const char *sm = NULL;
+    CALL(ds_params_get_string(ctx, p, "solver.stop_monitor", "", DS_PARAM_DEFAULT, &sm));
+    c->stop_mon = -1;
+    if (sm && sm[0]) {
+      for (int i = 0; i < c->nmon; i++)
+        if (!strcmp(c->mon[i].name, sm))
+          c->stop_mon = i;
+      if (c->stop_mon < 0) {
+        rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_monitor", DS_ERR_INPUT, "no monitor named '%s'", sm);
+        goto fail;
+      }
+      CALL(ds_params_get_double(ctx, p, "solver.stop_value", 0.0, -INFINITY, INFINITY, 0, &c->stop_value));
+    }
+  }
   CALL(ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.nsteps));
   CALL(ds_params_get_double(ctx, p, "solver.lambda", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
                             &c->sopt.lambda_end));
@@ -653,6 +721,8 @@ typedef struct runstate {
   double *mon;
   double t0;
   int level;
+  double stop_start;  /* stop monitor at the start of the path */
+  double *umode;      /* [nnode][3] critical mode */
   /* output mesh: linear sub-triangles (k != 2) or Triangle_6 (k = 2) */
   ds_output_mesh om;
   int *conn;
@@ -677,6 +747,7 @@ static int eval_monitors(ds_case *c, double *v)
       DS_CALL(c->ctx, ds_model_edge_mean(c->model, mn->label, mn->comp, &v[i]));
     else
       DS_CALL(c->ctx, ds_model_edge_max(c->model, mn->label, mn->comp, &v[i]));
+    v[i] = mn->offset + mn->scale * v[i];
   }
   return DS_OK;
 }
@@ -803,13 +874,20 @@ static int write_fields(runstate *s, const ds_step_info *info)
       mm[0] = T[0][0]; mm[1] = T[0][1]; mm[2] = T[0][2]; mm[3] = T[1][1]; mm[4] = T[1][2]; mm[5] = T[2][2];
     }
   }
-  ds_output_field f[6] = {
+  ds_output_field f[7] = {
       {"displacement", DS_OUTPUT_NODE, 3, s->u},  {"thickness_stretch", DS_OUTPUT_CELL, 1, lam},
       {"E_bottom", DS_OUTPUT_CELL, 1, ebot},      {"E_mid", DS_OUTPUT_CELL, 1, emid},
       {"E_top", DS_OUTPUT_CELL, 1, etop},         {"moments", DS_OUTPUT_CELL, 6, mom},
+      {"critical_mode", DS_OUTPUT_NODE, 3, s->umode},
   };
+  int nf = 6;
+  if (info->mode) {
+    ds_model_free_to_nodes(c->model, info->mode, s->umode);
+    nf = 7;
+  }
+  const double extra[2] = {info->neg_eig, info->critical};
   return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, NULL, 6, f);
+                        info->wall, extra, nf, f);
 }
 
 static int on_step(void *user, ds_model *m, const ds_step_info *info)
@@ -820,12 +898,33 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   DS_CALL(c->ctx, eval_monitors(c, s->mon));
   if (info->at_target)
     s->level++;
-  int save = info->at_target && ((c->every > 0 && s->level % c->every == 0) || s->level == c->sopt.nsteps);
+  const int arc = c->sopt.method != DS_PATH_LOAD;
+  /* the stop condition: the monitor reached stop_value from the side it started on */
+  int done = 0;
+  if (c->stop_mon >= 0) {
+    const double v = s->mon[c->stop_mon];
+    if (info->step == 1)
+      s->stop_start = v;
+    done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
+  }
+  const int last = done || (info->at_target && fabs(info->lambda - c->sopt.lambda_end) <=
+                                                   1e-12 * fabs(c->sopt.lambda_end) && (arc || s->level == c->sopt.nsteps));
+  int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical;
+  int rc;
   if (save)
-    return write_fields(s, info);
-  /* history row only */
-  return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, NULL, 0, NULL);
+    rc = write_fields(s, info);
+  else {
+    /* history row only */
+    const double extra[2] = {info->neg_eig, info->critical};
+    rc = ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
+                        info->wall, extra, 0, NULL);
+  }
+  if (rc)
+    return rc;
+  if (done)
+    ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
+           c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->lambda);
+  return done ? DS_PATH_DONE : DS_OK;
 }
 
 int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
@@ -842,11 +941,13 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
   s.mon = ds_calloc(ctx, (size_t)(c->nmon + 1), sizeof(double));
   s.u = ds_calloc(ctx, (size_t)c->mesh->nnode * 3, sizeof(double));
   s.cellbuf = ds_calloc(ctx, (size_t)s.om.nelem * 10, sizeof(double));
-  if (!s.mon || !s.u || !s.cellbuf) {
+  s.umode = ds_calloc(ctx, (size_t)c->mesh->nnode * 3, sizeof(double));
+  if (!s.mon || !s.u || !s.cellbuf || !s.umode) {
     rc = DS_ERR_MEMORY;
     goto done;
   }
-  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, NULL, 0, &s.out);
+  static const char *const extra_names[2] = {"neg_eig", "critical"};
+  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)
@@ -856,12 +957,16 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
          ds_model_nfree(c->model), ds_model_nY(c->model));
   ds_solve_stats st;
   double t0 = wall();
-  rc = ds_solve_load_path(ctx, c->model, &c->sopt, on_step, &s, &st);
+  rc = ds_solve_path(ctx, c->model, &c->sopt, on_step, &s, &st);
   ds_log(ctx, DS_LOG_WARN,
          "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
-         "assembly %.3f s, factor %.3f s, solve %.3f s, total %.3f s",
+         "assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s, total %.3f s",
          rc == 0 ? "completed" : "stopped", st.lambda_reached, st.steps, st.cuts, st.newton_total, st.factorizations,
-         st.lu_fallbacks, st.wall_assemble, st.wall_factor, st.wall_solve, wall() - t0);
+         st.lu_fallbacks, st.wall_assemble, st.wall_factor, st.wall_solve, st.wall_stability, wall() - t0);
+  if (st.ncritical)
+    ds_log(ctx, DS_LOG_WARN, "critical points: %d; first: %s at lambda = %.9g (V = %.9g)", st.ncritical,
+           st.critical_kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", st.lambda_critical,
+           st.lambda_critical * c->Vmax);
 done:;
   int crc = ds_output_close(&s.out);
   if (!rc)
@@ -869,6 +974,7 @@ done:;
   ds_free(ctx, s.mon);
   ds_free(ctx, s.u);
   ds_free(ctx, s.cellbuf);
+  ds_free(ctx, s.umode);
   ds_free(ctx, s.conn);
   return rc;
 }

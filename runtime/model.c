@@ -8,6 +8,7 @@
  * normals, except on clamped edges (frozen nbar0) and symmetry edges (co-normal component removed).
  */
 #include "model.h"
+#include "pressure.h"
 #include "condense.h"
 #include <math.h>
 #include <string.h>
@@ -22,6 +23,7 @@ typedef struct tws {
   ds_elem_work *w;
   ds_condense *cd;
   double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe;
+  double *pg, *pH, *pw;  /* follower-pressure scratch (NULL without pressure) */
 } tws;
 
 #define DS_MAX_THREADS 64
@@ -49,6 +51,8 @@ struct ds_model {
   double *Y, *Y0;      /* [nelem][nY] */
   double lambda, lambda0;
   double *Vmax;        /* [nelem] */
+  double *pressure;    /* [nelem] follower pressure per unit lambda [Pa], NULL if none */
+  ds_pressure *press;  /* its volume term */
   double *fext;        /* [ndof] per unit lambda */
   int *edge_kind;      /* [nedge] */
   double *nbar, *nbar0, *nbar_ref; /* [nedge][ng][3] current, committed, reference */
@@ -171,7 +175,8 @@ void ds_model_destroy(ds_model **mp)
     ds_free(c, ptrs[i]);
   for (int t = 0; m->tw && t < m->nthreads; t++) {
     tws *w = &m->tw[t];
-    void *tp[] = {w->X, w->Ue, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU, w->rVY, w->Se, w->rc, w->rcV, w->nbe};
+    void *tp[] = {w->X,  w->Ue, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU,
+                  w->rVY, w->Se, w->rc,  w->rcV, w->nbe, w->pg, w->pH, w->pw};
     for (size_t i = 0; i < sizeof tp / sizeof tp[0]; i++)
       ds_free(w->ctx, tp[i]);
     ds_condense_destroy(&w->cd);
@@ -180,6 +185,8 @@ void ds_model_destroy(ds_model **mp)
     ds_ctx_destroy(&w->ctx);
   }
   ds_free(c, m->tw);
+  ds_free(c, m->pressure);
+  ds_pressure_destroy(&m->press);
   ds_sparse_destroy(&m->A);
   ds_elem_work_destroy(&m->w);
   ds_elem_space_destroy(&m->S);
@@ -223,6 +230,26 @@ int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax)
            region->name);
   for (int i = 0; i < region->n; i++)
     m->Vmax[region->items[i]] = Vmax;
+  return DS_OK;
+}
+
+int ds_model_set_pressure(ds_model *m, const ds_mesh_label *region, double p)
+{
+  DS_CHECK(m->ctx, !m->tw, DS_ERR_INPUT, "pressure: set it before ds_model_setup");
+  DS_CHECK(m->ctx, !region || region->dim == DS_MESH_ELEMENTS, DS_ERR_INPUT,
+           "pressure region '%s' is not an element label", region ? region->name : "");
+  if (!m->pressure) {
+    m->pressure = ds_calloc(m->ctx, (size_t)m->nelem, sizeof(double));
+    if (!m->pressure)
+      return DS_ERR_MEMORY;
+    DS_CALL(m->ctx, ds_pressure_create(m->ctx, m->k, &m->press));
+  }
+  if (!region)
+    for (int e = 0; e < m->nelem; e++)
+      m->pressure[e] = p;
+  else
+    for (int i = 0; i < region->n; i++)
+      m->pressure[region->items[i]] = p;
   return DS_OK;
 }
 
@@ -495,6 +522,10 @@ int ds_model_setup(ds_model *m)
 #ifdef _OPENMP
   nt = omp_get_max_threads();
 #endif
+  /* default: no more threads than blocks of 64 elements; below that the per-colour barrier costs
+   * more than the element work it shares (and a busy machine turns spinning threads into stalls) */
+  if (nt > 1 + m->nelem / 64)
+    nt = 1 + m->nelem / 64;
   if (m->o.nthreads > 0)
     nt = m->o.nthreads;
   if (nt > DS_MAX_THREADS)
@@ -527,6 +558,14 @@ int ds_model_setup(ds_model *m)
     if (!w->X || !w->Ue || !w->KUU || !w->KUY || !w->KYY || !w->rU || !w->rY || !w->rVU || !w->rVY || !w->Se ||
         !w->rc || !w->rcV || !w->nbe)
       return DS_ERR_MEMORY;
+    if (m->press) {
+      const size_t n3 = 3 * (size_t)m->nk;
+      w->pg = ds_calloc(m->ctx, n3, sizeof(double));
+      w->pH = ds_calloc(m->ctx, n3 * n3, sizeof(double));
+      w->pw = ds_calloc(m->ctx, ds_pressure_work_size(m->press), sizeof(double));
+      if (!w->pg || !w->pH || !w->pw)
+        return DS_ERR_MEMORY;
+    }
   }
   return DS_OK;
 }
@@ -573,6 +612,21 @@ static int element_condensed(ds_model *m, tws *w, int e)
                            m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
   if (rc)
     return ds_error(w->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(w->ctx));
+  if (m->pressure && m->pressure[e] != 0.0) {
+    /* follower pressure: potential -lambda p V_T on the nodal displacements (no locals involved) */
+    const int n3 = 3 * m->nk;
+    const double p = m->pressure[e];
+    double vol;
+    memset(w->pg, 0, sizeof(double) * n3);
+    memset(w->pH, 0, sizeof(double) * n3 * n3);
+    DS_CALL(w->ctx, ds_pressure_element(m->press, w->X, w->Ue, 1.0, &vol, w->pg, w->pH, n3, w->pw));
+    for (int a = 0; a < n3; a++) {
+      w->rc[a] -= m->lambda * p * w->pg[a];
+      w->rcV[a] -= p * w->pg[a];
+      for (int b = 0; b < n3; b++)
+        w->Se[a * nU + b] -= m->lambda * p * w->pH[a * n3 + b];
+    }
+  }
   return DS_OK;
 }
 
@@ -672,6 +726,19 @@ void ds_model_external(const ds_model *m, double *f)
       f[m->dfree[d]] = m->lambda * m->fext[d];
 }
 int ds_model_nelem(const ds_model *m) { return m->nelem; }
+
+void ds_model_free_kinds(const ds_model *m, int *isrot)
+{
+  for (int d = 0; d < m->ndof; d++)
+    if (m->dfree[d] >= 0)
+      isrot[m->dfree[d]] = d >= 3 * m->nnode;
+}
+
+void ds_model_free_to_nodes(const ds_model *m, const double *vfree, double *u)
+{
+  for (int d = 0; d < 3 * m->nnode; d++)
+    u[d] = m->dfree[d] >= 0 ? vfree[m->dfree[d]] : 0.0;
+}
 
 void ds_model_update(ds_model *m, const double *dx, double dlam)
 {

@@ -72,6 +72,12 @@ int ds_model_add_load(ds_model *m, const ds_load *ld);
 /* Maximum voltage of the elements of a region label (NULL: all elements) [V]. */
 int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax);
 
+/* Follower pressure on the deformed midsurface of the elements of a region label (NULL: all) per
+ * unit lambda [Pa], pushing along the element normal (the outward normal of a closed or
+ * symmetry-closed surface: inflation). Potential -lambda p V (runtime/pressure.h); residual and
+ * tangent include the load stiffness. Before ds_model_setup. */
+int ds_model_set_pressure(ds_model *m, const ds_mesh_label *region, double p);
+
 /* Number the dofs, build the sparse pattern, reference normals and angles, initial locals. */
 int ds_model_setup(ds_model *m);
 
@@ -111,6 +117,10 @@ int ds_model_nU(const ds_model *m);
 /* External load vector at the current load factor, lambda f_ext, on the free dofs: f[nfree]. */
 void ds_model_external(const ds_model *m, double *f);
 int ds_model_nelem(const ds_model *m);
+/* 1 for each free dof that is an edge rotation alpha, 0 for a displacement: isrot[nfree]. */
+void ds_model_free_kinds(const ds_model *m, int *isrot);
+/* A vector on the free dofs as displacements per node: u[nnode][3] (constrained components 0). */
+void ds_model_free_to_nodes(const ds_model *m, const double *vfree, double *u);
 
 /* Return to the last committed state. */
 void ds_model_restore(ds_model *m);

@@ -43,6 +43,7 @@
 #include <gsl/gsl_integration.h>
 #include <gsl/gsl_multiroots.h>
 #include <gsl/gsl_roots.h>
+#include <gsl/gsl_sf_ellint.h>
 #include <gsl/gsl_vector.h>
 #include <math.h>
 #include <string.h>
@@ -1020,5 +1021,103 @@ int ds_reference_sector_from_params(ds_ctx *ctx, const ds_params *p, ds_sector_i
     return DS_PARAMS_ERROR(ctx, p, "geometry.a", DS_ERR_INPUT,
                            "the half chord must be <= geometry.R = %g (Theta0 = asin(a/R))", in->R);
   in->nquad = NQUAD_DEFAULT;
+  return DS_OK;
+}
+
+/* ---- elastica ----------------------------------------------------------------------------- */
+
+static double elastica_eq(double p, void *par)
+{
+  return 2.0 * gsl_sf_ellint_Kcomp(p, GSL_PREC_DOUBLE) / 3.14159265358979323846 - sqrt(*(const double *)par);
+}
+
+int ds_reference_elastica(ds_ctx *ctx, double ratio, double *w, double *d, double *p)
+{
+  DS_CHECK(ctx, isfinite(ratio) && ratio >= 1.0, DS_ERR_INPUT, "elastica: P / P_cr = %g must be >= 1", ratio);
+  double pp = 0.0;
+  if (ratio > 1.0) {
+    /* 2 K(p) / pi rises monotonically from 1 at p = 0 to infinity at p = 1 */
+    gsl_function F = {elastica_eq, &ratio};
+    gsl_root_fsolver *s = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    DS_CHECK(ctx, s, DS_ERR_MEMORY, "elastica: root solver");
+    double hi = 1.0 - 1e-15;
+    if (elastica_eq(hi, &ratio) < 0) {
+      gsl_root_fsolver_free(s);
+      return ds_error(ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "elastica: P / P_cr = %g too large",
+                      ratio);
+    }
+    int st = gsl_root_fsolver_set(s, &F, 0.0, hi), it = 0;
+    while (!st && it++ < 200) {
+      st = gsl_root_fsolver_iterate(s);
+      if (st)
+        break;
+      const double lo = gsl_root_fsolver_x_lower(s), up = gsl_root_fsolver_x_upper(s);
+      if (gsl_root_test_interval(lo, up, 0.0, 4e-16) == GSL_SUCCESS)
+        break;
+    }
+    pp = gsl_root_fsolver_root(s);
+    gsl_root_fsolver_free(s);
+    DS_CHECK(ctx, !st && it <= 200, DS_NOT_CONVERGED, "elastica: Brent failed (GSL status %d, %d iterations)", st,
+             it);
+  }
+  const double K = gsl_sf_ellint_Kcomp(pp, GSL_PREC_DOUBLE), E = gsl_sf_ellint_Ecomp(pp, GSL_PREC_DOUBLE);
+  *w = 2.0 * pp / K;
+  *d = 2.0 - 2.0 * E / K;
+  if (p)
+    *p = pp;
+  return DS_OK;
+}
+
+/* ---- thick sphere under voltage ----------------------------------------------------------- */
+
+typedef struct sphere_par {
+  const ds_ref_material *mat;
+  double a3mA3; /* a^3 - A^3 */
+  int bad;
+} sphere_par;
+
+/* 4 (l^2 - l^-4)(Psi_1 + l^2 Psi_2) / r at the deformed radius r */
+static double sphere_integrand(double r, void *vp)
+{
+  sphere_par *sp = vp;
+  const double R = cbrt(r * r * r - sp->a3mA3), l = r / R, l2 = l * l;
+  double o[6];
+  if (law_eval(sp->mat, 2.0 * l2 + 1.0 / (l2 * l2), l2 * l2 + 2.0 / l2, o)) {
+    sp->bad = 1;
+    return 0.0;
+  }
+  return 4.0 * (l2 - 1.0 / (l2 * l2)) * (o[1] + l2 * o[2]) / r;
+}
+
+int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                double *V)
+{
+  DS_CHECK(ctx, mat && mat->law, DS_ERR_INTERNAL, "sphere reference: no material law");
+  DS_CHECK(ctx, isfinite(R_mid) && isfinite(t) && t > 0.0 && t < 2.0 * R_mid, DS_ERR_INPUT,
+           "sphere reference: need 0 < t < 2 R_mid (R_mid = %g, t = %g)", R_mid, t);
+  DS_CHECK(ctx, isfinite(r_mid) && r_mid >= R_mid, DS_ERR_INPUT,
+           "sphere reference: deformed midsurface radius %g below R_mid = %g", r_mid, R_mid);
+  const double A = R_mid - 0.5 * t, B = R_mid + 0.5 * t;
+  const double a3mA3 = r_mid * r_mid * r_mid - R_mid * R_mid * R_mid;
+  const double a = cbrt(A * A * A + a3mA3), b = cbrt(B * B * B + a3mA3);
+  if (r_mid == R_mid) {
+    *V = 0.0;
+    return DS_OK;
+  }
+  sphere_par sp = {mat, a3mA3, 0};
+  /* the integrand is smooth over the thickness: Gauss-Legendre with 64 points on 4 panels is exact
+   * to rounding for t / R up to 1/2 */
+  gsl_integration_glfixed_table *gl = gsl_integration_glfixed_table_alloc(64);
+  DS_CHECK(ctx, gl, DS_ERR_MEMORY, "sphere reference: quadrature table");
+  gsl_function F = {sphere_integrand, &sp};
+  double I = 0;
+  for (int k = 0; k < 4; k++)
+    I += gsl_integration_glfixed(&F, a + k * (b - a) / 4, a + (k + 1) * (b - a) / 4, gl);
+  gsl_integration_glfixed_table_free(gl);
+  DS_CHECK(ctx, !sp.bad, DS_DOMAIN, "sphere reference: a stretch left the domain of law %s", mat->law->law);
+  const double g = a * b / (b - a);
+  const double den = mat->eps * g * g * (1.0 / (a * a * a * a) - 1.0 / (b * b * b * b)) / 2.0;
+  DS_CHECK(ctx, I >= 0.0, DS_DOMAIN, "sphere reference: V^2 < 0 at r_mid = %.17g", r_mid);
+  *V = sqrt(I / den);
   return DS_OK;
 }

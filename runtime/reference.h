@@ -158,3 +158,27 @@ int ds_reference_sector_homogeneous(ds_ctx *ctx, const ds_sector_in *in, double 
  * Returns DS_OK, DS_DOMAIN, DS_ERR_INPUT, DS_ERR_MEMORY. */
 int ds_reference_sector_residual(ds_ctx *ctx, const ds_sector_in *in, double a, double omega, double eq[2],
                                  double grad[2]);
+
+/* ---- elastica ----------------------------------------------------------------------------- */
+
+/* Post-buckled inextensible cantilever column (clamped-free, axial end load P; Euler's elastica):
+ * with p = sin(theta_tip / 2), P / P_cr = (2 K(p) / pi)^2 (P_cr = pi^2 EI / (4 L^2)), tip
+ * deflection w / L = 2 p / K(p), shortening d / L = 2 - 2 E(p) / K(p) (K, E complete elliptic
+ * integrals of modulus p). [in] ratio = P / P_cr >= 1; [out] *w, *d (per unit length L), *p.
+ * Returns DS_OK, DS_ERR_INPUT (ratio < 1 or not finite), DS_NOT_CONVERGED, DS_ERR_LIBRARY. */
+int ds_reference_elastica(ds_ctx *ctx, double ratio, double *w, double *d, double *p);
+
+/* ---- thick sphere under voltage ----------------------------------------------------------- */
+
+/* Incompressible thick spherical shell A <= R <= B (A = R_mid - t/2, B = R_mid + t/2) with
+ * electrodes on both faces, traction-free, inflated uniformly to r^3 = R^3 + a^3 - A^3; the field
+ * in the deformed body is e = V a b / ((b - a) r^2) (Gauss). Radial equilibrium with
+ * sigma_tt - sigma_rr = 2 (l^2 - l^-4)(Psi_1 + l^2 Psi_2) - eps e^2, l = r / R, and
+ * sigma_rr(a) = sigma_rr(b) = 0 give, for a given deformation, the voltage in closed form:
+ *   V^2 = int_a^b 4 (l^2 - l^-4)(Psi_1 + l^2 Psi_2) / r dr / ( eps (a b / (b - a))^2 (a^-4 - b^-4) / 2 ).
+ * [in] r_mid  deformed radius of the material midsurface R_mid (>= R_mid) [m]
+ * [out] *V    voltage [V] (the load path V(r_mid) has a maximum: pull-in)
+ * Returns DS_OK, DS_ERR_INPUT (bad sizes), DS_DOMAIN (a stretch outside the law's domain or
+ * V^2 < 0), DS_ERR_MEMORY. */
+int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                double *V);

@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""cases/hemisphere_report.py: report of a cases/hemisphere.ini run: critical voltage and type,
+wrinkle count, load paths, radial-displacement profiles and pictures of the pattern.
+
+Usage: python3 cases/hemisphere_report.py OUTDIR [--png DIR] [--t 0.0005 --mu 15000 --eps 4.144e-11]
+Reads OUTDIR/history.csv and OUTDIR/solution.h5 (h5py, matplotlib: Debian python3-h5py,
+python3-matplotlib). Prints a summary and writes load_path.png, profiles.png, pattern.png and
+profiles.csv into --png (default OUTDIR).
+The wrinkles are counted on the critical mode: sign changes / 2 of its radial component (2-degree
+azimuth bins, mean removed) along the circle of polar angle where it varies most (60..88 deg).
+"""
+import argparse
+import csv
+import math
+import os
+
+import h5py
+import matplotlib
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def ring(X, polar_deg, tol_deg):
+    r = np.linalg.norm(X, axis=1)
+    pol = np.degrees(np.arccos(np.clip(X[:, 2] / r, -1, 1)))
+    az = np.degrees(np.arctan2(X[:, 1], X[:, 0]))
+    sel = np.where(np.abs(pol - polar_deg) < tol_deg)[0]
+    return sel[np.argsort(az[sel])], az
+
+
+def radial(X, u):
+    return np.sum(X * u, axis=1) / np.linalg.norm(X, axis=1)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("out")
+    ap.add_argument("--png", default=None)
+    ap.add_argument("--t", type=float, default=0.0005)
+    ap.add_argument("--mu", type=float, default=15000.0)
+    ap.add_argument("--eps", type=float, default=4.144e-11)
+    a = ap.parse_args()
+    png = a.png or a.out
+    os.makedirs(png, exist_ok=True)
+    rows = list(csv.DictReader(open(os.path.join(a.out, "history.csv"))))
+    f = h5py.File(os.path.join(a.out, "solution.h5"), "r")
+    X = f["mesh/geometry"][...]
+    steps = sorted(int(k[4:]) for k in f.keys() if k.startswith("step"))
+    norm = a.t ** -1 * math.sqrt(a.eps / a.mu)
+    crit = [r for r in rows if int(float(r["critical"])) in (1, 2)]
+    print("steps: %d, Newton iterations: %d, wall %.1f s" % (
+        len(rows), sum(int(float(r["newton_its"])) for r in rows), sum(float(r["wall_s"]) for r in rows)))
+    wr = None
+    if crit:
+        c = crit[0]
+        V = float(c["V"])
+        kind = "limit point" if int(float(c["critical"])) == 1 else "bifurcation"
+        g = f["step%d" % int(c["step"])]
+        if "critical_mode" in g:
+            phi = g["critical_mode"][...]
+            # the ring of the strongest wrinkling: polar angle where the mode's radial component
+            # varies most along the azimuth; binned by 2 degrees of azimuth, mean removed, waves =
+            # sign changes / 2
+            best = None
+            for pol in np.arange(60.0, 89.0, 1.0):
+                sel, az = ring(X, pol, 1.5)
+                if len(sel) < 20:
+                    continue
+                pr = radial(X[sel], phi[sel])
+                bins = np.clip((az[sel] / 2.0).astype(int), 0, 44)
+                prof = np.array([pr[bins == b].mean() if np.any(bins == b) else np.nan for b in range(45)])
+                prof = prof[~np.isnan(prof)]
+                prof -= prof.mean()
+                if best is None or prof.std() > best[1]:
+                    best = (pol, prof.std(), prof)
+            if best is not None:
+                sg = np.sign(best[2])
+                wr = int(np.sum(sg[1:] * sg[:-1] < 0)) / 2.0
+                print("wrinkle ring: polar angle %.0f deg" % best[0])
+        print("first instability: %s at V = %.1f V (normalised V/t sqrt(eps/mu) = %.4f), neg_eig %s; "
+              "wrinkles per quarter (sign changes / 2 of the mode's radial component along the wrinkle ring): %s" % (
+                  kind, V, V * norm, c["neg_eig"], "n/a" if wr is None else "%.1f" % wr))
+    # load paths
+    V = np.array([float(r["V"]) for r in rows])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for name in ("ur_P1", "ur_P2", "ur_pole"):
+        if name in rows[0]:
+            ax.plot(np.array([float(r[name]) for r in rows]) * 1e3, V, ".-", label=name)
+    for c in crit:
+        ax.axhline(float(c["V"]), color="k", lw=0.5, ls="--")
+    ax.set_xlabel("radial displacement [mm]")
+    ax.set_ylabel("V [V]")
+    ax.legend()
+    ax.set_title("clamped hemisphere: load paths (dashed: located critical points)")
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "load_path.png"), dpi=120)
+    # radial profiles along the ring at several voltages
+    sel, az = ring(X, 75.0, 3.0)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    pick = steps[:: max(1, len(steps) // 6)] + [steps[-1]]
+    with open(os.path.join(png, "profiles.csv"), "w") as fo:
+        fo.write("step,V,azimuth_deg,ur\n")
+        for st in sorted(set(pick)):
+            u = f["step%d/displacement" % st][...]
+            ur = radial(X[sel], u[sel])
+            Vst = float(rows[st - 1]["V"]) if st - 1 < len(rows) else float("nan")
+            ax.plot(az[sel], ur * 1e3, label="V = %.0f" % Vst)
+            for q, w in zip(az[sel], ur):
+                fo.write("%d,%.6g,%.6g,%.9g\n" % (st, Vst, q, w))
+    ax.set_xlabel("azimuth [deg] (polar angle 75 deg)")
+    ax.set_ylabel("radial displacement [mm]")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "profiles.png"), dpi=120)
+    # pattern: radial displacement of the last step and the critical mode on the surface
+    conn = f["mesh/topology"][...][:, :3]
+    fig = plt.figure(figsize=(10, 4.5))
+    fields = [("last step", f["step%d/displacement" % steps[-1]][...])]
+    if crit and "critical_mode" in f["step%d" % int(crit[0]["step"])]:
+        fields.append(("critical mode", f["step%d/critical_mode" % int(crit[0]["step"])][...]))
+    for i, (title, u) in enumerate(fields):
+        axx = fig.add_subplot(1, len(fields), i + 1, projection="3d")
+        xs = X + (u if title == "last step" else 0)
+        ur = radial(X, u)
+        tri = axx.plot_trisurf(xs[:, 0], xs[:, 1], xs[:, 2], triangles=conn, cmap="coolwarm", linewidth=0)
+        tri.set_array(ur[conn].mean(axis=1))
+        axx.set_title("%s: radial component" % title)
+        axx.view_init(elev=25, azim=45)
+        fig.colorbar(tri, ax=axx, shrink=0.6)
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "pattern.png"), dpi=120)
+
+
+if __name__ == "__main__":
+    main()

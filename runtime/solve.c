@@ -332,13 +332,14 @@ static int critical_mode(path *P, double *eig)
  * where the inertia changed from neg0 to the current value, by bisection of the step. On return the
  * model holds the converged state just past the critical point, with its inertia in *neg, the
  * mode in P->mode and the kind in *kind. */
-static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, double *eig, int *nbis)
+static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, double *eig, int *nbis, int *resolved)
 {
   const double lam_c = ds_model_lambda(P->m) - P->DL;
   double lo = 0, hi = len, lam_lo = lam_c, lam_hi = ds_model_lambda(P->m);
   int hi_current = 1, its;
   double res;
   *nbis = 0;
+  *resolved = 0;
   /* the load bracket alone is not enough near a limit point, where lambda is stationary: the
    * critical eigenvalue must also be the one nearest zero at the end, so the step bracket is
    * narrowed to 1e-3 of the step as well */
@@ -368,6 +369,7 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
       hi_current = 1;
     }
   }
+  *resolved = !(fabs(lam_hi - lam_lo) > P->o->locate_tol * fmax(fabs(lam_hi), fabs(lam_lo)) || hi - lo > 1e-3 * len);
   if (!hi_current) {
     int rc = step_from_committed(P, con, hi, &its, &res);
     if (rc)
@@ -380,10 +382,10 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
   const double c = fabs(dot(P->n, P->mode, P->rl)) / (norm2(P->n, P->mode) * norm2(P->n, P->rl) + 1e-300);
   *kind = c > 1e-3 ? DS_CRIT_LIMIT : DS_CRIT_BIFURCATION;
   ds_log(P->ctx, DS_LOG_WARN,
-         "critical point: %s at lambda = %.9g (bracket [%.9g, %.9g], %d bisections), negative eigenvalues %d -> %d, "
+         "critical point: %s at lambda = %.9g (bracket [%.9g, %.9g], %d bisections%s), negative eigenvalues %d -> %d, "
          "mode eigenvalue %.3e, |phi.r_lambda| / (|phi| |r_lambda|) = %.2e",
-         *kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", 0.5 * (lam_lo + lam_hi), lam_lo, lam_hi, *nbis, neg0,
-         *neg, *eig, c);
+         *kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", 0.5 * (lam_lo + lam_hi), lam_lo, lam_hi, *nbis,
+         *resolved ? "" : ", NOT resolved: mode and type uncertain", neg0, *neg, *eig, c);
   return DS_OK;
 }
 
@@ -486,13 +488,13 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
       continue;
     }
     /* stability and critical points */
-    int neg = -1, crit = DS_CRIT_NONE, nbis = 0;
+    int neg = -1, crit = DS_CRIT_NONE, nbis = 0, resolved = 0;
     double eig = 0;
     if (o->inertia) {
       if ((rc = stability(&P, &neg)))
         break;
       if (o->locate && neg_prev >= 0 && neg != neg_prev) {
-        if ((rc = locate(&P, con, len, neg_prev, &neg, &crit, &eig, &nbis)))
+        if ((rc = locate(&P, con, len, neg_prev, &neg, &crit, &eig, &nbis, &resolved)))
           break;
         at_target = at_target && ds_model_lambda(m) == lam_c + len;
         final = final && at_target;
@@ -533,7 +535,7 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
     }
     if (arc)
       set_direction(&P);
-    if (arc && crit == DS_CRIT_LIMIT) {
+    if (arc && crit == DS_CRIT_LIMIT && resolved) {
       /* at a limit point the path's tangent is the critical mode (d lambda = 0); the secant over
        * the bisected step is not, and predicting along it can send the corrector back down the
        * branch it came from: go on along +-phi, the sign from the secant */
@@ -544,6 +546,8 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
     }
     /* branch switching at the first bifurcation */
     if (arc && crit == DS_CRIT_BIFURCATION && o->branch && !switched) {
+      if (!resolved)
+        ds_log(ctx, DS_LOG_WARN, "branch switching along a mode of an unresolved critical point");
       switched = 1;
       double tau = o->branch_tau > 0 ? o->branch_tau : ds;
       for (int i = 0; i < n; i++)

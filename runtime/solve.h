@@ -44,7 +44,10 @@
  * just past it is reported as a step of its own with its critical mode phi (inverse iteration with
  * the factorisation, the eigenvalue nearest zero) and a type from the load-direction derivative
  * phi^T r_lambda: a limit point when |phi^T r_lambda| > 1e-3 ||phi|| ||r_lambda||, else a
- * bifurcation. Branch switching (branch = +1 or -1, arc-length only): at the first bifurcation,
+ * bifurcation. When the bisection cannot narrow the bracket (trial steps inside it fail, e.g. with
+ * several modes crossing at once) the point is reported as not resolved (mode and type uncertain).
+ * After a resolved limit point the next predictor is +-phi (the path's tangent there; sign from the
+ * secant). Branch switching (branch = +1 or -1, arc-length only): at the first bifurcation,
  * one step from the critical state u_c along u_c + branch tau phi (tau = branch_tau, or the current
  * arc length when 0) with the linearised constraint normal to phi; the path goes on from there.
  */

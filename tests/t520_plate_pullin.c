@@ -27,12 +27,15 @@ int main(void)
   const char *methods[2] = {"solver.method=crisfield", "solver.method=riks"};
   for (int im = 0; im < 2; im++) {
     tc_hist h;
+    h.v = NULL;
     char msg[1024], out[256];
     snprintf(out, sizeof out, "/tmp/deshell_t520_%d_%d", (int)getpid(), im);
     int rc = tc_run("cases/plate_pullin.ini", 1, &methods[im], out, &h, msg, sizeof msg);
     TCHECK(rc == 0, "%s: run failed (%d): %s", methods[im], rc, msg);
-    if (rc)
+    if (rc) {
+      free(h.v);
       continue;
+    }
     double worst = 0, Vmax = 0, s_last = 0;
     int ncrit = 0, first_kind = -1, bad_neg = 0, passed = 0;
     double V_crit = NAN;

@@ -21,6 +21,7 @@ int main(void)
   const double pmax = membrane(pow(7.0, 1.0 / 6.0)), P1 = 1500.0; /* load.pressure of the case */
   printf("membrane maximum: p = %.6f Pa at stretch %.9f\n", pmax, pow(7.0, 1.0 / 6.0));
   tc_hist h;
+  h.v = NULL;
   char msg[1024], out[256];
   snprintf(out, sizeof out, "/tmp/deshell_t521_%d", (int)getpid());
   int rc = tc_run("cases/sphere_pressure.ini", 0, NULL, out, &h, msg, sizeof msg);
@@ -48,9 +49,9 @@ int main(void)
     TCHECK(worst < 2e-3, "pressure off the membrane solution by %.3e", worst);
     TCHECK(kind == 1 && fabs(p_crit / pmax - 1) < 1e-3, "pressure maximum not located as a limit point");
     TCHECK(s_last >= 1.39 && past_unstable >= 1, "path did not pass the maximum");
-    free(h.v);
     tc_rmdir(out);
   }
+  free(h.v);
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;
 }

@@ -20,12 +20,15 @@ int main(void)
   const char *methods[2] = {"solver.method=riks", "solver.method=crisfield"};
   for (int im = 0; im < 2; im++) {
     tc_hist h;
+    h.v = NULL;
     char msg[1024], out[256];
     snprintf(out, sizeof out, "/tmp/deshell_t522_%d_%d", (int)getpid(), im);
     int rc = tc_run("cases/euler_strip.ini", 1, &methods[im], out, &h, msg, sizeof msg);
     TCHECK(rc == 0, "%s: run failed (%d): %s", methods[im], rc, msg);
-    if (rc)
+    if (rc) {
+      free(h.v);
       continue;
+    }
     int nbif = 0, nbranch = 0, ncmp = 0;
     double Pc = NAN, ew = 0, ed = 0, wmax = 0;
     for (int i = 0; i < h.nrow; i++) {

@@ -34,6 +34,7 @@ int main(void)
   TCHECK(ds_reference_sphere_voltage(ctx, &mat, R, t, R * s_peak, &V_peak) == 0, "ref");
   printf("exact thick sphere: pull-in at midsurface stretch %.9f, V = %.6f V\n", s_peak, V_peak);
   tc_hist h;
+  h.v = NULL;
   char msg[1024], out[256];
   snprintf(out, sizeof out, "/tmp/deshell_t523_%d", (int)getpid());
   int rc = tc_run("cases/sphere_pullin.ini", 0, NULL, out, &h, msg, sizeof msg);
@@ -61,9 +62,9 @@ int main(void)
     TCHECK(worst < 1e-3, "voltage off the exact sphere by %.3e", worst);
     TCHECK(s_last >= 1.275 && after >= 2, "path did not go down the falling branch");
     TCHECK(ncrit >= 1 && fabs(V_crit - V_peak) < 1e-3 * V_peak, "no critical point at the maximum");
-    free(h.v);
     tc_rmdir(out);
   }
+  free(h.v);
   ds_ctx_destroy(&ctx);
   printf("%d failures\n", t_failures);
   return t_failures ? 1 : 0;

@@ -36,6 +36,8 @@ struct ds_elem_space {
   ds_quad quad;            /* interior rule */
   ds_fe_tab *tq;           /* P^k at quadrature points */
   double *phq;             /* [nq][nd] local basis at quadrature points */
+  double *ppq;             /* [nq][nd nd] products phi_i phi_j at quadrature points */
+  int nrow;                /* rows of the batched u-u product: 5 nq + 2 ns + 6 ng */
   /* membrane samples */
   int ns;
   ds_fe_tab *ts;           /* P^k at samples */
@@ -51,6 +53,12 @@ struct ds_elem_space {
 
 struct ds_elem_work {
   ds_ctx *ctx;
+  /* batched tangent products (FORMULATION §7: K = sum_p B_p^T H_p B_p, one BLAS-3 call per block):
+   *   KUU(u,u) = dER^T TE + (D^T Tr) (x) over rows r = (point, shape-derivative kind v):
+   *     D [nrow][nk]     D[r][a] = dN_a / d(theta-derivative v) at the point of row r
+   *     Tr [nrow][3 nu]  Tr[r][i nu + 3 b + j] = sum_u H[(v,i),(u,j)] D_u(b)  (weights included)
+   *   KUY(u,Y) += dER^T QE, KYY(f>=3, g>=3) += PP^T HW */
+  double *D, *Tr, *TE, *QE, *HW, *Kuu, *Kyb;
   double *Es;      /* [ns][3] */
   double *JE;      /* [ns][3][6] dE_s / d(x1, x2) */
   double *dER;     /* [nq][3][3nk] dE_R(q)/du */
@@ -99,6 +107,7 @@ void ds_elem_space_destroy(ds_elem_space **Sp)
   }
   ds_regge_destroy(&S->R);
   ds_free(ctx, S->phq);
+  ds_free(ctx, S->ppq);
   ds_free(ctx, S->Pi);
   ds_free(ctx, S->palpha);
   ds_free(ctx, S);
@@ -138,6 +147,12 @@ int ds_elem_space_create(ds_ctx *ctx, int k, int membrane, int edge_measure, int
   DS_CHECK_GOTO(ctx, rc, fail, S->phq, DS_ERR_MEMORY, "element tables");
   for (int q = 0; q < nq; q++)
     local_basis(k, S->quad.x[q], S->phq + q * S->nd);
+  S->ppq = ds_malloc(ctx, (size_t)nq * S->nd * S->nd, sizeof(double));
+  DS_CHECK_GOTO(ctx, rc, fail, S->ppq, DS_ERR_MEMORY, "element tables");
+  for (int q = 0; q < nq; q++)
+    for (int i = 0; i < S->nd; i++)
+      for (int j = 0; j < S->nd; j++)
+        S->ppq[((size_t)q * S->nd + i) * S->nd + j] = S->phq[q * S->nd + i] * S->phq[q * S->nd + j];
   /* membrane samples and operator */
   if (membrane == DS_MEMBRANE_REGGE) {
     DS_CALL_GOTO(ctx, rc, fail, ds_regge_create(ctx, k, -1, NULL, &S->R));
@@ -189,6 +204,7 @@ int ds_elem_space_create(ds_ctx *ctx, int k, int membrane, int edge_measure, int
       for (int m = 0; m < k; m++)
         S->palpha[(side * S->ng + g) * k + m] = P[m];
     }
+  S->nrow = 5 * nq + 2 * S->ns + 6 * S->ng;
   *out = S;
   return DS_OK;
 fail:
@@ -214,7 +230,16 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
   w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
-  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu) {
+  const int nb = S->nf - 3;
+  w->D = ds_malloc(ctx, (size_t)S->nrow * S->nk, sizeof(double));
+  w->Tr = ds_malloc(ctx, (size_t)S->nrow * 3 * nu, sizeof(double));
+  w->TE = ds_malloc(ctx, (size_t)3 * nq * nu, sizeof(double));
+  w->QE = ds_calloc(ctx, (size_t)3 * nq * S->nY, sizeof(double)); /* columns of sigma stay zero */
+  w->HW = ds_malloc(ctx, (size_t)nq * nb * nb, sizeof(double));
+  w->Kuu = ds_malloc(ctx, (size_t)nu * nu, sizeof(double));
+  w->Kyb = ds_malloc(ctx, (size_t)nb * nb * S->nd * S->nd, sizeof(double));
+  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
+      !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -238,6 +263,13 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gVq);
   ds_free(ctx, w->tmp);
   ds_free(ctx, w->JEu);
+  ds_free(ctx, w->D);
+  ds_free(ctx, w->Tr);
+  ds_free(ctx, w->TE);
+  ds_free(ctx, w->QE);
+  ds_free(ctx, w->HW);
+  ds_free(ctx, w->Kuu);
+  ds_free(ctx, w->Kyb);
   ds_free(ctx, w);
   *wp = NULL;
 }
@@ -503,6 +535,47 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
   return DS_OK;
 }
 
+/* Rows of the batched u-u product for one point whose kernel inputs are nv vectors
+ * x_v = sum_a Bv[v][a] x_a (3 components each) with the dense Hessian Hd [3nv][3nv] (row-major):
+ * D rows Bv[v], Tr rows scale * H (Bv (x) I_3) in the (i, b, j) layout; zero blocks are skipped. */
+static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, const double *Bv, const double *Hd, double scale)
+{
+  const int nu = 3 * nk, ld = 3 * nv;
+  for (int v = 0; v < nv; v++) {
+    const int r = (*nrow)++;
+    memcpy(w->D + (size_t)r * nk, Bv + v * nk, sizeof(double) * nk);
+    double *T = w->Tr + (size_t)r * 3 * nu;
+    memset(T, 0, sizeof(double) * 3 * nu);
+    for (int u = 0; u < nv; u++) {
+      const double *Hb = Hd + 3 * v * ld + 3 * u;
+      int nz = 0;
+      for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++)
+          nz |= Hb[i * ld + j] != 0.0;
+      if (!nz)
+        continue;
+      const double *B = Bv + u * nk;
+      for (int i = 0; i < 3; i++)
+        for (int j = 0; j < 3; j++) {
+          const double h = scale * Hb[i * ld + j];
+          double *Ti = T + i * nu + j;
+          for (int b = 0; b < nk; b++)
+            Ti[3 * b] += h * B[b];
+        }
+    }
+  }
+}
+
+/* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m] */
+static void unpack_hess(int n, int m, const double *packed, double *Hd)
+{
+  for (int r = 0; r < m; r++) {
+    const double *row = packed + r * n - r * (r - 1) / 2 - r; /* entry (r, c >= r) at row[c] */
+    for (int c = r; c < m; c++)
+      Hd[r * m + c] = Hd[c * m + r] = row[c];
+  }
+}
+
 int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, ds_elem_out *o)
 {
   const int k = S->k, nk = S->nk, nd = S->nd, nf = S->nf, nU = S->nU, nY = S->nY, nq = S->quad.n, ns = S->ns;
@@ -528,6 +601,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     memset(o->rVY, 0, sizeof(double) * nY);
   }
   const double fk[3] = {1.0, 2.0, 1.0}; /* sigma:kappa = s11 k11 + 2 s12 k12 + s22 k22 */
+  const int nb = nf - 3; /* fields after sigma */
+  int nrow = 0;          /* rows of the batched u-u product so far */
   double out[1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2];
 
   /* ---- 1. membrane strain at the samples ---------------------------------------------------- */
@@ -624,40 +699,24 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         for (int j = 0; j < nd; j++)
           o->rY[f * nd + j] += W * g[f] * phi[j];
       if (wantK) {
+        /* rows of the batched products: KUU += dE^T (W H_EE) dE, KUY(u, f) += dE^T (W H_Ef phi),
+         * KYY(f, g) += (W H_fg) phi phi^T (f, g >= 3) */
         const double *H = w->Hq;
         const double *dE = w->dER + (size_t)3 * q * nu;
-        /* KUU += dE^T (W H_EE) dE, via T = W H_EE dE [3][nu] */
-        double *T = w->tmp;
-        for (int c = 0; c < 3; c++)
+        double *TE = w->TE + (size_t)3 * q * nu, *QE = w->QE + (size_t)3 * q * nY, *HW = w->HW + (size_t)q * nb * nb;
+        for (int c = 0; c < 3; c++) {
+          const double h0 = W * H[c * nf], h1 = W * H[c * nf + 1], h2 = W * H[c * nf + 2];
           for (int j = 0; j < nu; j++)
-            T[c * nu + j] = W * (H[c * nf] * dE[j] + H[c * nf + 1] * dE[nu + j] + H[c * nf + 2] * dE[2 * nu + j]);
-        for (int i = 0; i < nu; i++) {
-          const double e0 = dE[i], e1 = dE[nu + i], e2 = dE[2 * nu + i];
-          double *row = o->KUU + (size_t)i * nU;
-          for (int j = 0; j < nu; j++)
-            row[j] += e0 * T[j] + e1 * T[nu + j] + e2 * T[2 * nu + j];
-        }
-        /* KUY (E, f) and KYY */
-        for (int i = 0; i < nu; i++)
+            TE[c * nu + j] = h0 * dE[j] + h1 * dE[nu + j] + h2 * dE[2 * nu + j];
           for (int f = 3; f < nf; f++) {
-            double v = 0;
-            for (int c = 0; c < 3; c++)
-              v += dE[c * nu + i] * H[c * nf + f];
-            v *= W;
-            if (v == 0.0)
-              continue;
+            const double h = W * H[c * nf + f];
             for (int j = 0; j < nd; j++)
-              o->KUY[(size_t)i * nY + f * nd + j] += v * phi[j];
+              QE[c * nY + f * nd + j] = h * phi[j];
           }
+        }
         for (int f = 3; f < nf; f++)
-          for (int g2 = 3; g2 < nf; g2++) {
-            double h = W * H[f * nf + g2];
-            if (h == 0.0)
-              continue;
-            for (int i = 0; i < nd; i++)
-              for (int j = 0; j < nd; j++)
-                o->KYY[(size_t)(f * nd + i) * nY + g2 * nd + j] += h * phi[i] * phi[j];
-          }
+          for (int g2 = 3; g2 < nf; g2++)
+            HW[(f - 3) * nb + g2 - 3] = W * H[f * nf + g2];
       }
       if (wantV) {
         const double *gV = w->gVq;
@@ -707,36 +766,14 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           }
         }
         if (wantK) {
-          /* KUU += B^T H_xx B: Hx [15][15] dense, T [(v,i)][(b,j)] = sum_u Hx[3v+i][3u+j] B_u(b),
-           * then K[(a,i)][(b,j)] += sum_v B_v(a) T[(v,i)][(b,j)] */
-          double Hx[15][15], Bv[5][64];
-          for (int r = 0; r < 15; r++)
-            for (int c2 = r; c2 < 15; c2++)
-              Hx[r][c2] = Hx[c2][r] = out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, r, c2)];
+          /* KUU += B^T H_xx B, B = Bv (x) I_3 over the inputs (x1, x2, x11, x12, x22): rows of the
+           * batched product */
+          double Hx[15 * 15], Bv[5 * DS_FE_MAXNK];
+          unpack_hess(NGEOM_IN, 15, out + 1 + NGEOM_IN, Hx);
           for (int v = 0; v < 5; v++)
             for (int a2 = 0; a2 < nk; a2++)
-              Bv[v][a2] = BV(v, a2);
-          double *T = w->tmp; /* [15][nu] */
-          for (int r = 0; r < 15; r++)
-            for (int b2 = 0; b2 < nk; b2++)
-              for (int j = 0; j < 3; j++) {
-                double sum = 0;
-                for (int u2 = 0; u2 < 5; u2++)
-                  sum += Hx[r][3 * u2 + j] * Bv[u2][b2];
-                T[r * nu + 3 * b2 + j] = sum;
-              }
-          for (int a2 = 0; a2 < nk; a2++)
-            for (int i = 0; i < 3; i++) {
-              double *row = o->KUU + (size_t)(3 * a2 + i) * nU;
-              for (int v = 0; v < 5; v++) {
-                const double bv = Bv[v][a2];
-                if (bv == 0.0)
-                  continue;
-                const double *Tr = T + (3 * v + i) * nu;
-                for (int j = 0; j < nu; j++)
-                  row[j] += bv * Tr[j];
-              }
-            }
+              Bv[v * nk + a2] = BV(v, a2);
+          add_rows(w, &nrow, nk, 5, Bv, Hx, 1.0);
           /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j */
           for (int a2 = 0; a2 < nk; a2++)
             for (int i = 0; i < 3; i++)
@@ -773,16 +810,13 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       if (S->kmem->fn(NULL, 1, geo, xin, out))
         return DS_DOMAIN;
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
-      for (int a2 = 0; a2 < nk; a2++)
-        for (int i = 0; i < 3; i++)
-          for (int b2 = 0; b2 < nk; b2++)
-            for (int j = 0; j < 3; j++) {
-              double v = 0;
-              for (int al = 0; al < 2; al++)
-                for (int be = 0; be < 2; be++)
-                  v += d1[2 * a2 + al] * out[1 + 9 + dsk_sym_index(9, 3 * al + i, 3 * be + j)] * d1[2 * b2 + be];
-              o->KUU[(size_t)(3 * a2 + i) * nU + 3 * b2 + j] += v;
-            }
+      double H6[36], Bv[2 * DS_FE_MAXNK];
+      unpack_hess(9, 6, out + 1 + 9, H6);
+      for (int a2 = 0; a2 < nk; a2++) {
+        Bv[a2] = d1[2 * a2];
+        Bv[nk + a2] = d1[2 * a2 + 1];
+      }
+      add_rows(w, &nrow, nk, 2, Bv, H6, 1.0);
     }
   }
   if (wantr) {
@@ -845,17 +879,17 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         continue;
       const double *Hh = eo + 1 + 8;
 #define HE(i, j) Hh[dsk_sym_index(8, (i), (j))]
+      {
+        double H6[36], Bv[2 * DS_FE_MAXNK];
+        unpack_hess(8, 6, Hh, H6);
+        for (int a2 = 0; a2 < nk; a2++) {
+          Bv[a2] = d1[2 * a2];
+          Bv[nk + a2] = d1[2 * a2 + 1];
+        }
+        add_rows(w, &nrow, nk, 2, Bv, H6, W);
+      }
       for (int a2 = 0; a2 < nk; a2++)
         for (int i = 0; i < 3; i++) {
-          double *row = o->KUU + (size_t)(3 * a2 + i) * nU;
-          for (int b2 = 0; b2 < nk; b2++)
-            for (int j = 0; j < 3; j++) {
-              double v = 0;
-              for (int al2 = 0; al2 < 2; al2++)
-                for (int be = 0; be < 2; be++)
-                  v += d1[2 * a2 + al2] * HE(3 * al2 + i, 3 * be + j) * d1[2 * b2 + be];
-              row[3 * b2 + j] += W * v;
-            }
           /* u - alpha */
           double ua = W * (HE(i, 7) * d1[2 * a2] + HE(3 + i, 7) * d1[2 * a2 + 1]);
           for (int mm = 0; mm < k; mm++) {
@@ -884,6 +918,35 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
               for (int j = 0; j < nd; j++)
                 o->KYY[(size_t)(c * nd + i) * nY + c2 * nd + j] += W * HE(6, 6) * Mk[c] * phi[i] * Mk[c2] * phi[j];
 #undef HE
+    }
+  }
+  if (wantK) {
+    /* the batched products (column-major BLAS views of the row-major blocks) */
+    const double one = 1.0, zero = 0.0;
+    const int m3q = 3 * nq, n3u = 3 * nu, nd2 = nd * nd, nb2 = nb * nb;
+    if (nrow > S->nrow)
+      return ds_error(S->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "%d product rows > %d", nrow, S->nrow);
+    dgemm_("N", "T", &nu, &nu, &m3q, &one, w->TE, &nu, w->dER, &nu, &zero, w->Kuu, &nu);
+    if (nrow > 0)
+      dgemm_("N", "T", &n3u, &nk, &nrow, &one, w->Tr, &n3u, w->D, &nk, &one, w->Kuu, &n3u);
+    for (int i = 0; i < nu; i++) {
+      double *row = o->KUU + (size_t)i * nU;
+      const double *src = w->Kuu + (size_t)i * nu;
+      for (int j = 0; j < nu; j++)
+        row[j] += src[j];
+    }
+    dgemm_("N", "T", &nY, &nu, &m3q, &one, w->QE, &nY, w->dER, &nu, &one, o->KUY, &nY);
+    if (nb > 0) {
+      dgemm_("N", "T", &nd2, &nb2, &nq, &one, S->ppq, &nd2, w->HW, &nb2, &zero, w->Kyb, &nd2);
+      for (int f = 0; f < nb; f++)
+        for (int g2 = 0; g2 < nb; g2++) {
+          const double *src = w->Kyb + (size_t)(f * nb + g2) * nd2;
+          for (int i = 0; i < nd; i++) {
+            double *row = o->KYY + (size_t)((3 + f) * nd + i) * nY + (3 + g2) * nd;
+            for (int j = 0; j < nd; j++)
+              row[j] += src[i * nd + j];
+          }
+        }
     }
   }
   return DS_OK;

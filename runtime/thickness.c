@@ -13,6 +13,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#define DS_THICK_MAX_UNK (6 + 3 * DS_THICK_MAX_K) /* E, kappa, lam_i, p_i, e_j */
+
 struct ds_thick {
   ds_ctx *ctx;
   ds_thick_opts o;
@@ -30,6 +32,7 @@ struct ds_thick {
   int lnz[DS_THICK_MAX_NXI][16];
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
+  int hidx[16][16];                  /* packed upper Hessian index of (r, s), r <= s */
 };
 
 static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
@@ -113,6 +116,9 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
     ds_thick_destroy(&th);
     return ds_error(ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "kernel %s has %d inputs (> 16)", name, nin);
   }
+  for (int r = 0; r < nin; r++)
+    for (int s2 = r; s2 < nin; s2++)
+      th->hidx[r][s2] = dsk_sym_index(nin, r, s2);
   for (int q = 0; q < nxi; q++) {
 #define LADD(r, col, val)                                                                                          \
   do {                                                                                                             \
@@ -289,7 +295,7 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
   if (gV)
     for (int j = 0; j < n; j++)
       gV[j] = 0.0;
-  double fxx[64 * 64];
+  double fxx[16 * 16], T[16 * DS_THICK_MAX_UNK];
   for (int q = 0; q < nxi; q++) {
     const double *xV = th->xV + (size_t)q * nin;
     for (int r = 0; r < nin; r++) {
@@ -299,22 +305,28 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
     }
     if (!H && !gV)
       continue;
+    const double *hq = th->out + (size_t)(1 + nin) * nxi + q;
     for (int r = 0; r < nin; r++)
       for (int s = r; s < nin; s++)
-        fxx[r * nin + s] = fxx[s * nin + r] = W[q] * th->out[(1 + nin + dsk_sym_index(nin, r, s)) * nxi + q];
+        fxx[r * nin + s] = fxx[s * nin + r] = W[q] * hq[(size_t)th->hidx[r][s] * nxi];
     if (H) {
-      /* H += L^T fxx L through the sparse rows of L (a few entries each) */
+      /* H += L^T (fxx L) through the sparse rows of L: T = fxx L [nin][n], then H += L^T T */
+      for (int j = 0; j < nin * n; j++)
+        T[j] = 0.0;
+      for (int s = 0; s < nin; s++)
+        for (int a = 0; a < th->lnz[q][s]; a++) {
+          const int col = th->lcol[q][s][a];
+          const double v = th->lval[q][s][a];
+          for (int r = 0; r < nin; r++)
+            T[r * n + col] += fxx[r * nin + s] * v;
+        }
       for (int r = 0; r < nin; r++)
-        for (int s2 = 0; s2 < nin; s2++) {
-          const double f = fxx[r * nin + s2];
-          if (f == 0.0)
-            continue;
-          for (int a = 0; a < th->lnz[q][r]; a++) {
-            const double fa = f * th->lval[q][r][a];
-            double *Hrow = H + (size_t)th->lcol[q][r][a] * n;
-            for (int b = 0; b < th->lnz[q][s2]; b++)
-              Hrow[th->lcol[q][s2][b]] += fa * th->lval[q][s2][b];
-          }
+        for (int a = 0; a < th->lnz[q][r]; a++) {
+          const double v = th->lval[q][r][a];
+          double *Hrow = H + (size_t)th->lcol[q][r][a] * n;
+          const double *Tr = T + r * n;
+          for (int j = 0; j < n; j++)
+            Hrow[j] += v * Tr[j];
         }
     }
     if (gV)

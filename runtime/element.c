@@ -27,6 +27,8 @@
 extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, const int *k, const double *alpha,
                    const double *a, const int *lda, const double *b, const int *ldb, const double *beta, double *c,
                    const int *ldc);
+extern void dgemv_(const char *ta, const int *m, const int *n, const double *alpha, const double *a, const int *lda,
+                   const double *x, const int *incx, const double *beta, double *y, const int *incy);
 #define NGEOM_IN 18
 
 struct ds_elem_space {
@@ -63,6 +65,8 @@ struct ds_elem_work {
   double *JE;      /* [ns][3][6] dE_s / d(x1, x2) */
   double *dER;     /* [nq][3][3nk] dE_R(q)/du */
   double *GE;      /* [ns][3] */
+  double *ER;      /* [nq][3] E_R at the quadrature points */
+  double *gw;      /* [nq][3] W g_E at the quadrature points */
   double *yq;      /* [nunk] */
   double *gq, *Hq, *gVq;
   double *tmp;     /* [max(15, MAXF)][3nk] scratch */
@@ -230,6 +234,8 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
   w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
+  w->ER = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->gw = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
   const int nb = S->nf - 3;
   w->D = ds_malloc(ctx, (size_t)S->nrow * S->nk, sizeof(double));
   w->Tr = ds_malloc(ctx, (size_t)S->nrow * 3 * nu, sizeof(double));
@@ -239,7 +245,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Kuu = ds_malloc(ctx, (size_t)nu * nu, sizeof(double));
   w->Kyb = ds_malloc(ctx, (size_t)nb * nb * S->nd * S->nd, sizeof(double));
   if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
-      !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb) {
+      !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -263,6 +269,8 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gVq);
   ds_free(ctx, w->tmp);
   ds_free(ctx, w->JEu);
+  ds_free(ctx, w->ER);
+  ds_free(ctx, w->gw);
   ds_free(ctx, w->D);
   ds_free(ctx, w->Tr);
   ds_free(ctx, w->TE);
@@ -636,7 +644,12 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     const int m3q = 3 * nq, k3s = 3 * ns;
     const double one = 1.0, zero = 0.0;
     dgemm_("N", "N", &nu, &m3q, &k3s, &one, w->JEu, &nu, S->Pi, &k3s, &zero, w->dER, &nu);
-    memset(w->GE, 0, sizeof(double) * 3 * ns);
+  }
+  {
+    /* E_R at all quadrature points: ER [3nq] = Pi [3nq][3ns] Es */
+    const int m3q = 3 * nq, k3s = 3 * ns, ione = 1;
+    const double one = 1.0, zero = 0.0;
+    dgemv_("T", &k3s, &m3q, &one, S->Pi, &k3s, w->Es, &ione, &zero, w->ER, &ione);
   }
 
   /* ---- 2. quadrature points ------------------------------------------------------------------ */
@@ -661,15 +674,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         v += Y[f * nd + j] * phi[j];
       loc[f] = v;
     }
-    /* E_R(q) */
-    double ER[3];
-    for (int c = 0; c < 3; c++) {
-      double v = 0;
-      const double *Pr = S->Pi + (size_t)(3 * q + c) * 3 * ns;
-      for (int j = 0; j < 3 * ns; j++)
-        v += Pr[j] * w->Es[j];
-      ER[c] = v;
-    }
+    const double *ER = w->ER + 3 * q;
     double *y = w->yq;
     y[0] = ER[0];
     y[1] = ER[1];
@@ -689,12 +694,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     o->L += W * wd;
     if (wantr) {
       const double *g = w->gq;
-      for (int c = 0; c < 3; c++) {
-        /* G_s += Pi[q c, s c']^T W g_c */
-        const double *Pr = S->Pi + (size_t)(3 * q + c) * 3 * ns;
-        for (int j = 0; j < 3 * ns; j++)
-          w->GE[j] += Pr[j] * W * g[c];
-      }
+      for (int c = 0; c < 3; c++)
+        w->gw[3 * q + c] = W * g[c]; /* G_s = Pi^T (W g_E) after the loop */
       for (int f = 3; f < nf; f++)
         for (int j = 0; j < nd; j++)
           o->rY[f * nd + j] += W * g[f] * phi[j];
@@ -774,13 +775,17 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             for (int a2 = 0; a2 < nk; a2++)
               Bv[v * nk + a2] = BV(v, a2);
           add_rows(w, &nrow, nk, 5, Bv, Hx, 1.0);
-          /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j */
+          /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j; hc[c][r] = Hessian entry (r, 15 + c) */
+          double hc[3][15];
+          for (int c = 0; c < 3; c++)
+            for (int r = 0; r < 15; r++)
+              hc[c][r] = out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, r, 15 + c)];
           for (int a2 = 0; a2 < nk; a2++)
             for (int i = 0; i < 3; i++)
               for (int c = 0; c < 3; c++) {
                 double s = 0;
                 for (int v = 0; v < 5; v++)
-                  s += out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c)] * BV(v, a2);
+                  s += hc[c][3 * v + i] * Bv[v * nk + a2];
                 s *= W * fk[c];
                 for (int j = 0; j < nd; j++)
                   o->KUY[(size_t)(3 * a2 + i) * nY + c * nd + j] += s * phi[j];
@@ -797,6 +802,13 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 #undef BV
       }
     }
+  }
+
+  if (wantr) {
+    /* G_s = Pi^T (W g_E): GE [3ns] */
+    const int m3q = 3 * nq, k3s = 3 * ns, ione = 1;
+    const double one = 1.0, zero = 0.0;
+    dgemv_("N", &k3s, &m3q, &one, S->Pi, &k3s, w->gw, &ione, &zero, w->GE, &ione);
   }
 
   /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */

@@ -310,9 +310,9 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
       for (int s = r; s < nin; s++)
         fxx[r * nin + s] = fxx[s * nin + r] = W[q] * hq[(size_t)th->hidx[r][s] * nxi];
     if (H) {
-      /* H += L^T (fxx L) through the sparse rows of L: T = fxx L [nin][n], then H += L^T T */
-      for (int j = 0; j < nin * n; j++)
-        T[j] = 0.0;
+      /* H += L^T (fxx L) through the sparse rows of L: T = fxx L [nin][n], then the upper triangle
+       * H[i][j >= i] += (L^T T)[i][j] (mirrored after the last point) */
+      memset(T, 0, sizeof(double) * (size_t)nin * n);
       for (int s = 0; s < nin; s++)
         for (int a = 0; a < th->lnz[q][s]; a++) {
           const int col = th->lcol[q][s][a];
@@ -323,9 +323,10 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
       for (int r = 0; r < nin; r++)
         for (int a = 0; a < th->lnz[q][r]; a++) {
           const double v = th->lval[q][r][a];
-          double *Hrow = H + (size_t)th->lcol[q][r][a] * n;
+          const int i = th->lcol[q][r][a];
+          double *Hrow = H + (size_t)i * n;
           const double *Tr = T + r * n;
-          for (int j = 0; j < n; j++)
+          for (int j = i; j < n; j++)
             Hrow[j] += v * Tr[j];
         }
     }
@@ -338,5 +339,9 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
           gV[th->lcol[q][r][a]] += th->lval[q][r][a] * hv;
       }
   }
+  if (H)
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++)
+        H[j * n + i] = H[i * n + j];
   return DS_OK;
 }

@@ -39,7 +39,7 @@ struct ds_elem_space {
   ds_fe_tab *tq;           /* P^k at quadrature points */
   double *phq;             /* [nq][nd] local basis at quadrature points */
   double *ppq;             /* [nq][nd nd] products phi_i phi_j at quadrature points */
-  int nrow;                /* rows of the batched u-u product: 5 nq + 2 ns + 6 ng */
+  int nrow;                /* capacity of the batched u-u product: 5 nq + 2 ns + 6 ng rows */
   /* membrane samples */
   int ns;
   ds_fe_tab *ts;           /* P^k at samples */
@@ -56,11 +56,13 @@ struct ds_elem_space {
 struct ds_elem_work {
   ds_ctx *ctx;
   /* batched tangent products (FORMULATION §7: K = sum_p B_p^T H_p B_p, one BLAS-3 call per block):
-   *   KUU(u,u) = dER^T TE + (D^T Tr) (x) over rows r = (point, shape-derivative kind v):
+   *   KUU(u,u) = sym(dER^T TE + D^T Tr) over rows r = (point, shape-derivative kind v):
    *     D [nrow][nk]     D[r][a] = dN_a / d(theta-derivative v) at the point of row r
-   *     Tr [nrow][3 nu]  Tr[r][i nu + 3 b + j] = sum_u H[(v,i),(u,j)] D_u(b)  (weights included)
-   *   KUY(u,Y) += dER^T QE, KYY(f>=3, g>=3) += PP^T HW */
-  double *D, *Tr, *TE, *QE, *HW, *Kuu, *Kyb;
+   *     Tr [nrow][3 nu]  Tr[r][i nu + 3 b + j] = sum_u c_u H[(v,i),(u,j)] D_u(b)  (weights included;
+   *                      c_u = 2 for the inputs whose own Hessian block is zero, which then get no row)
+   *   KUY(u,E..) += dER^T QE, KUY(u,sigma) += Dk^T TY, KYY(f>=3, g>=3) += PP^T HW,
+   *   KYY(sigma,kappa) = -fk PP^T Wq */
+  double *D, *Tr, *TE, *QE, *HW, *Kuu, *Kyb, *Dk, *TY, *Kus, *Wq, *Mq;
   double *Es;      /* [ns][3] */
   double *JE;      /* [ns][3][6] dE_s / d(x1, x2) */
   double *dER;     /* [nq][3][3nk] dE_R(q)/du */
@@ -244,8 +246,14 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->HW = ds_malloc(ctx, (size_t)nq * nb * nb, sizeof(double));
   w->Kuu = ds_malloc(ctx, (size_t)nu * nu, sizeof(double));
   w->Kyb = ds_malloc(ctx, (size_t)nb * nb * S->nd * S->nd, sizeof(double));
+  w->Dk = ds_malloc(ctx, (size_t)5 * nq * S->nk, sizeof(double));
+  w->TY = ds_malloc(ctx, (size_t)5 * nq * 9 * S->nd, sizeof(double));
+  w->Kus = ds_malloc(ctx, (size_t)nu * 3 * S->nd, sizeof(double));
+  w->Wq = ds_malloc(ctx, (size_t)nq, sizeof(double));
+  w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
   if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
-      !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb) {
+      !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
+      !w->TY || !w->Kus || !w->Wq || !w->Mq) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -278,6 +286,11 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->HW);
   ds_free(ctx, w->Kuu);
   ds_free(ctx, w->Kyb);
+  ds_free(ctx, w->Dk);
+  ds_free(ctx, w->TY);
+  ds_free(ctx, w->Kus);
+  ds_free(ctx, w->Wq);
+  ds_free(ctx, w->Mq);
   ds_free(ctx, w);
   *wp = NULL;
 }
@@ -544,12 +557,22 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
 }
 
 /* Rows of the batched u-u product for one point whose kernel inputs are nv vectors
- * x_v = sum_a Bv[v][a] x_a (3 components each) with the dense Hessian Hd [3nv][3nv] (row-major):
- * D rows Bv[v], Tr rows scale * H (Bv (x) I_3) in the (i, b, j) layout; zero blocks are skipped. */
-static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, const double *Bv, const double *Hd, double scale)
+ * x_v = sum_a Bv[v][a] x_a (3 components each) with the dense Hessian Hd [3nv][3nv] (row-major),
+ * contributing B^T H B, B = Bv (x) I_3. If the Hessian block of the inputs v >= nr with themselves
+ * is zero, B^T H B = sym(B_r^T (H_rr B_r + 2 H_rs B_s)) and only the nr rows v < nr are added
+ * (the caller symmetrises the sum); otherwise all nv rows. Zero 3x3 blocks are skipped.
+ * D rows Bv[v], Tr rows scale * sum_u c_u H_vu (Bv[u] (x) I_3) in the (i, b, j) layout. */
+static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const double *Bv, const double *Hd,
+                     double scale)
 {
   const int nu = 3 * nk, ld = 3 * nv;
-  for (int v = 0; v < nv; v++) {
+  for (int r = 3 * nr; r < ld && nr < nv; r++)
+    for (int c = 3 * nr; c < ld; c++)
+      if (Hd[r * ld + c] != 0.0) {
+        nr = nv;
+        break;
+      }
+  for (int v = 0; v < nr; v++) {
     const int r = (*nrow)++;
     memcpy(w->D + (size_t)r * nk, Bv + v * nk, sizeof(double) * nk);
     double *T = w->Tr + (size_t)r * 3 * nu;
@@ -562,10 +585,11 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, const double *B
           nz |= Hb[i * ld + j] != 0.0;
       if (!nz)
         continue;
+      const double cu = u < nr ? scale : 2.0 * scale;
       const double *B = Bv + u * nk;
       for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
-          const double h = scale * Hb[i * ld + j];
+          const double h = cu * Hb[i * ld + j];
           double *Ti = T + i * nu + j;
           for (int b = 0; b < nk; b++)
             Ti[3 * b] += h * B[b];
@@ -774,30 +798,20 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           for (int v = 0; v < 5; v++)
             for (int a2 = 0; a2 < nk; a2++)
               Bv[v * nk + a2] = BV(v, a2);
-          add_rows(w, &nrow, nk, 5, Bv, Hx, 1.0);
-          /* KUY (u, sigma): d kappa^h_c / du * W fk_c phi_j; hc[c][r] = Hessian entry (r, 15 + c) */
-          double hc[3][15];
-          for (int c = 0; c < 3; c++)
-            for (int r = 0; r < 15; r++)
-              hc[c][r] = out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, r, 15 + c)];
-          for (int a2 = 0; a2 < nk; a2++)
+          add_rows(w, &nrow, nk, 5, 2, Bv, Hx, 1.0);
+          /* KUY (u, sigma) = sum_v Bv[v]^T (W fk_c H[(v,i), 15 + c] phi_j): rows of the batched product,
+           * TY[(q,v)][i 3nd + c nd + j]; KYY (sigma, kappa) = -fk_c sum_q W phi phi^T after the loop */
+          memcpy(w->Dk + (size_t)5 * q * nk, Bv, sizeof(double) * 5 * nk);
+          for (int v = 0; v < 5; v++) {
+            double *TY = w->TY + (size_t)(5 * q + v) * 9 * nd;
             for (int i = 0; i < 3; i++)
               for (int c = 0; c < 3; c++) {
-                double s = 0;
-                for (int v = 0; v < 5; v++)
-                  s += hc[c][3 * v + i] * Bv[v * nk + a2];
-                s *= W * fk[c];
+                const double h = W * fk[c] * out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c)];
                 for (int j = 0; j < nd; j++)
-                  o->KUY[(size_t)(3 * a2 + i) * nY + c * nd + j] += s * phi[j];
+                  TY[i * 3 * nd + c * nd + j] = h * phi[j];
               }
-          /* KYY (sigma, kappa) = -W fk phi phi */
-          for (int c = 0; c < 3; c++)
-            for (int i = 0; i < nd; i++)
-              for (int j = 0; j < nd; j++) {
-                double v = -W * fk[c] * phi[i] * phi[j];
-                o->KYY[(size_t)(c * nd + i) * nY + (3 + c) * nd + j] += v;
-                o->KYY[(size_t)((3 + c) * nd + j) * nY + c * nd + i] += v;
-              }
+          }
+          w->Wq[q] = W;
         }
 #undef BV
       }
@@ -828,7 +842,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         Bv[a2] = d1[2 * a2];
         Bv[nk + a2] = d1[2 * a2 + 1];
       }
-      add_rows(w, &nrow, nk, 2, Bv, H6, 1.0);
+      add_rows(w, &nrow, nk, 2, 2, Bv, H6, 1.0);
     }
   }
   if (wantr) {
@@ -898,7 +912,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           Bv[a2] = d1[2 * a2];
           Bv[nk + a2] = d1[2 * a2 + 1];
         }
-        add_rows(w, &nrow, nk, 2, Bv, H6, W);
+        add_rows(w, &nrow, nk, 2, 2, Bv, H6, W);
       }
       for (int a2 = 0; a2 < nk; a2++)
         for (int i = 0; i < 3; i++) {
@@ -936,17 +950,32 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     /* the batched products (column-major BLAS views of the row-major blocks) */
     const double one = 1.0, zero = 0.0;
     const int m3q = 3 * nq, n3u = 3 * nu, nd2 = nd * nd, nb2 = nb * nb;
-    if (nrow > S->nrow)
-      return ds_error(S->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "%d product rows > %d", nrow, S->nrow);
     dgemm_("N", "T", &nu, &nu, &m3q, &one, w->TE, &nu, w->dER, &nu, &zero, w->Kuu, &nu);
     if (nrow > 0)
       dgemm_("N", "T", &n3u, &nk, &nrow, &one, w->Tr, &n3u, w->D, &nk, &one, w->Kuu, &n3u);
     for (int i = 0; i < nu; i++) {
       double *row = o->KUU + (size_t)i * nU;
-      const double *src = w->Kuu + (size_t)i * nu;
       for (int j = 0; j < nu; j++)
+        row[j] += 0.5 * (w->Kuu[(size_t)i * nu + j] + w->Kuu[(size_t)j * nu + i]);
+    }
+    /* KUY (u, sigma): Kus [nu][3nd] = Dk^T TY (same (i, column) layout trick as Kuu) */
+    const int n9d = 9 * nd, n3d = 3 * nd, m5q = 5 * nq, ione = 1;
+    dgemm_("N", "T", &n9d, &nk, &m5q, &one, w->TY, &n9d, w->Dk, &nk, &zero, w->Kus, &n9d);
+    for (int i = 0; i < nu; i++) {
+      double *row = o->KUY + (size_t)i * nY;
+      const double *src = w->Kus + (size_t)i * n3d;
+      for (int j = 0; j < n3d; j++)
         row[j] += src[j];
     }
+    /* KYY (sigma, kappa) = -fk_c M, M = sum_q W_q phi phi^T */
+    dgemv_("N", &nd2, &nq, &one, S->ppq, &nd2, w->Wq, &ione, &zero, w->Mq, &ione);
+    for (int c = 0; c < 3; c++)
+      for (int i = 0; i < nd; i++)
+        for (int j = 0; j < nd; j++) {
+          const double v = -fk[c] * w->Mq[i * nd + j];
+          o->KYY[(size_t)(c * nd + i) * nY + (3 + c) * nd + j] += v;
+          o->KYY[(size_t)((3 + c) * nd + j) * nY + c * nd + i] += v;
+        }
     dgemm_("N", "T", &nY, &nu, &m3q, &one, w->QE, &nY, w->dER, &nu, &one, o->KUY, &nY);
     if (nb > 0) {
       dgemm_("N", "T", &nd2, &nb2, &nq, &one, S->ppq, &nd2, w->HW, &nb2, &zero, w->Kyb, &nd2);

@@ -6,8 +6,8 @@
 /* LAPACK / BLAS (Fortran interface) */
 extern void dsytrf_(const char *uplo, const int *n, double *a, const int *lda, int *ipiv, double *work,
                     const int *lwork, int *info);
-extern void dsytrs_(const char *uplo, const int *n, const int *nrhs, const double *a, const int *lda,
-                    const int *ipiv, double *b, const int *ldb, int *info);
+extern void dsytrs2_(const char *uplo, const int *n, const int *nrhs, double *a, const int *lda, const int *ipiv,
+                     double *b, const int *ldb, double *work, int *info);
 extern void dgemm_(const char *ta, const char *tb, const int *m, const int *n, const int *k, const double *alpha,
                    const double *a, const int *lda, const double *b, const int *ldb, const double *beta, double *c,
                    const int *ldc);
@@ -32,7 +32,7 @@ int ds_condense_create(ds_ctx *ctx, int nU, int nY, ds_condense **out)
   c->lwork = 64 * (nY > 0 ? nY : 1);
   c->ipiv = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1), sizeof(int));
   c->work = ds_malloc(ctx, (size_t)c->lwork, sizeof(double));
-  c->B = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU > 0 ? nU : 1), sizeof(double));
+  c->B = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU + 2), sizeof(double)); /* [KYU z zV] */
   c->rhs = ds_malloc(ctx, (size_t)2 * (nY > 0 ? nY : 1), sizeof(double));
   c->d = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1), sizeof(double));
   c->KUYs = ds_malloc(ctx, (size_t)(nY > 0 ? nY : 1) * (size_t)(nU > 0 ? nU : 1), sizeof(double));
@@ -118,24 +118,18 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
   for (int i = 0; i < nU; i++)
     for (int j = 0; j < nY; j++)
       c->KUYs[(size_t)i * nY + j] = KUY[(size_t)i * nY + j] * d[j];
-  double *B = Z ? Z : c->B;
+  /* all right-hand sides in one level-3 solve: B = [D KYU, D rY, D rVY] (column-major nY x (nU + 2)) */
+  double *B = c->B, *zz = B + (size_t)nU * nY, *zzV = zz + nY;
   memcpy(B, c->KUYs, sizeof(double) * nU * nY);
-  int nrhs = nU;
-  if (nU > 0) {
-    dsytrs_("L", &nY, &nrhs, KYY, &nY, c->ipiv, B, &nY, &info);
-    if (info != 0)
-      return ds_error(c->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "dsytrs info %d", info);
-  }
-  double *zz = z ? z : c->rhs, *zzV = zV ? zV : c->rhs + nY;
-  for (int j = 0; j < nY; j++)
+  const int wantV = rVY && rcV;
+  for (int j = 0; j < nY; j++) {
     zz[j] = d[j] * rY[j];
-  int one = 1;
-  dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zz, &nY, &info);
-  if (rVY && rcV) {
-    for (int j = 0; j < nY; j++)
-      zzV[j] = d[j] * rVY[j];
-    dsytrs_("L", &nY, &one, KYY, &nY, c->ipiv, zzV, &nY, &info);
+    zzV[j] = wantV ? d[j] * rVY[j] : 0.0;
   }
+  int nrhs = nU + 1 + wantV;
+  dsytrs2_("L", &nY, &nrhs, KYY, &nY, c->ipiv, B, &nY, c->work, &info);
+  if (info != 0)
+    return ds_error(c->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "dsytrs2 info %d", info);
   /* S = KUU - (KUY D) Z' (column-major product, S symmetric) */
   memcpy(S, KUU, sizeof(double) * nU * nU);
   const double m1 = -1.0, p1 = 1.0;
@@ -159,13 +153,15 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
       rcV[i] = sv;
   }
   /* back to the unscaled recovery data: Z = D Z', z = D z', zV = D zV' */
-  for (int i = 0; i < nU; i++)
-    for (int j = 0; j < nY; j++)
-      B[j + (size_t)i * nY] *= d[j];
+  if (Z)
+    for (int i = 0; i < nU; i++)
+      for (int j = 0; j < nY; j++)
+        Z[j + (size_t)i * nY] = B[j + (size_t)i * nY] * d[j];
   for (int j = 0; j < nY; j++) {
-    zz[j] *= d[j];
-    if (rVY && rcV)
-      zzV[j] *= d[j];
+    if (z)
+      z[j] = zz[j] * d[j];
+    if (zV && wantV)
+      zV[j] = zzV[j] * d[j];
   }
   return DS_OK;
 }

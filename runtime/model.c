@@ -10,6 +10,7 @@
 #include "model.h"
 #include "pressure.h"
 #include "condense.h"
+#include <dlfcn.h>
 #include <math.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -65,6 +66,10 @@ struct ds_model {
   double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *nbe, *dUe, *dYe;
   int nthreads;        /* threads of the element loop */
   tws *tw;             /* [nthreads] */
+  /* OpenBLAS's thread control (NULL for another BLAS): its own threads are switched off while the
+   * (already parallel) element loop runs its many small BLAS-3 / LAPACK calls */
+  int (*blas_get_threads)(void);
+  void (*blas_set_threads)(int);
   int nbc;
   ds_bc bc[64];
   int nload;
@@ -534,6 +539,13 @@ int ds_model_setup(ds_model *m)
   if (!m->tw)
     return DS_ERR_MEMORY;
   m->nthreads = nt;
+  {
+    void *pg = dlsym(RTLD_DEFAULT, "openblas_get_num_threads"), *ps = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+    if (pg && ps) {
+      memcpy(&m->blas_get_threads, &pg, sizeof pg);
+      memcpy(&m->blas_set_threads, &ps, sizeof ps);
+    }
+  }
   const size_t nU = m->nU, nY = m->nY, ng = m->ng;
   for (int t = 0; t < nt; t++) {
     tws *w = &m->tw[t];
@@ -646,6 +658,9 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
    * (colour order, element order within a colour) whatever the number of threads: the result is
    * bitwise independent of it */
   int fail = DS_OK, fail_elem = -1, fail_thread = 0;
+  const int blas_threads = m->blas_get_threads ? m->blas_get_threads() : 0;
+  if (blas_threads > 1)
+    m->blas_set_threads(1);
   for (int c = 0; c < nc && fail == DS_OK; c++) {
     const int n = cptr[c + 1] - cptr[c];
     const int *el = celem + cptr[c];
@@ -683,6 +698,8 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
         ds_sparse_add_element(m->A, e, w->Se);
     }
   }
+  if (blas_threads > 1)
+    m->blas_set_threads(blas_threads);
   if (fail) {
     tws *w = &m->tw[fail_thread];
     int code = ds_error(m->ctx, fail, __FILE__, __LINE__, __func__, "%s", ds_ctx_message(w->ctx));

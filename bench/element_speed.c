@@ -139,11 +139,11 @@ int main(int argc, char **argv)
   printf("%s: k = %d, %d elements, nU = %d, nY = %d, %d free dofs, kernel %s, n_xi = %d\n", path,
          ds_elem_order(S), ne, ds_elem_nU(S), ds_elem_nY(S), nf, ds_thick_kernel(ds_model_thick(m))->name,
          ds_thick_nxi(ds_model_thick(m)));
-  printf("                                        wall ms  elements/s   elements/CPU-s\n");
-  printf("element evaluation (1 thread)        : %8.2f  %10.0f  %12.0f\n", 1e3 * te[reps / 2], ne / te[reps / 2],
-         ne / ce[reps / 2]);
-  printf("element work (assemble, wantK)       : %8.2f  %10.0f  %12.0f\n", 1e3 * ta[reps / 2], ne / ta[reps / 2],
-         ne / ca[reps / 2]);
+  printf("median (best) of %d runs            wall ms     elements/s          elements/CPU-s\n", reps);
+  printf("element evaluation (1 thread)   : %8.2f  %7.0f (%7.0f)  %7.0f (%7.0f)\n", 1e3 * te[reps / 2],
+         ne / te[reps / 2], ne / te[0], ne / ce[reps / 2], ne / ce[0]);
+  printf("element work (assemble, wantK)  : %8.2f  %7.0f (%7.0f)  %7.0f (%7.0f)\n", 1e3 * ta[reps / 2],
+         ne / ta[reps / 2], ne / ta[0], ne / ca[reps / 2], ne / ca[0]);
 
   /* uncondensed blocks of the middle element (KUU, KUY, KYY, rU, rY), to compare element-level round-off */
   const int nU = ds_model_nU(m), nY = ds_model_nY(m);

@@ -33,6 +33,8 @@ struct ds_thick {
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   int hidx[16][16];                  /* packed upper Hessian index of (r, s), r <= s */
+  int nid;                           /* rows r < nid of every L_q are e_r (E, kappa), the other rows
+                                        map only to unknowns >= nid */
 };
 
 static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
@@ -142,6 +144,23 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
     }
 #undef LADD
   }
+  /* leading identity rows (the same for every thickness point): their part of L^T f_xx L is the
+   * plain sum of f_xx over the points */
+  int nid = 0;
+  for (int r = 0; r < nin && r < th->nunk; r++) {
+    int ident = 1;
+    for (int q = 0; q < nxi; q++)
+      ident &= th->lnz[q][r] == 1 && th->lcol[q][r][0] == r && th->lval[q][r][0] == 1.0;
+    if (!ident)
+      break;
+    nid = r + 1;
+  }
+  for (int q = 0; q < nxi; q++)
+    for (int r = nid; r < nin; r++)
+      for (int a = 0; a < th->lnz[q][r]; a++)
+        if (th->lcol[q][r][a] < nid)
+          nid = 0;
+  th->nid = nid;
   *out = th;
   return DS_OK;
 }
@@ -310,34 +329,44 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
       for (int s = r; s < nin; s++)
         fxx[r * nin + s] = fxx[s * nin + r] = W[q] * hq[(size_t)th->hidx[r][s] * nxi];
     if (H) {
-      /* H += L^T (fxx L) through the sparse rows of L: T = fxx L [nin][n], then the upper triangle
-       * H[i][j >= i] += (L^T T)[i][j] (mirrored after the last point) */
-      memset(T, 0, sizeof(double) * (size_t)nin * n);
-      for (int s = 0; s < nin; s++)
+      /* H += L^T (fxx L), upper triangle only (mirrored after the last point). With the identity
+       * rows I = 0..nid-1 and the others R (mapping to unknowns >= nid):
+       *   H_II += fxx_II,  T = fxx_{:,R} L_R [nin][n - nid],  H_{I,>=nid} += T_I,  H_{>=nid} += L_R^T T_R */
+      const int nid = th->nid, nB = n - nid;
+      for (int i = 0; i < nid; i++)
+        for (int j = i; j < nid; j++)
+          H[i * n + j] += fxx[i * nin + j];
+      memset(T, 0, sizeof(double) * (size_t)nin * nB);
+      for (int s = nid; s < nin; s++)
         for (int a = 0; a < th->lnz[q][s]; a++) {
-          const int col = th->lcol[q][s][a];
+          const int col = th->lcol[q][s][a] - nid;
           const double v = th->lval[q][s][a];
           for (int r = 0; r < nin; r++)
-            T[r * n + col] += fxx[r * nin + s] * v;
+            T[r * nB + col] += fxx[r * nin + s] * v;
         }
-      for (int r = 0; r < nin; r++)
+      for (int i = 0; i < nid; i++)
+        for (int j = 0; j < nB; j++)
+          H[i * n + nid + j] += T[i * nB + j];
+      for (int r = nid; r < nin; r++)
         for (int a = 0; a < th->lnz[q][r]; a++) {
           const double v = th->lval[q][r][a];
           const int i = th->lcol[q][r][a];
           double *Hrow = H + (size_t)i * n;
-          const double *Tr = T + r * n;
+          const double *Tr = T + r * nB;
           for (int j = i; j < n; j++)
-            Hrow[j] += v * Tr[j];
+            Hrow[j] += v * Tr[j - nid];
         }
     }
-    if (gV)
-      for (int r = 0; r < nin; r++) {
-        double hv = 0.0;
-        for (int m = 0; m < nin; m++)
-          hv += fxx[r * nin + m] * xV[m];
+    if (gV) {
+      double hv[16] = {0};
+      for (int m = 0; m < nin; m++)
+        if (xV[m] != 0.0)
+          for (int r = 0; r < nin; r++)
+            hv[r] += fxx[r * nin + m] * xV[m];
+      for (int r = 0; r < nin; r++)
         for (int a = 0; a < th->lnz[q][r]; a++)
-          gV[th->lcol[q][r][a]] += th->lval[q][r][a] * hv;
-      }
+          gV[th->lcol[q][r][a]] += th->lval[q][r][a] * hv[r];
+    }
   }
   if (H)
     for (int i = 0; i < n; i++)

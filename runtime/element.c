@@ -587,13 +587,16 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
         continue;
       const double cu = u < nr ? scale : 2.0 * scale;
       const double *B = Bv + u * nk;
-      for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++) {
-          const double h = cu * Hb[i * ld + j];
-          double *Ti = T + i * nu + j;
-          for (int b = 0; b < nk; b++)
-            Ti[3 * b] += h * B[b];
+      for (int i = 0; i < 3; i++) {
+        const double h0 = cu * Hb[i * ld], h1 = cu * Hb[i * ld + 1], h2 = cu * Hb[i * ld + 2];
+        double *Ti = T + i * nu;
+        for (int b = 0; b < nk; b++) {
+          const double bb = B[b];
+          Ti[3 * b] += h0 * bb;
+          Ti[3 * b + 1] += h1 * bb;
+          Ti[3 * b + 2] += h2 * bb;
         }
+      }
     }
   }
 }
@@ -774,13 +777,20 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         o->L -= W * fk[c] * loc[c] * loc[3 + c];
       if (wantr) {
         const double *d1 = S->tq->d1 + (size_t)q * nk * 2, *d2 = S->tq->d2 + (size_t)q * nk * 3;
-        /* shape derivative of input block v (0: x1, 1: x2, 2: x11, 3: x12, 4: x22) at node a */
-#define BV(v, a) ((v) < 2 ? d1[2 * (a) + (v)] : d2[3 * (a) + (v) - 2])
+        /* Bv[v][a]: shape derivative of input block v (0: x1, 1: x2, 2: x11, 3: x12, 4: x22) at node a */
+        double Bv[5 * DS_FE_MAXNK];
+        for (int a2 = 0; a2 < nk; a2++) {
+          Bv[a2] = d1[2 * a2];
+          Bv[nk + a2] = d1[2 * a2 + 1];
+          Bv[2 * nk + a2] = d2[3 * a2];
+          Bv[3 * nk + a2] = d2[3 * a2 + 1];
+          Bv[4 * nk + a2] = d2[3 * a2 + 2];
+        }
         for (int a2 = 0; a2 < nk; a2++)
           for (int i = 0; i < 3; i++) {
             double s = 0;
             for (int v = 0; v < 5; v++)
-              s += out[1 + 3 * v + i] * BV(v, a2);
+              s += out[1 + 3 * v + i] * Bv[v * nk + a2];
             o->rU[3 * a2 + i] += s;
           }
         for (int c = 0; c < 3; c++) {
@@ -793,11 +803,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         if (wantK) {
           /* KUU += B^T H_xx B, B = Bv (x) I_3 over the inputs (x1, x2, x11, x12, x22): rows of the
            * batched product */
-          double Hx[15 * 15], Bv[5 * DS_FE_MAXNK];
+          double Hx[15 * 15];
           unpack_hess(NGEOM_IN, 15, out + 1 + NGEOM_IN, Hx);
-          for (int v = 0; v < 5; v++)
-            for (int a2 = 0; a2 < nk; a2++)
-              Bv[v * nk + a2] = BV(v, a2);
           add_rows(w, &nrow, nk, 5, 2, Bv, Hx, 1.0);
           /* KUY (u, sigma) = sum_v Bv[v]^T (W fk_c H[(v,i), 15 + c] phi_j): rows of the batched product,
            * TY[(q,v)][i 3nd + c nd + j]; KYY (sigma, kappa) = -fk_c sum_q W phi phi^T after the loop */
@@ -813,7 +820,6 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           }
           w->Wq[q] = W;
         }
-#undef BV
       }
     }
   }

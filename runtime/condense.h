@@ -6,7 +6,8 @@
  *     rc  = rU  - KUY KYY^-1 rY           (condensed residual)
  *     rcV = rVU - KUY KYY^-1 rVY          (condensed load derivative)
  * KYY is symmetric indefinite (saddle blocks sigma-kappa, p-lam): it is factored by LAPACK's
- * Bunch-Kaufman LDL^T with pivoting (dsytrf). The recovery data (Z = KYY^-1 KYU, z = KYY^-1 rY,
+ * Bunch-Kaufman LDL^T with pivoting (dsytrf), all right-hand sides (KYU, rY, rVY) solved in one
+ * level-3 call (dsytrs2). The recovery data (Z = KYY^-1 KYU, z = KYY^-1 rY,
  * zV = KYY^-1 rVY) is kept so that after a global solve for dU the local update is
  *     dY = -(z + Z dU) - dlambda zV.
  * Workspace: a ds_condense sized once for (nU, nY); no allocation per element.

@@ -11,7 +11,20 @@
  *      g-weighted second derivative of E.
  *   4. Edge points: geom_edge_* with snn = sigma^{ab} mu_a mu_b and alpha.
  * Chain maps: x_,a = X_,a + sum_a u_a dN_a/dtheta_a, x_,ab likewise with second derivatives; the
- * local fields are sum_j Y_fj phi_j. The Hessian blocks are accumulated densely.
+ * local fields are sum_j Y_fj phi_j.
+ * Tangent products: every point p contributes B_p^T H_p B_p. The large blocks are not added point
+ * by point but batched over all points of the element into a few BLAS-3 calls (ds_elem_work):
+ *   KUU(u,u)   one dgemm over the rows (point, shape-derivative kind) of the u-u product: with
+ *              B = Bv (x) I_3 (the same shape derivative for the 3 components), the product is
+ *              Bv^T [H (Bv (x) I_3)] in an (i, b, j) layout, so the 3x sparsity of B costs nothing;
+ *              for the curvature only the first-derivative rows (x1, x2) are needed, because
+ *              kappa^h is linear in x_,ab: B^T H B = sym(B1^T (H11 B1 + 2 H12 B2)); plus one dgemm
+ *              dE_R^T (W H_EE) dE_R for the Regge membrane strain;
+ *   KUY(u,f)   dgemm dE_R^T (W H_Ef phi) and Bv^T (W fk H_x,sigma phi);
+ *   KYY        dgemm phi phi^T (W H_fg) over the points for the thickness blocks, the
+ *              sigma-kappa block from the element mass matrix (one dgemv).
+ * E_R = Pi E_s and G_s = Pi^T (W g_E) are one dgemv each over all points. Results equal the
+ * point-by-point sums up to round-off (KUU is symmetrised).
  * Workspace (ds_elem_work): sized once per space; no allocation in ds_elem_eval.
  */
 #include "element.h"

@@ -4,7 +4,11 @@
  * G(xi) = a - 2 xi b + xi^2 b a^-1 b (exact; truncated: a - 2 xi b), the volume factor
  * mu(xi) = 1 - 2 H xi + K_G xi^2 and the Legendre values are formed, the kernel is called once
  * on the batch of n_xi points, and the linear maps are chained back to the unknowns y.
- * Workspace (sized in ds_thick_create): geo[ngeo*nxi], in[nin*nxi], out[nout*nxi].
+ * Hessian chaining H = sum_q L_q^T f_xx,q L_q through the sparse rows of L_q: the leading rows
+ * (E, kappa) are the identity at every point, so that block is the plain sum of f_xx; the thickness
+ * rows (K or K_E entries each) go through T = f_xx L_R; only the upper triangle is accumulated.
+ * Workspace (sized in ds_thick_create): geo[ngeo*nxi], in[nin*nxi], out[nout*nxi]; the chaining
+ * uses fixed-size stack arrays (nin <= 16, nunk <= 6 + 3 DS_THICK_MAX_K), no allocation.
  */
 #include "thickness.h"
 #include "gauss.h"

@@ -2,8 +2,13 @@
  *
  * Every key is declared once in KEYS (type and one line of help); unknown keys are rejected with
  * the closest valid one, values are validated by the typed getters (errors name file, line, key).
- * The kernel variant is the leanest that covers the scene: flat meshes select the b = 0 kernels,
- * scenes without voltage the field-free ones; the run prints the kernel it uses.
+ * The kernel variant is the leanest that covers the scene, each choice exact (same equations, so
+ * results agree with the general variant to round-off, tests/t701): flat meshes select the b = 0
+ * kernels; scenes without voltage the field-free ones (also when model.efield names a field: with
+ * no voltage the field and the e_j vanish); on flat meshes the uncoupled fields are the constant
+ * field V/t (mu = 1, H = 0); a pre-stretch 1, 1 is none. model.general switches any of these off
+ * (for checks and benchmarks). K = 1 and the constant field need no switch: their unknown layout
+ * already carries only lam_0, p_0 and no e_j. The run prints the kernel it uses.
  */
 #include "case.h"
 #include "kernels.h"
@@ -59,6 +64,11 @@ static const ds_keyspec KEYS[] = {
     {"model.nxi", DS_KEY_INT, "thickness Gauss points (default K + 3)"},
     {"model.order", DS_KEY_INT, "element order k (1..4, default 2)"},
     {"model.qdeg", DS_KEY_INT, "triangle quadrature degree (default 2k + 2)"},
+    {"model.general", DS_KEY_STRING, "lean specialisations to switch off, comma-separated (default none): flat "
+                                     "(curved kernel with b = 0 on a flat mesh), nofield (field kernel with E3 = 0 "
+                                     "when no voltage is applied), efield (the uncoupled field formula on a flat "
+                                     "mesh instead of the equal constant field), prestretch (pre-stretch kernel "
+                                     "with F_p = I, flat meshes); results agree with the lean run to round-off"},
     {"bc.*.type", DS_KEY_CHOICE, "clamped | simple | symmetry | fix | free"},
     {"bc.*.label", DS_KEY_STRING, "edge label the condition acts on"},
     {"bc.*.point", DS_KEY_DOUBLE_LIST, "point constraint at the nearest node: x, y, z [m]"},
@@ -402,6 +412,39 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
                          "a voltage is applied (load.V or [voltage.*]) but the scene has no electric field");
     goto fail;
   }
+  /* lean variants (see the head comment) and the model.general switches */
+  int gen_flat = 0, gen_nofield = 0, gen_efield = 0, gen_pre = 0;
+  {
+    const char *gs;
+    CALL(ds_params_get_string(ctx, p, "model.general", "none", DS_PARAM_DEFAULT, &gs));
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", gs);
+    for (char *sv = NULL, *tok = strtok_r(buf, ", ", &sv); tok; tok = strtok_r(NULL, ", ", &sv)) {
+      if (!strcmp(tok, "flat"))
+        gen_flat = 1;
+      else if (!strcmp(tok, "nofield"))
+        gen_nofield = 1;
+      else if (!strcmp(tok, "efield"))
+        gen_efield = 1;
+      else if (!strcmp(tok, "prestretch"))
+        gen_pre = 1;
+      else if (strcmp(tok, "none")) {
+        rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT,
+                             "unknown specialisation '%s' (expected flat, nofield, efield, prestretch or none)", tok);
+        goto fail;
+      }
+    }
+    if ((gen_flat || gen_nofield || gen_efield || gen_pre) && law == 4) {
+      rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "the Koiter law has only one kernel");
+      goto fail;
+    }
+  }
+  if (!has_field_load && efield != DS_EFIELD_NONE && !gen_nofield) {
+    ds_log(ctx, DS_LOG_INFO, "no voltage applied: electric terms dropped (model.general = nofield keeps them)");
+    efield = DS_EFIELD_NONE;
+  } else if (!has_field_load && efield == DS_EFIELD_NONE && gen_nofield) {
+    efield = DS_EFIELD_CONSTANT; /* the field kernel with E3 = 0 */
+  }
   CALL(ds_params_get_double(ctx, p, "geometry.t", 1e-3, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->t));
   /* material constants */
   int np = 0;
@@ -477,20 +520,52 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
       goto fail;
     }
-    c->has_pre = 1;
+    c->has_pre = !(v[0] == 1.0 && v[1] == 1.0) || gen_pre; /* F_p = I is no pre-stretch */
     c->pre.lp1 = v[0];
     c->pre.lp2 = v[1];
+    for (int i = 0; i < 3; i++)
+      c->pre.d1[i] = d[i] / l;
+  } else if (gen_pre) {
+    /* the pre-stretch kernel with F_p = I (direction from material.prestretch_dir, default x) */
+    double d[3] = {1, 0, 0};
+    if (ds_params_has(p, "material.prestretch_dir"))
+      CALL(get3(c, "material.prestretch_dir", d));
+    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (!(l > 0)) {
+      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
+      goto fail;
+    }
+    c->has_pre = 1;
+    c->pre.lp1 = c->pre.lp2 = 1.0;
     for (int i = 0; i < 3; i++)
       c->pre.d1[i] = d[i] / l;
   }
   /* ---- mesh ---- */
   CALL(build_mesh(c, k));
-  int flat = mesh_is_flat(c->mesh);
+  const int mesh_flat = mesh_is_flat(c->mesh);
+  int flat = mesh_flat && !gen_flat;
+  if (gen_flat && !mesh_flat) {
+    rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "flat: the mesh is not flat (the curved kernel "
+                                                                 "is in use anyway)");
+    goto fail;
+  }
+  if (gen_pre && !mesh_flat) {
+    rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "prestretch: pre-stretch kernels exist for flat "
+                                                                 "meshes only");
+    goto fail;
+  }
+  if (mesh_flat && !gen_efield && (efield == DS_EFIELD_UNCOUPLED || efield == DS_EFIELD_UNCOUPLED_LINEAR)) {
+    ds_log(ctx, DS_LOG_INFO, "flat mesh: the uncoupled field is the constant field V/t (model.general = efield keeps "
+                             "its formula)");
+    efield = DS_EFIELD_CONSTANT;
+  }
+  if (c->has_pre && !flat) {
+    rc = DS_PARAMS_ERROR(ctx, p, gen_flat ? "model.general" : "material.prestretch", DS_ERR_INPUT,
+                         gen_flat ? "flat and a pre-stretch: there is no curved pre-stretch kernel"
+                                  : "pre-stretch needs a flat reference surface");
+    goto fail;
+  }
   if (c->has_pre) {
-    if (!flat) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch", DS_ERR_INPUT, "pre-stretch needs a flat reference surface");
-      goto fail;
-    }
     /* d2 = n x d1 with the mesh normal */
     double A[6], X[3], th[2] = {1.0 / 3.0, 1.0 / 3.0};
     ds_mesh_eval(c->mesh, 0, th, X, A);

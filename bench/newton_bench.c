@@ -29,6 +29,9 @@
  *   assemble    ds_model_assemble as Newton calls it (full mesh, OpenMP element loop with the
  *               model's thread count): element work + condensation + scatter.
  *   iteration   assemble + factor + solve + backsub, measured together in each repetition.
+ * Clocks: the serial phases (kernel, element, condense, scatter) are timed in CPU time of the
+ * thread (CLOCK_THREAD_CPUTIME_ID), so other jobs on the shared cores do not inflate them; the
+ * threaded and BLAS-threaded phases (factor, solve, backsub, assemble, iteration) in wall time.
  * The table gives medians over the repetitions (the CSV also the minima of assemble, factor and
  * iteration: the 2 cores are shared, the minimum is the less disturbed figure); elements/s is the serial element + condensation
  * rate (per core) and the rate of the threaded assembly. The iteration time is fitted as
@@ -38,7 +41,7 @@
  * via openblas_set_num_threads when the BLAS is OpenBLAS), the kernels' floating-point rate, and
  * the lean-variant speed-ups: for each lean choice of runtime/case.c, the serial assembly time of
  * the same scene with the lean and with the general variant (model.general), alternating, median
- * and minimum of 7 (the 2 cores are shared: the minimum is the less disturbed figure).
+ * and minimum of 7, in thread CPU time.
  */
 #include "case.h"
 #include "condense.h"
@@ -66,6 +69,15 @@ static double now(void)
 {
   struct timespec ts;
   clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* CPU time of the calling thread: the serial phases are timed with it, so that other processes on
+ * the shared cores (time the thread is not running) do not count */
+static double cpu(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
@@ -167,7 +179,7 @@ static double replay_time(replay *rs, int nr, int nel, double *flops_per_elem)
     f += (double)rs[i].k->ops * rs[i].batch * rs[i].calls;
   *flops_per_elem = f;
   volatile double sink = 0;
-  double t0 = now();
+  double t0 = cpu();
   for (int e = 0; e < nel; e++)
     for (int i = 0; i < nr; i++)
       for (int c = 0; c < rs[i].calls; c++) {
@@ -178,7 +190,7 @@ static double replay_time(replay *rs, int nr, int nel, double *flops_per_elem)
         sink += rs[i].out[0];
       }
   (void)sink;
-  return now() - t0;
+  return cpu() - t0;
 }
 
 /* ---- DGEMM ---------------------------------------------------------------------------------- */
@@ -357,29 +369,29 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
       const int e = (int)((long)s * ne / nsample);
       const double *pKUU, *pKUY, *pKYY, *prU, *prY;
       const int *ef;
-      double b0 = now();
+      double b0 = cpu();
       if ((rc = ds_model_element_system(m, e, &pKUU, &pKUY, &pKYY, &prU, &prY, &ef)))
         die(ctx, "ds_model_element_system", rc);
-      te += now() - b0;
+      te += cpu() - b0;
       memcpy(KUU, pKUU, sizeof(double) * nU * nU);
       memcpy(KUY, pKUY, sizeof(double) * nU * nY);
       memcpy(KYY, pKYY, sizeof(double) * nY * nY);
       memcpy(rU, prU, sizeof(double) * nU);
       memcpy(rY, prY, sizeof(double) * nY);
-      b0 = now();
+      b0 = cpu();
       if ((rc = ds_condense_element(cd, KUU, KUY, KYY, rU, rY, NULL, NULL, Se, rc_, NULL, Z, z, NULL, NULL)))
         die(ctx, "ds_condense_element", rc);
-      tc += now() - b0;
+      tc += cpu() - b0;
     }
     tel[rep] = te * ne / nsample;
     tcd[rep] = tc * ne / nsample;
     /* global scatter of every element (the values of one condensed block) */
-    double c0 = now();
+    double c0 = cpu();
     ds_sparse_zero(A);
     for (int e = 0; e < ne; e++)
       if ((rc = ds_sparse_add_element(A, e, Se)))
         die(ctx, "ds_sparse_add_element", rc);
-    tsc[rep] = now() - c0;
+    tsc[rep] = cpu() - c0;
     /* kernels */
     tk[rep] = replay_time(rs, 4, nsample, &out->kflops) * ne / nsample;
   }
@@ -463,8 +475,8 @@ static ds_case *lean_load(ds_ctx *ctx, const char *casedir, const lean_case *lc,
   return c;
 }
 
-/* serial assembly times of the lean and the general variant at the same state, alternating
- * (so both see the same machine load): medians and minima of LEANREP */
+/* serial assembly CPU times (solver.threads = 1: the loop runs in this thread) of the lean and the
+ * general variant at the same state, alternating: medians and minima of LEANREP */
 static void lean_pair(ds_ctx *ctx, const char *casedir, const lean_case *lc, char *kl, char *kg, size_t ksz,
                       double *tl, double *tg, double *ml, double *mg, long ops[2])
 {
@@ -474,11 +486,11 @@ static void lean_pair(ds_ctx *ctx, const char *casedir, const lean_case *lc, cha
   c[1] = lean_load(ctx, casedir, lc, 1, kg, ksz, &ops[1], &r[1], &dx[1]);
   for (int i = 0; i < LEANREP; i++)
     for (int v = 0; v < 2; v++) {
-      double t0 = now();
+      double t0 = cpu();
       int rc = ds_model_assemble(ds_case_model(c[v]), r[v], dx[v], 1);
       if (rc)
         die(ctx, "ds_model_assemble (lean)", rc);
-      t[v][i] = now() - t0;
+      t[v][i] = cpu() - t0;
     }
   *tl = median(t[0], LEANREP);
   *tg = median(t[1], LEANREP);
@@ -620,7 +632,7 @@ int main(int argc, char **argv)
   }
   fprintf(lf, "case,lean_kernel,general_kernel,lean_assemble_s,general_assemble_s,speedup,lean_min_s,general_min_s,"
               "speedup_min,lean_kernel_ops,general_kernel_ops\n");
-  printf("lean variants: serial assembly at the same state, alternating, median (min) of %d\n", LEANREP);
+  printf("lean variants: serial assembly CPU time at the same state, alternating, median (min) of %d\n", LEANREP);
   printf("%-44s %-40s %-46s %9s %9s %7s %7s %13s\n", "case", "lean kernel", "general kernel", "lean s", "general s",
          "speedup", "(min)", "kernel ops");
   for (size_t i = 0; i < sizeof lc / sizeof lc[0]; i++) {

@@ -39,7 +39,7 @@ def main():
     phases = [("kernel_s", "kernels"), ("element_s", "element (rest)"), ("condense_s", "condensation"),
               ("scatter_s", "global scatter"), ("factor_s", "factorisation"), ("solve_s", "solve"),
               ("backsub_s", "back-substitution")]
-    labels, bottoms = [], []
+    labels, tops = [], []
     for i, ((scene, k), rs) in enumerate(sorted(series.items())):
         n = [float(r["nfree"]) for r in rs]
         t = [float(r["iteration_s"]) for r in rs]
@@ -55,6 +55,7 @@ def main():
         for j, (key, name) in enumerate(phases):
             bx.bar(i, vals[key], bottom=y, color="C%d" % j, label=name if i == 0 else None)
             y += vals[key]
+        tops.append(max(y, float(big["iteration_s"])))
         bx.plot([i], [float(big["iteration_s"])], "k_", markersize=30,
                 label="Newton iteration (threaded)" if i == 0 else None)
         labels.append("%s k=%d\n%d dofs" % (scene, k, int(big["nfree"])))
@@ -69,7 +70,8 @@ def main():
     bx.set_xticklabels(labels, fontsize=8)
     bx.set_ylabel("seconds (serial phases, medians)")
     bx.set_title("largest mesh of each series: where the time goes")
-    bx.legend(fontsize=8)
+    bx.set_ylim(0, 1.45 * max(tops))
+    bx.legend(fontsize=8, ncol=2, loc="upper left")
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     print("wrote", png)

@@ -158,6 +158,8 @@ struct ds_case {
 };
 
 struct ds_model *ds_case_model(ds_case *c) { return c->model; }
+const struct ds_solver_opts *ds_case_solver_opts(const ds_case *c) { return &c->sopt; }
+const struct ds_mesh *ds_case_mesh(const ds_case *c) { return c->mesh; }
 
 void ds_case_destroy(ds_case **cp)
 {

@@ -24,6 +24,11 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir);
 
 /* The model of a loaded scene (borrowed). */
 struct ds_model *ds_case_model(ds_case *c);
+/* The solver options of a loaded scene ([solver] keys, dof scale from the mesh; borrowed), for
+ * programs that drive ds_solve_load_path themselves (bench/). */
+const struct ds_solver_opts *ds_case_solver_opts(const ds_case *c);
+/* The mesh of a loaded scene (borrowed). */
+const struct ds_mesh *ds_case_mesh(const ds_case *c);
 
 /* The key table (for help output). */
 const ds_keyspec *ds_case_keys(int *n);

@@ -1,0 +1,403 @@
+/* bench/sector_bench.c: error against run time of the shell path on the plane-strain sector
+ * (issue 7 part 5; a benchmark, not a test).
+ *
+ * Usage: sector_bench [--quick] [--cases DIR] [--csv FILE] [--reps N]
+ *   (from the source tree; about 2-4 minutes on 2 cores, --quick ~20 s)
+ *
+ * cases/arc_planestrain.ini (coupled field, 25 kV, neo-Hooke) against the semi-analytic 3D sector
+ * (`deshell reference sector`, runtime/reference.c). The measured quantity is the change of the
+ * opening angle, omega - 1 = theta/Theta0 - 1 (1.04e-2 at 25 kV). The shell's opening angle is
+ * recovered from its two midsurface monitors, the roller displacement ux_edge and the apex
+ * displacement uy_apex, by the same circle relations the reference uses to define them
+ *   R sin T0 + ux/2 = r sin(w T0),  uy + R (1 - cos T0) = r (1 - cos(w T0))
+ *   =>  w T0 = 2 atan(s / c),  c = R sin T0 + ux/2,  s = uy + R (1 - cos T0)
+ * (applied to the reference's material-midsurface displacements it returns omega to round-off;
+ * printed as a check). Error = |(w - 1) - (omega - 1)| / |omega - 1|; the table also gives the
+ * larger relative error of ux_edge and uy_apex themselves.
+ *
+ * Sweep: (K, K_E) in {(2,1), (2,2), (3,1), (3,2)}, k in {1, 2, 3}, cells nx in {2, 4, 8, 16} (and
+ * the scene's 31), load steps in {1, 2, 4, 18}, Newton rtol in {1e-9, 1e-6}; each setting is run
+ * once without output (ds_case_load + ds_solve_load_path, the solver statistics split assembly,
+ * factorisation and solve; the settings are ranked by the CPU time of the thread, which other jobs
+ * on the shared cores do not inflate, wall times are kept in the CSV); the 6 cheapest that reach 1e-3 are re-timed (median of --reps) and the
+ * fastest by median is kept, then lower quadrature degrees (2k+1 .. 2k-1) and fewer thickness
+ * points (K+2, K+1) are tried on it. For it (and for the scene as shipped) the whole `deshell run` path (ds_case_load + ds_case_run, history + HDF5 + XDMF
+ * written) is then timed, median of --reps (default 7), with the breakdown
+ *   setup   ds_case_load: scene file, mesh, model set-up (dofs, pattern, normals, colouring)
+ *   solve   ds_solve_load_path: assembly (element work incl. kernels, condensation, scatter),
+ *           factorisation (incl. the one symbolic analysis), triangular solves, rest (recovery,
+ *           commits, monitors)
+ *   output  ds_case_run minus its solve: output files, monitors, history rows
+ */
+#include "case.h"
+#include "mesh.h"
+#include "model.h"
+#include "reference.h"
+#include "solve.h"
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#define MAXREP 32
+
+static double now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* CPU time of the calling thread (solver.threads = 1: the whole run is in this thread) */
+static double cpu(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+static int cmpd(const void *a, const void *b)
+{
+  double x = *(const double *)a, y = *(const double *)b;
+  return (x > y) - (x < y);
+}
+
+static double median(double *v, int n)
+{
+  qsort(v, (size_t)n, sizeof v[0], cmpd);
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+static const double R0 = 0.02, A0 = 0.01; /* scene: midsurface radius, half chord */
+
+/* opening-angle ratio from the two midsurface displacements */
+static double omega_of(double ux, double uy)
+{
+  const double T0 = asin(A0 / R0);
+  const double c = R0 * sin(T0) + 0.5 * ux, s = uy + R0 * (1 - cos(T0));
+  return 2 * atan(s / c) / T0;
+}
+
+typedef struct setting {
+  int K, KE, k, nx, steps;
+  double rtol;
+  int qdeg, nxi; /* 0: the defaults 2k + 2 and K + 3 */
+} setting;
+
+typedef struct result {
+  int rc, nfree, newton, steps_done;
+  double ux, uy, err_angle, err_disp;
+  double t_setup, t_solve, t_asm, t_fac, t_sol, t_total; /* ds_case_load, ds_solve_load_path and its parts */
+  double cpu_setup, cpu_solve; /* the same in CPU time of the thread */
+} result;
+
+static int make_sets(const setting *s, char buf[10][64], const char **sets)
+{
+  int n = 0;
+  snprintf(buf[n], 64, "model.K=%d", s->K);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "model.KE=%d", s->KE);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "model.order=%d", s->k);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "mesh.nx=%d", s->nx);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "solver.steps=%d", s->steps);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "solver.rtol=%g", s->rtol);
+  sets[n] = buf[n], n++;
+  snprintf(buf[n], 64, "solver.threads=1");
+  sets[n] = buf[n], n++;
+  if (s->qdeg) {
+    snprintf(buf[n], 64, "model.qdeg=%d", s->qdeg);
+    sets[n] = buf[n], n++;
+  }
+  if (s->nxi) {
+    snprintf(buf[n], 64, "model.nxi=%d", s->nxi);
+    sets[n] = buf[n], n++;
+  }
+  return n;
+}
+
+/* the load path without output: accuracy and the solver's breakdown */
+static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double omega3, double ux3, double uy3,
+                      result *r)
+{
+  char buf[10][64];
+  const char *sets[10];
+  const int n = make_sets(s, buf, sets);
+  memset(r, 0, sizeof *r);
+  ds_case *c = NULL;
+  double t0 = now(), c0 = cpu();
+  r->rc = ds_case_load(ctx, path, n, sets, &c);
+  double t1 = now(), c1 = cpu();
+  r->t_setup = t1 - t0;
+  r->cpu_setup = c1 - c0;
+  if (r->rc) {
+    ds_case_destroy(&c);
+    return;
+  }
+  ds_model *m = ds_case_model(c);
+  r->nfree = ds_model_nfree(m);
+  ds_solve_stats st;
+  memset(&st, 0, sizeof st);
+  r->rc = ds_solve_load_path(ctx, m, ds_case_solver_opts(c), NULL, NULL, &st);
+  r->t_solve = now() - t1;
+  r->cpu_solve = cpu() - c1;
+  r->t_asm = st.wall_assemble;
+  r->t_fac = st.wall_factor;
+  r->t_sol = st.wall_solve;
+  r->newton = st.newton_total;
+  r->steps_done = st.steps;
+  if (!r->rc) {
+    /* the scene's monitors: ux_edge = mean u_x of the edge "right", uy_apex = u_y at the apex */
+    const double apex[3] = {0, R0, 0.005};
+    r->rc = ds_model_point_value(m, apex, 1, &r->uy);
+    const ds_mesh_label *right = ds_mesh_label_find(ds_case_mesh(c), "right");
+    if (!r->rc)
+      r->rc = right ? ds_model_edge_mean(m, right, 0, &r->ux) : DS_ERR_INPUT;
+  }
+  if (!r->rc) {
+    const double w = omega_of(r->ux, r->uy);
+    r->err_angle = fabs((w - 1) - (omega3 - 1)) / fabs(omega3 - 1);
+    r->err_disp = fmax(fabs(r->ux - ux3) / fabs(ux3), fabs(r->uy - uy3) / fabs(uy3));
+  }
+  ds_case_destroy(&c);
+}
+
+/* the whole `deshell run` path with output: setup, run (solve + output), medians of reps */
+static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, double *setup, double *run,
+                     double *total)
+{
+  char buf[10][64];
+  const char *sets[10];
+  const int n = make_sets(s, buf, sets);
+  char out[256];
+  snprintf(out, sizeof out, "/tmp/deshell_sector_bench_%d", (int)getpid());
+  double ts[MAXREP], tr[MAXREP], tt[MAXREP];
+  for (int i = 0; i < reps; i++) {
+    ds_case *c = NULL;
+    double t0 = now();
+    int rc = ds_case_load(ctx, path, n, sets, &c);
+    double t1 = now();
+    if (!rc)
+      rc = ds_case_run(ctx, c, out);
+    double t2 = now();
+    ds_case_destroy(&c);
+    double t3 = now();
+    if (rc) {
+      fprintf(stderr, "sector_bench: run failed (%d): %s\n", rc, ds_ctx_message(ctx));
+      exit(1);
+    }
+    ts[i] = t1 - t0;
+    tr[i] = t2 - t1;
+    tt[i] = t3 - t0;
+  }
+  const char *files[3] = {"history.csv", "solution.h5", "solution.xdmf"};
+  for (int i = 0; i < 3; i++) {
+    char p[512];
+    snprintf(p, sizeof p, "%s/%s", out, files[i]);
+    remove(p);
+  }
+  remove(out);
+  *setup = median(ts, reps);
+  *run = median(tr, reps);
+  *total = median(tt, reps);
+}
+
+int main(int argc, char **argv)
+{
+  int quick = 0, reps = 7;
+  const char *casedir = "cases", *csv = "sector_bench.csv";
+  for (int i = 1; i < argc; i++) {
+    if (!strcmp(argv[i], "--quick"))
+      quick = 1;
+    else if (!strcmp(argv[i], "--cases") && i + 1 < argc)
+      casedir = argv[++i];
+    else if (!strcmp(argv[i], "--csv") && i + 1 < argc)
+      csv = argv[++i];
+    else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
+      reps = atoi(argv[++i]);
+    else {
+      fprintf(stderr, "usage: sector_bench [--quick] [--cases DIR] [--csv FILE] [--reps N (1..%d)]\n", MAXREP);
+      return 2;
+    }
+  }
+  if (reps < 1 || reps > MAXREP) {
+    fprintf(stderr, "sector_bench: --reps must be in 1..%d\n", MAXREP);
+    return 2;
+  }
+  char path[4096];
+  snprintf(path, sizeof path, "%s/arc_planestrain.ini", casedir);
+  ds_ctx *ctx;
+  if (ds_ctx_create(&ctx))
+    return 1;
+  ds_ctx_set_verbosity(ctx, DS_LOG_QUIET);
+  /* the exact 3D sector, timed */
+  ds_sector_in in;
+  ds_sector_out o;
+  memset(&in, 0, sizeof in);
+  const double prm[1] = {1e5};
+  int rc = ds_reference_material_init(ctx, &in.mat, "neohooke", prm, 4e-11);
+  in.R = R0;
+  in.t = 1e-3;
+  in.a_half = A0;
+  in.V = 25000;
+  in.efield = DS_REF_COUPLED;
+  double tref[MAXREP];
+  for (int i = 0; i < reps && !rc; i++) {
+    double t0 = now();
+    rc = ds_reference_sector(ctx, &in, &o);
+    tref[i] = now() - t0;
+  }
+  if (rc) {
+    fprintf(stderr, "sector_bench: reference failed: %s\n", ds_ctx_message(ctx));
+    return 1;
+  }
+  const double omega3 = o.omega, ux3 = o.ux_edge_material, uy3 = o.uy_apex_material;
+  printf("3D sector (semi-analytic, %.2g s): omega - 1 = %.10e; from its material-midsurface displacements: %.10e "
+         "(check)\n\n",
+         median(tref, reps), omega3 - 1, omega_of(ux3, uy3) - 1);
+
+  const int KK[4][2] = {{2, 1}, {2, 2}, {3, 1}, {3, 2}};
+  const int ks[3] = {1, 2, 3}, nxs[5] = {2, 4, 8, 16, 31}, steps[4] = {1, 2, 4, 18};
+  const double rtols[2] = {1e-9, 1e-6};
+  FILE *f = fopen(csv, "w");
+  if (!f) {
+    fprintf(stderr, "sector_bench: cannot write %s\n", csv);
+    return 1;
+  }
+  fprintf(f, "K,KE,k,nx,steps,rtol,status,nfree,newton,setup_s,solve_s,assemble_s,factor_s,trisolve_s,"
+             "err_angle,err_disp,cpu_setup_s,cpu_solve_s\n");
+  setting cand[512];
+  double cand_t[512];
+  int ncand = 0, nrun = 0;
+  for (int a = 0; a < 4; a++)
+    for (int b = 0; b < 3; b++)
+      for (int c = 0; c < 5; c++)
+        for (int d = 0; d < 4; d++)
+          for (int e = 0; e < 2; e++) {
+            if (quick && (ks[b] == 3 || nxs[c] > 8 || KK[a][0] == 2 || e == 1))
+              continue;
+            if (nxs[c] == 31 && !(steps[d] == 18 && e == 0))
+              continue; /* the shipped mesh: only as shipped */
+            setting s = {KK[a][0], KK[a][1], ks[b], nxs[c], steps[d], rtols[e], 0, 0};
+            result r;
+            run_solve(ctx, path, &s, omega3, ux3, uy3, &r);
+            nrun++;
+            const double t = r.cpu_setup + r.cpu_solve;
+            fprintf(f, "%d,%d,%d,%d,%d,%g,%d,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n", s.K, s.KE, s.k,
+                    s.nx, s.steps, s.rtol, r.rc, r.nfree, r.newton, r.t_setup, r.t_solve, r.t_asm, r.t_fac, r.t_sol,
+                    r.rc ? NAN : r.err_angle, r.rc ? NAN : r.err_disp, r.cpu_setup, r.cpu_solve);
+            if (!r.rc && r.err_angle <= 1e-3 && ncand < 512) {
+              cand[ncand] = s;
+              cand_t[ncand++] = t;
+            }
+          }
+  fclose(f);
+  printf("%d settings swept (one run each, no output; %s), %d reach 1e-3\n", nrun, csv, ncand);
+  if (!ncand) {
+    printf("no setting reached 1e-3\n");
+    return 1;
+  }
+  /* the 6 cheapest single runs that reach 1e-3, re-timed (setup + solve, median of reps): the
+   * fastest by median */
+  setting best = cand[0];
+  double best_t = INFINITY;
+  printf("%-40s %9s %10s %10s   (CPU time of setup + load path)\n", "candidate", "err", "1 run [s]", "median [s]");
+  for (int pick = 0; pick < 6 && pick < ncand; pick++) {
+    int j = -1;
+    for (int i = 0; i < ncand; i++)
+      if (cand_t[i] >= 0 && (j < 0 || cand_t[i] < cand_t[j]))
+        j = i;
+    double tm[MAXREP], err = NAN;
+    for (int rr = 0; rr < reps; rr++) {
+      result r;
+      run_solve(ctx, path, &cand[j], omega3, ux3, uy3, &r);
+      tm[rr] = r.cpu_setup + r.cpu_solve;
+      err = r.err_angle;
+    }
+    const double med = median(tm, reps);
+    char lab[96];
+    snprintf(lab, sizeof lab, "K=%d KE=%d k=%d nx=%d steps=%d rtol=%g", cand[j].K, cand[j].KE, cand[j].k, cand[j].nx,
+             cand[j].steps, cand[j].rtol);
+    printf("%-40s %9.2e %10.4f %10.4f\n", lab, err, cand_t[j], med);
+    if (med < best_t) {
+      best_t = med;
+      best = cand[j];
+    }
+    cand_t[j] = -1; /* taken */
+  }
+  /* then the quadrature degree and the thickness points of the fastest: lower than the defaults
+   * where the error stays below 1e-3 */
+  {
+    const setting b0 = best;
+    for (int qd = 2 * b0.k + 2; qd >= 2 * b0.k - 1; qd--)
+      for (int nx = b0.K + 3; nx >= b0.K + 1; nx--) {
+        setting s = b0;
+        s.qdeg = qd == 2 * b0.k + 2 ? 0 : qd;
+        s.nxi = nx == b0.K + 3 ? 0 : nx;
+        if (!s.qdeg && !s.nxi)
+          continue;
+        double tm[MAXREP], err = NAN;
+        int bad = 0;
+        for (int rr = 0; rr < reps && !bad; rr++) {
+          result r;
+          run_solve(ctx, path, &s, omega3, ux3, uy3, &r);
+          bad = r.rc != 0;
+          tm[rr] = r.cpu_setup + r.cpu_solve;
+          err = r.err_angle;
+        }
+        if (bad)
+          continue;
+        const double med = median(tm, reps);
+        char lab[96];
+        snprintf(lab, sizeof lab, "  + qdeg=%d nxi=%d", qd, nx);
+        printf("%-40s %9.2e %10s %10.4f\n", lab, err, "", med);
+        if (err <= 1e-3 && med < best_t) {
+          best_t = med;
+          best = s;
+        }
+      }
+  }
+  printf("\n");
+  const setting shipped = {2, 1, 2, 31, 18, 1e-9, 0, 0};
+  const setting show[2] = {best, shipped};
+  char bestname[128];
+  snprintf(bestname, sizeof bestname, "fastest: K=%d KE=%d k=%d nx=%d st=%d q=%d nxi=%d", best.K, best.KE, best.k,
+           best.nx, best.steps, best.qdeg ? best.qdeg : 2 * best.k + 2, best.nxi ? best.nxi : best.K + 3);
+  const char *names[2] = {bestname, "scene as shipped (K=2 KE=1 k=2 nx=31, 18 st)"};
+  printf("%-48s %6s %7s %9s | %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "setting", "dofs", "newton", "err",
+         "setup", "assemble", "factor", "trisolve", "other", "output", "no-out", "(min)", "no-out", "total");
+  printf("%-48s %6s %7s %9s | %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "", "", "", "", "wall", "wall", "wall",
+         "wall", "wall", "wall", "wall", "wall", "CPU", "wall");
+  for (int i = 0; i < 2; i++) {
+    double as[MAXREP], fa[MAXREP], so[MAXREP], sv[MAXREP], su[MAXREP], no[MAXREP], cp[MAXREP];
+    result r;
+    for (int j = 0; j < reps; j++) {
+      run_solve(ctx, path, &show[i], omega3, ux3, uy3, &r);
+      as[j] = r.t_asm;
+      fa[j] = r.t_fac;
+      so[j] = r.t_sol;
+      sv[j] = r.t_solve;
+      su[j] = r.t_setup;
+      no[j] = r.t_setup + r.t_solve;
+      cp[j] = r.cpu_setup + r.cpu_solve;
+    }
+    double setup, run, total;
+    run_full(ctx, path, &show[i], reps, &setup, &run, &total);
+    const double ma = median(as, reps), mf = median(fa, reps), ms = median(so, reps), mv = median(sv, reps);
+    (void)su;
+    const double mno = median(no, reps), mcp = median(cp, reps);
+    printf("%-48s %6d %7d %9.2e | %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f | %8.4f\n", names[i],
+           r.nfree, r.newton, r.err_angle, setup, ma, mf, ms, mv - ma - mf - ms, run - mv, mno, no[0], mcp, total);
+  }
+  printf("(medians of %d; setup = ds_case_load, other = the rest of ds_solve_load_path, output = ds_case_run minus the "
+         "solve; no-out = setup + solve without output (min: the fastest of the %d); total = load + run + destroy, in "
+         "process: a `deshell run` process adds its start-up, mostly loading libgmsh)\n",
+         reps, reps);
+  ds_ctx_destroy(&ctx);
+  return 0;
+}

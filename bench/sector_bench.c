@@ -17,16 +17,16 @@
  *
  * Sweep: (K, K_E) in {(2,1), (2,2), (3,1), (3,2)}, k in {1, 2, 3}, cells nx in {2, 4, 8, 16} (and
  * the scene's 31), load steps in {1, 2, 4, 18}, Newton rtol in {1e-9, 1e-6}; each setting is run
- * once without output (ds_case_load + ds_solve_load_path, the solver statistics split assembly,
+ * once without output (ds_case_load + ds_solve_path, the solver statistics split assembly,
  * factorisation and solve; the settings are ranked by the CPU time of the thread, which other jobs
  * on the shared cores do not inflate, wall times are kept in the CSV); the 6 cheapest that reach 1e-3 are re-timed (median of --reps) and the
- * fastest by median is kept, then lower quadrature degrees (2k+1 .. 2k-1) and fewer thickness
- * points (K+2, K+1) are tried on it. For it (and for the scene as shipped) the whole `deshell run` path (ds_case_load + ds_case_run, history + HDF5 + XDMF
+ * fastest by median is kept, then lower quadrature degrees (2k+1 .. 2k-1), fewer thickness
+ * points (K+2, K+1) and no stability check (solver.inertia = false) are tried on it. For it (and for the scene as shipped) the whole `deshell run` path (ds_case_load + ds_case_run, history + HDF5 + XDMF
  * written) is then timed, median of --reps (default 7), with the breakdown
  *   setup   ds_case_load: scene file, mesh, model set-up (dofs, pattern, normals, colouring)
- *   solve   ds_solve_load_path: assembly (element work incl. kernels, condensation, scatter),
- *           factorisation (incl. the one symbolic analysis), triangular solves, rest (recovery,
- *           commits, monitors)
+ *   solve   ds_solve_path: assembly (element work incl. kernels, condensation, scatter),
+ *           factorisation (incl. the one symbolic analysis), triangular solves, stability (the
+ *           inertia after each step), rest (recovery, commits)
  *   output  ds_case_run minus its solve: output files, monitors, history rows
  */
 #include "case.h"
@@ -84,16 +84,17 @@ typedef struct setting {
   int K, KE, k, nx, steps;
   double rtol;
   int qdeg, nxi; /* 0: the defaults 2k + 2 and K + 3 */
+  int noinertia; /* 1: solver.inertia = false (no stability check after each step) */
 } setting;
 
 typedef struct result {
   int rc, nfree, newton, steps_done;
   double ux, uy, err_angle, err_disp;
-  double t_setup, t_solve, t_asm, t_fac, t_sol, t_total; /* ds_case_load, ds_solve_load_path and its parts */
+  double t_setup, t_solve, t_asm, t_fac, t_sol, t_stab, t_total; /* ds_case_load, ds_solve_path and its parts */
   double cpu_setup, cpu_solve; /* the same in CPU time of the thread */
 } result;
 
-static int make_sets(const setting *s, char buf[10][64], const char **sets)
+static int make_sets(const setting *s, char buf[12][64], const char **sets)
 {
   int n = 0;
   snprintf(buf[n], 64, "model.K=%d", s->K);
@@ -118,6 +119,10 @@ static int make_sets(const setting *s, char buf[10][64], const char **sets)
     snprintf(buf[n], 64, "model.nxi=%d", s->nxi);
     sets[n] = buf[n], n++;
   }
+  if (s->noinertia) {
+    snprintf(buf[n], 64, "solver.inertia=false");
+    sets[n] = buf[n], n++;
+  }
   return n;
 }
 
@@ -125,8 +130,8 @@ static int make_sets(const setting *s, char buf[10][64], const char **sets)
 static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double omega3, double ux3, double uy3,
                       result *r)
 {
-  char buf[10][64];
-  const char *sets[10];
+  char buf[12][64];
+  const char *sets[12];
   const int n = make_sets(s, buf, sets);
   memset(r, 0, sizeof *r);
   ds_case *c = NULL;
@@ -143,12 +148,13 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
   r->nfree = ds_model_nfree(m);
   ds_solve_stats st;
   memset(&st, 0, sizeof st);
-  r->rc = ds_solve_load_path(ctx, m, ds_case_solver_opts(c), NULL, NULL, &st);
+  r->rc = ds_solve_path(ctx, m, ds_case_solver_opts(c), NULL, NULL, &st);
   r->t_solve = now() - t1;
   r->cpu_solve = cpu() - c1;
   r->t_asm = st.wall_assemble;
   r->t_fac = st.wall_factor;
   r->t_sol = st.wall_solve;
+  r->t_stab = st.wall_stability;
   r->newton = st.newton_total;
   r->steps_done = st.steps;
   if (!r->rc) {
@@ -171,8 +177,8 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
 static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, double *setup, double *run,
                      double *total)
 {
-  char buf[10][64];
-  const char *sets[10];
+  char buf[12][64];
+  const char *sets[12];
   const int n = make_sets(s, buf, sets);
   char out[256];
   snprintf(out, sizeof out, "/tmp/deshell_sector_bench_%d", (int)getpid());
@@ -283,7 +289,7 @@ int main(int argc, char **argv)
               continue;
             if (nxs[c] == 31 && !(steps[d] == 18 && e == 0))
               continue; /* the shipped mesh: only as shipped */
-            setting s = {KK[a][0], KK[a][1], ks[b], nxs[c], steps[d], rtols[e], 0, 0};
+            setting s = {KK[a][0], KK[a][1], ks[b], nxs[c], steps[d], rtols[e], 0, 0, 0};
             result r;
             run_solve(ctx, path, &s, omega3, ux3, uy3, &r);
             nrun++;
@@ -363,18 +369,38 @@ int main(int argc, char **argv)
       }
   }
   printf("\n");
-  const setting shipped = {2, 1, 2, 31, 18, 1e-9, 0, 0};
+  /* and without the stability check after each step (the sector's path is monotone) */
+  {
+    setting s = best;
+    s.noinertia = 1;
+    double tm[MAXREP], err = NAN;
+    for (int rr = 0; rr < reps; rr++) {
+      result r;
+      run_solve(ctx, path, &s, omega3, ux3, uy3, &r);
+      tm[rr] = r.rc ? INFINITY : r.cpu_setup + r.cpu_solve;
+      err = r.err_angle;
+    }
+    const double med = median(tm, reps);
+    printf("%-40s %9.2e %10s %10.4f\n", "  + solver.inertia=false", err, "", med);
+    if (err <= 1e-3 && med < best_t) {
+      best_t = med;
+      best = s;
+    }
+  }
+  printf("\n");
+  const setting shipped = {2, 1, 2, 31, 18, 1e-9, 0, 0, 0};
   const setting show[2] = {best, shipped};
   char bestname[128];
-  snprintf(bestname, sizeof bestname, "fastest: K=%d KE=%d k=%d nx=%d st=%d q=%d nxi=%d", best.K, best.KE, best.k,
-           best.nx, best.steps, best.qdeg ? best.qdeg : 2 * best.k + 2, best.nxi ? best.nxi : best.K + 3);
+  snprintf(bestname, sizeof bestname, "fastest: K=%d KE=%d k=%d nx=%d st=%d q=%d nxi=%d%s", best.K, best.KE, best.k,
+           best.nx, best.steps, best.qdeg ? best.qdeg : 2 * best.k + 2, best.nxi ? best.nxi : best.K + 3,
+           best.noinertia ? " noin" : "");
   const char *names[2] = {bestname, "scene as shipped (K=2 KE=1 k=2 nx=31, 18 st)"};
-  printf("%-48s %6s %7s %9s | %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "setting", "dofs", "newton", "err",
-         "setup", "assemble", "factor", "trisolve", "other", "output", "no-out", "(min)", "no-out", "total");
-  printf("%-48s %6s %7s %9s | %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "", "", "", "", "wall", "wall", "wall",
-         "wall", "wall", "wall", "wall", "wall", "CPU", "wall");
+  printf("%-52s %6s %7s %9s | %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "setting", "dofs", "newton", "err",
+         "setup", "assemble", "factor", "trisolve", "stabilty", "other", "output", "no-out", "(min)", "no-out", "total");
+  printf("%-52s %6s %7s %9s | %8s %8s %8s %8s %8s %8s %8s | %8s %8s %8s | %8s\n", "", "", "", "", "wall", "wall",
+         "wall", "wall", "wall", "wall", "wall", "wall", "wall", "CPU", "wall");
   for (int i = 0; i < 2; i++) {
-    double as[MAXREP], fa[MAXREP], so[MAXREP], sv[MAXREP], su[MAXREP], no[MAXREP], cp[MAXREP];
+    double as[MAXREP], fa[MAXREP], so[MAXREP], sv[MAXREP], su[MAXREP], no[MAXREP], cp[MAXREP], sb[MAXREP];
     result r;
     for (int j = 0; j < reps; j++) {
       run_solve(ctx, path, &show[i], omega3, ux3, uy3, &r);
@@ -385,16 +411,18 @@ int main(int argc, char **argv)
       su[j] = r.t_setup;
       no[j] = r.t_setup + r.t_solve;
       cp[j] = r.cpu_setup + r.cpu_solve;
+      sb[j] = r.t_stab;
     }
     double setup, run, total;
     run_full(ctx, path, &show[i], reps, &setup, &run, &total);
     const double ma = median(as, reps), mf = median(fa, reps), ms = median(so, reps), mv = median(sv, reps);
     (void)su;
-    const double mno = median(no, reps), mcp = median(cp, reps);
-    printf("%-48s %6d %7d %9.2e | %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f | %8.4f\n", names[i],
-           r.nfree, r.newton, r.err_angle, setup, ma, mf, ms, mv - ma - mf - ms, run - mv, mno, no[0], mcp, total);
+    const double mno = median(no, reps), mcp = median(cp, reps), msb = median(sb, reps);
+    printf("%-52s %6d %7d %9.2e | %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f | %8.4f\n",
+           names[i], r.nfree, r.newton, r.err_angle, setup, ma, mf, ms, msb, mv - ma - mf - ms - msb, run - mv, mno,
+           no[0], mcp, total);
   }
-  printf("(medians of %d; setup = ds_case_load, other = the rest of ds_solve_load_path, output = ds_case_run minus the "
+  printf("(medians of %d; setup = ds_case_load, other = the rest of ds_solve_path, output = ds_case_run minus the "
          "solve; no-out = setup + solve without output (min: the fastest of the %d); total = load + run + destroy, in "
          "process: a `deshell run` process adds its start-up, mostly loading libgmsh)\n",
          reps, reps);

@@ -161,6 +161,31 @@ foreach(src ${TEST_SCRIPTS})
   endif()
 endforeach()
 
+# ---- fuzz targets (clang + libFuzzer; not part of ctest) -------------------------------------
+# cmake -B build-fuzz -DDESHELL_FUZZ=ON -DCMAKE_C_COMPILER=clang -DCMAKE_BUILD_TYPE=RelWithDebInfo
+# (Debian: clang and libclang-rt-14-dev, which ships libclang_rt.fuzzer). Each fuzz/fuzz_*.c is one
+# target, built from only the runtime files it needs, all of them with ASan + UBSan + fuzzer coverage.
+option(DESHELL_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(DESHELL_FUZZ)
+  if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "DESHELL_FUZZ needs clang: -DCMAKE_C_COMPILER=clang (Debian: clang, libclang-rt-14-dev)")
+  endif()
+  set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  set(FUZZ_SOURCES_fuzz_params runtime/ctx.c runtime/params.c)
+  set(FUZZ_SOURCES_fuzz_mesh_gmsh runtime/ctx.c runtime/mesh.c runtime/mesh_gmsh.c)
+  foreach(name fuzz_params fuzz_mesh_gmsh)
+    set(srcs ${CMAKE_SOURCE_DIR}/fuzz/${name}.c)
+    foreach(f ${FUZZ_SOURCES_${name}})
+      list(APPEND srcs ${CMAKE_SOURCE_DIR}/${f})
+    endforeach()
+    add_executable(${name} ${srcs})
+    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/runtime ${GMSH_INCLUDE_DIR})
+    target_compile_options(${name} PRIVATE ${FUZZ_FLAGS})
+    target_link_options(${name} PRIVATE ${FUZZ_FLAGS})
+    target_link_libraries(${name} PRIVATE GSL::gsl ${GMSH_LIB} m)
+  endforeach()
+endif()
+
 # ---- benchmarks (built, never run by ctest) -------------------------------------------------
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)
 foreach(src ${BENCH_SOURCES})

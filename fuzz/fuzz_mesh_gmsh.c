@@ -1,0 +1,80 @@
+/* fuzz/fuzz_mesh_gmsh.c: libFuzzer target for the .msh reader (ds_mesh_read_gmsh on a file Gmsh loads as is).
+ *
+ * The input is written to a temporary .msh file and read with k = 0 (the file's order) and the reader
+ * option unlabelled=warn (so label matching, orientation and the checks run on meshes with unlabelled
+ * boundaries too). A failure must be DS_ERR_INPUT with a message naming the file; a mesh that is
+ * accepted must satisfy the invariants the rest of deshell relies on: finite coordinates, node indices in
+ * range, three distinct corner vertices per element, edge labels made of existing edges; and every
+ * allocation must be freed. Gmsh itself is not instrumented (Debian's libgmsh): crashes inside it show up
+ * as crashes, without coverage feedback from its code.
+ * Build: cmake -B build-fuzz -DDESHELL_FUZZ=ON -DCMAKE_C_COMPILER=clang; run: build-fuzz/fuzz_mesh_gmsh fuzz/corpus/msh
+ */
+#include "ctx.h"
+#include "mesh.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+static char msh_path[64];
+
+static void fail(const char *what)
+{
+  fprintf(stderr, "fuzz_mesh_gmsh: %s\n", what);
+  abort();
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+  if (!msh_path[0])
+    snprintf(msh_path, sizeof msh_path, "/tmp/fuzz_mesh_%d.msh", (int)getpid());
+  FILE *f = fopen(msh_path, "wb");
+  if (!f)
+    fail("cannot write the temporary .msh file");
+  if (size && fwrite(data, 1, size, f) != size)
+    fail("short write");
+  if (fclose(f) != 0)
+    fail("fclose");
+  ds_ctx *ctx = NULL;
+  if (ds_ctx_create(&ctx) != DS_OK)
+    fail("ds_ctx_create");
+  ds_ctx_set_log(ctx, NULL);
+  ds_mesh *m = NULL;
+  int rc = ds_mesh_read_gmsh(ctx, msh_path, 0, "unlabelled=warn", &m);
+  if (rc != DS_OK) {
+    if (rc != DS_ERR_INPUT || !strstr(ds_ctx_message(ctx), msh_path))
+      fail("a failure other than DS_ERR_INPUT, or a message that does not name the file");
+    if (m)
+      fail("failed read returned a mesh");
+  } else {
+    if (!m || m->nelem < 1 || m->nnode < 3)
+      fail("empty mesh accepted");
+    for (int i = 0; i < m->nnode; i++)
+      for (int c = 0; c < 3; c++)
+        if (!isfinite(m->x[i][c]))
+          fail("non-finite node coordinate accepted");
+    for (int e = 0; e < m->nelem; e++) {
+      const int *en = m->elem + (size_t)e * m->nloc;
+      for (int a = 0; a < m->nloc; a++)
+        if (en[a] < 0 || en[a] >= m->nnode)
+          fail("node index out of range");
+      if (en[0] == en[1] || en[1] == en[2] || en[0] == en[2])
+        fail("degenerate element accepted");
+    }
+    for (int l = 0; l < m->nlabel; l++) {
+      const ds_mesh_label *L = &m->label[l];
+      int lim = L->dim == DS_MESH_EDGES ? m->nedge : m->nelem;
+      for (int i = 0; i < L->n; i++)
+        if (L->items[i] < 0 || L->items[i] >= lim)
+          fail("label item out of range");
+    }
+    ds_mesh_destroy(&m);
+  }
+  if (ds_ctx_alloc_live(ctx) != 0)
+    fail("allocations not all freed");
+  ds_ctx_destroy(&ctx);
+  return 0;
+}

@@ -207,6 +207,90 @@ static int get3(ds_case *c, const char *key, double *v)
   return DS_OK;
 }
 
+/* Re-raise the recorded error (status rc) as an error about key `name`: "<origin of name>: <first line of
+ * the message>", so that failures found below the case layer (mesh reader, kernel selection) name the
+ * case file, line and key. */
+static int reraise(ds_case *c, const char *name, int rc)
+{
+  char msg[1024];
+  const char *m = ds_ctx_message(c->ctx);
+  snprintf(msg, sizeof msg, "%.*s", (int)strcspn(m, "\n"), m[0] ? m : ds_status_name(rc));
+  ds_ctx_clear(c->ctx);
+  return DS_PARAMS_ERROR(c->ctx, c->p, name, rc, "%s", msg);
+}
+
+/* "path:line" (or "--set ...") of the effective value of key name, "" if absent. */
+static const char *origin_of(const ds_params *p, const char *name)
+{
+  for (int i = 0; i < ds_params_count(p); i++) {
+    const char *sec, *key, *org;
+    int eff;
+    ds_params_entry(p, i, &sec, &key, NULL, &org, &eff);
+    size_t ls = strlen(sec);
+    if (eff && !strncmp(name, sec, ls) && name[ls] == '.' && !strcmp(name + ls + 1, key))
+      return org;
+  }
+  return "";
+}
+
+/* A point key (bc/force/monitor .point) acts at the nearest node: reject points farther from every node
+ * than the longest element edge (a point off the surface, usually a unit or sign slip). */
+static int check_point(ds_case *c, const char *key, const double x[3])
+{
+  const ds_mesh *m = c->mesh;
+  double hmax = 0;
+  for (int e = 0; e < m->nelem; e++)
+    for (int a = 0; a < 3; a++) {
+      const double *p = m->x[m->elem[(size_t)e * m->nloc + a]], *q = m->x[m->elem[(size_t)e * m->nloc + (a + 1) % 3]];
+      hmax = fmax(hmax, sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
+    }
+  int nd = ds_mesh_nearest_node(m, x);
+  if (nd < 0)
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "the mesh has no nodes");
+  const double *y = m->x[nd];
+  double d = sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]));
+  if (!(d <= hmax))
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT,
+                           "the point is %.3g from the nearest node (%.6g, %.6g, %.6g) of the mesh %s, farther than its "
+                           "longest element edge %.3g: not on the surface", d, y[0], y[1], y[2], m->source, hmax);
+  return DS_OK;
+}
+
+/* Two [bc.*] sections on edge labels that share an edge conflict, unless both are `fix` on distinct
+ * displacement components (e.g. u_x in one section, u_y in another). */
+static int check_bc_conflicts(ds_case *c, const ds_bc *bcs, char (*names)[64], int nb)
+{
+  for (int a = 0; a < nb; a++)
+    for (int b = a + 1; b < nb; b++) {
+      const ds_mesh_label *la = bcs[a].label, *lb = bcs[b].label;
+      if (!la || !lb)
+        continue;
+      if (bcs[a].type == DS_BC_FIX && bcs[b].type == DS_BC_FIX && !(bcs[a].mask & bcs[b].mask))
+        continue;
+      int shared = -1;
+      for (int i = 0, j = 0; i < la->n && j < lb->n && shared < 0;) /* items ascending */
+        if (la->items[i] == lb->items[j])
+          shared = la->items[i];
+        else if (la->items[i] < lb->items[j])
+          i++;
+        else
+          j++;
+      if (shared < 0)
+        continue;
+      char ka[160], kb[160];
+      snprintf(ka, sizeof ka, "bc.%s.label", names[a]);
+      snprintf(kb, sizeof kb, "bc.%s.label", names[b]);
+      const double *p = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][0]]];
+      const double *q = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][1]]];
+      return DS_PARAMS_ERROR(c->ctx, c->p, kb, DS_ERR_INPUT,
+                             "conflicting boundary conditions: edge %d ((%.6g, %.6g, %.6g)-(%.6g, %.6g, %.6g)) is also "
+                             "in label '%s' of [bc.%s] (%s); put one condition per edge (two 'fix' sections may "
+                             "share edges only on distinct components)",
+                             shared, p[0], p[1], p[2], q[0], q[1], q[2], la->name, names[a], origin_of(c->p, ka));
+    }
+  return DS_OK;
+}
+
 static int build_mesh(ds_case *c, int k)
 {
   ds_ctx *ctx = c->ctx;
@@ -247,6 +331,8 @@ static int build_mesh(ds_case *c, int k)
   } else {
     const char *file, *opts;
     DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.file", NULL, 0, &file));
+    if (!file[0])
+      return DS_PARAMS_ERROR(ctx, p, "mesh.file", DS_ERR_INPUT, "empty file name");
     DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.options", "", DS_PARAM_DEFAULT, &opts));
     char full[4096], optbuf[4096];
     if (file[0] != '/' && c->path && strchr(c->path, '/')) {
@@ -263,7 +349,7 @@ static int build_mesh(ds_case *c, int k)
       snprintf(optbuf, sizeof optbuf, "%s", opts);
     int rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, &c->mesh);
     if (rc)
-      return DS_PARAMS_ERROR(ctx, p, "mesh.file", rc, "%s", ds_ctx_message(ctx));
+      return reraise(c, "mesh.file", rc);
   }
   return DS_OK;
 }
@@ -317,6 +403,10 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     }
     if ((rc = ds_params_read_ini(ctx, c->p, path)))
       goto fail;
+    if (ds_params_count(c->p) == 0) {
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: empty case file (no key = value line in any [section])", path);
+      goto fail;
+    }
   }
   for (int i = 0; i < nset; i++)
     if ((rc = ds_params_set(ctx, c->p, sets[i])))
@@ -511,12 +601,24 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   int nthreads;
   CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
   ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
-  CALL(ds_model_create(ctx, c->mesh, &mo, &c->model));
+  rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
+  if (rc == DS_ERR_INPUT) {
+    /* no kernel for this combination, or a model option it does not support: name the key that selects it */
+    const char *key = shell == 1 && efield == DS_EFIELD_COUPLED ? "model.efield"
+                      : c->has_pre                              ? "material.prestretch"
+                      : kin                                     ? "model.kinematics"
+                      : ds_params_has(p, "model.nxi")           ? "model.nxi"
+                                                                : "model.shell";
+    rc = reraise(c, key, rc);
+  }
+  if (rc)
+    goto fail;
   ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
          ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,
          membrane ? "plain" : "Regge", edgem ? "plain" : "weighted");
   /* ---- boundary conditions ---- */
   char secs[MAXSEC][64];
+  ds_bc bcs[MAXSEC];
   int nb = sections(p, "bc", secs, MAXSEC);
   for (int b = 0; b < nb; b++) {
     char key[160];
@@ -535,6 +637,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     if (ds_params_has(p, key)) {
       bc.has_point = 1;
       CALL(get3(c, key, bc.point));
+      CALL(check_point(c, key, bc.point));
     } else {
       snprintf(key, sizeof key, "bc.%s.label", secs[b]);
       CALL(need_label(c, key, DS_MESH_EDGES, &bc.label));
@@ -562,8 +665,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
         goto fail;
       }
     }
-    CALL(ds_model_add_bc(c->model, &bc));
+    bcs[b] = bc;
   }
+  CALL(check_bc_conflicts(c, bcs, secs, nb));
+  for (int b = 0; b < nb; b++)
+    CALL(ds_model_add_bc(c->model, &bcs[b]));
   /* ---- loads ---- */
   nb = sections(p, "force", secs, MAXSEC);
   for (int b = 0; b < nb; b++) {
@@ -583,6 +689,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     if (ld.type == DS_LOAD_POINT) {
       snprintf(key, sizeof key, "force.%s.point", secs[b]);
       CALL(get3(c, key, ld.point));
+      CALL(check_point(c, key, ld.point));
     } else if (ld.type != DS_LOAD_SURFACE) {
       snprintf(key, sizeof key, "force.%s.label", secs[b]);
       CALL(need_label(c, key, DS_MESH_EDGES, &ld.label));
@@ -629,6 +736,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     if (mn->type == 0) {
       snprintf(key, sizeof key, "monitor.%s.point", secs[b]);
       CALL(get3(c, key, mn->point));
+      CALL(check_point(c, key, mn->point));
     } else {
       if (mn->comp == 5) {
         rc = DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT, "comp lam is available for point monitors only");

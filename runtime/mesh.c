@@ -820,6 +820,9 @@ int ds_mesh_check_ex(ds_ctx *ctx, const ds_mesh *m, int flags, int *n_unlabelled
   const int policy = flags & 3, topo_only = flags & DS_MESH_CHECK_TOPOLOGY;
   DS_CHECK(ctx, (flags & ~7) == 0 && policy <= DS_MESH_CHECK_LABELS_IGNORE, DS_ERR_INPUT,
            "%s: ds_mesh_check: flags %d unknown", m->source, flags);
+  for (int i = 0; i < m->nnode; i++)
+    DS_CHECK(ctx, isfinite(m->x[i][0]) && isfinite(m->x[i][1]) && isfinite(m->x[i][2]), DS_ERR_INPUT,
+             "%s: node %d has a non-finite coordinate (%g, %g, %g)", m->source, i, m->x[i][0], m->x[i][1], m->x[i][2]);
   DS_CALL(ctx, check_duplicates(ctx, m));
   for (int E = 0; E < m->nedge; E++) {
     const double *a = m->x[m->vert_node[m->edge_vert[E][0]]], *b = m->x[m->vert_node[m->edge_vert[E][1]]];

@@ -14,10 +14,14 @@
 #include <errno.h>
 #include <gmshc.h>
 #include <limits.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #define MAX_OPTS 32
@@ -43,7 +47,7 @@ static int parse_number(const char *s, double *v)
   char *end;
   errno = 0;
   *v = strtod(s, &end);
-  return end != s && *end == '\0' && errno == 0;
+  return end != s && *end == '\0' && errno == 0 && isfinite(*v);
 }
 
 static int is_identifier(const char *s)
@@ -131,6 +135,10 @@ static int gmsh_fail(ds_ctx *ctx, int code, const char *path, const char *what, 
   char *err = NULL;
   int ierr = 0;
   gmshLoggerGetLastError(&err, &ierr);
+  /* Gmsh quotes the offending input, which may be binary: keep the message printable */
+  for (char *c = (ierr == 0 && err) ? err : NULL; c && *c; c++)
+    if ((unsigned char)*c < 0x20 || (unsigned char)*c >= 0x7f)
+      *c = '?';
   int rc = ds_error(ctx, code, __FILE__, line, func, "%s: %s (Gmsh: %s)", path, what,
                     (ierr == 0 && err && err[0]) ? err : "no message");
   if (ierr == 0 && err)
@@ -420,7 +428,8 @@ done:
   return rc;
 }
 
-int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **out)
+/* The whole read in this process (the child of ds_mesh_read_gmsh). */
+static int read_in_process(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **out)
 {
   DS_CHECK(ctx, out && path && path[0], DS_ERR_INPUT, "ds_mesh_read_gmsh: no file name or output pointer");
   *out = NULL;
@@ -443,7 +452,10 @@ int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds
 
   FILE *f = fopen(path, "rb");
   DS_CHECK_GOTO(ctx, rc, done, f, DS_ERR_INPUT, "%s: cannot open the mesh file: %s", path, strerror(errno));
+  struct stat st;
+  int isdir = fstat(fileno(f), &st) == 0 && S_ISDIR(st.st_mode);
   fclose(f);
+  DS_CHECK_GOTO(ctx, rc, done, !isdir, DS_ERR_INPUT, "%s: is a directory, not a mesh file", path);
   DS_CHECK_GOTO(ctx, rc, done, !is_msh || (o.nset == 0 && o.size <= 0), DS_ERR_INPUT,
                 "%s: mesh options size= and set.* apply only to files Gmsh meshes (not .msh)", path);
   if (o.nset > 0)
@@ -601,7 +613,186 @@ done:
     ds_mesh_destroy(&m);
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   }
-  ds_mesh_log_summary(ctx, m);
   *out = m;
+  return DS_OK;
+}
+
+/* ---- isolation of Gmsh in a child process -------------------------------------------------
+ *
+ * Gmsh 4.8 crashes (SIGSEGV inside its .msh parser) or calls exit() on some malformed files (found by
+ * fuzz/fuzz_mesh_gmsh). So the read runs in a forked child, which sends the finished mesh (or its error
+ * message) through a pipe: [int status][int len][message] on failure; on success [int status = 0][int
+ * order, nnode, nelem, nlabel][x: nnode*3 doubles][elem: nelem*nloc ints], then per label [int dim, n,
+ * name length][name][items: n ints]. The parent rebuilds the topology (deterministic, so edge ids of the
+ * labels agree). A child killed by a signal or exiting without a result is a DS_ERR_INPUT naming the
+ * file. The child never returns: it leaves with _exit. */
+
+static int put_bytes(int fd, const void *p, size_t n)
+{
+  const char *c = p;
+  while (n > 0) {
+    ssize_t w = write(fd, c, n);
+    if (w < 0 && errno == EINTR)
+      continue;
+    if (w <= 0)
+      return -1;
+    c += w;
+    n -= (size_t)w;
+  }
+  return 0;
+}
+
+static int put_int(int fd, int v) { return put_bytes(fd, &v, sizeof v); }
+
+static void child_send(int fd, ds_ctx *ctx, int rc, const ds_mesh *m)
+{
+  if (rc != DS_OK) {
+    const char *msg = ds_ctx_message(ctx);
+    int n = (int)strlen(msg);
+    if (put_int(fd, rc) || put_int(fd, n) || put_bytes(fd, msg, (size_t)n))
+      _exit(4);
+    return;
+  }
+  if (put_int(fd, 0) || put_int(fd, m->order) || put_int(fd, m->nnode) || put_int(fd, m->nelem) ||
+      put_int(fd, m->nlabel) || put_bytes(fd, m->x, sizeof(double) * 3 * (size_t)m->nnode) ||
+      put_bytes(fd, m->elem, sizeof(int) * (size_t)m->nelem * (size_t)m->nloc))
+    _exit(4);
+  for (int l = 0; l < m->nlabel; l++) {
+    const ds_mesh_label *L = &m->label[l];
+    int nl = (int)strlen(L->name);
+    if (put_int(fd, L->dim) || put_int(fd, L->n) || put_int(fd, nl) || put_bytes(fd, L->name, (size_t)nl) ||
+        put_bytes(fd, L->items, sizeof(int) * (size_t)L->n))
+      _exit(4);
+  }
+}
+
+/* Read exactly n bytes; 0 on success, -1 on EOF or error. */
+static int get_bytes(int fd, void *p, size_t n)
+{
+  char *c = p;
+  while (n > 0) {
+    ssize_t r = read(fd, c, n);
+    if (r < 0 && errno == EINTR)
+      continue;
+    if (r <= 0)
+      return -1;
+    c += r;
+    n -= (size_t)r;
+  }
+  return 0;
+}
+
+static int get_int(int fd, int *v) { return get_bytes(fd, v, sizeof *v); }
+
+/* Receive the child's result; returns DS_OK with *out, the child's error (message re-recorded), or
+ * 1 if the stream ended early (the caller then reports how the child ended). */
+static int parent_receive(ds_ctx *ctx, int fd, const char *path, ds_mesh **out)
+{
+  int st, rc = DS_OK;
+  if (get_int(fd, &st))
+    return 1;
+  if (st != DS_OK) {
+    int n;
+    if (get_int(fd, &n) || n < 0 || n > 1 << 20)
+      return 1;
+    char *msg = ds_malloc(ctx, (size_t)n + 1, 1);
+    DS_CHECK_ALLOC(ctx, msg);
+    if (get_bytes(fd, msg, (size_t)n)) {
+      ds_free(ctx, msg);
+      return 1;
+    }
+    msg[n] = '\0';
+    /* the first line is the message; the child's trace lines follow */
+    rc = ds_error(ctx, st, __FILE__, __LINE__, __func__, "%s", msg);
+    ds_free(ctx, msg);
+    return rc;
+  }
+  int hdr[4];
+  for (int i = 0; i < 4; i++)
+    if (get_int(fd, &hdr[i]))
+      return 1;
+  ds_mesh *m = NULL;
+  int *items = NULL;
+  char *name = NULL;
+  DS_CALL(ctx, ds_mesh_create(ctx, hdr[0], hdr[1], hdr[2], path, &m));
+  if (get_bytes(fd, m->x, sizeof(double) * 3 * (size_t)m->nnode) ||
+      get_bytes(fd, m->elem, sizeof(int) * (size_t)m->nelem * (size_t)m->nloc)) {
+    rc = 1;
+    goto done;
+  }
+  DS_CALL_GOTO(ctx, rc, done, ds_mesh_build(ctx, m));
+  for (int l = 0; l < hdr[3]; l++) {
+    int dim, n, nl;
+    if (get_int(fd, &dim) || get_int(fd, &n) || get_int(fd, &nl) || n < 0 || nl < 0 || nl > 1 << 20) {
+      rc = 1;
+      goto done;
+    }
+    name = ds_malloc(ctx, (size_t)nl + 1, 1);
+    items = ds_malloc(ctx, (size_t)n, sizeof *items);
+    DS_CHECK_ALLOC_GOTO(ctx, rc, done, name && items);
+    if (get_bytes(fd, name, (size_t)nl) || get_bytes(fd, items, sizeof *items * (size_t)n)) {
+      rc = 1;
+      goto done;
+    }
+    name[nl] = '\0';
+    DS_CALL_GOTO(ctx, rc, done, ds_mesh_label_add(ctx, m, name, dim, n, items));
+    ds_free(ctx, name);
+    ds_free(ctx, items);
+    name = NULL;
+    items = NULL;
+  }
+  *out = m;
+  m = NULL;
+done:
+  ds_free(ctx, name);
+  ds_free(ctx, items);
+  ds_mesh_destroy(&m);
+  return rc;
+}
+
+int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **out)
+{
+  DS_CHECK(ctx, out && path && path[0], DS_ERR_INPUT, "ds_mesh_read_gmsh: no file name or output pointer");
+  *out = NULL;
+  int pfd[2];
+  DS_CHECK(ctx, pipe(pfd) == 0, DS_ERR_IO, "%s: cannot create a pipe for the Gmsh reader: %s", path, strerror(errno));
+  fflush(NULL); /* nothing buffered may be written twice */
+  pid_t pid = fork();
+  if (pid < 0) {
+    close(pfd[0]);
+    close(pfd[1]);
+    return DS_ERROR(ctx, DS_ERR_IO, "%s: cannot fork the Gmsh reader: %s", path, strerror(errno));
+  }
+  if (pid == 0) {
+    close(pfd[0]);
+    signal(SIGPIPE, SIG_IGN);
+    ds_mesh *m = NULL;
+    int rc = read_in_process(ctx, path, k, opts, &m);
+    child_send(pfd[1], ctx, rc, m);
+    close(pfd[1]);
+    fflush(NULL);
+    _exit(0);
+  }
+  close(pfd[1]);
+  int rc = parent_receive(ctx, pfd[0], path, out);
+  close(pfd[0]);
+  int wst = 0;
+  while (waitpid(pid, &wst, 0) < 0)
+    if (errno != EINTR) {
+      if (rc == DS_OK)
+        ds_mesh_destroy(out);
+      return DS_ERROR(ctx, DS_ERR_IO, "%s: waitpid for the Gmsh reader failed: %s", path, strerror(errno));
+    }
+  if (rc == 1) {
+    if (WIFSIGNALED(wst))
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: Gmsh crashed reading the file (signal %d, %s): the file is malformed",
+                    path, WTERMSIG(wst), strsignal(WTERMSIG(wst)));
+    else
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: Gmsh stopped reading the file (exit status %d): the file is malformed",
+                    path, WIFEXITED(wst) ? WEXITSTATUS(wst) : -1);
+  }
+  if (rc != DS_OK)
+    return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+  ds_mesh_log_summary(ctx, *out);
   return DS_OK;
 }

@@ -35,6 +35,8 @@ struct ds_params {
   entry *e;            /* [cap] */
   int n, cap;
   int n_sources;       /* ds_params_read_ini calls so far */
+  char *last_file;     /* path of the last INI file read (owned; NULL if none): named in messages about
+                          keys that are absent from it */
 };
 
 int ds_params_create(ds_ctx *ctx, ds_params **p)
@@ -61,6 +63,7 @@ void ds_params_destroy(ds_params **p)
   ds_params *q = *p;
   truncate_entries(q, 0);
   ds_free(q->ctx, q->e);
+  ds_free(q->ctx, q->last_file);
   ds_free(q->ctx, q);
   *p = NULL;
 }
@@ -271,6 +274,24 @@ static void describe(const entry *e, char *buf, size_t n)
 
 #define DESC_CAP (2 * LINE_MAX_BYTES + 256)
 
+/* Where an absent key "section.key" would go: "path:line: [section] key<what>" with the line of the
+ * section's first entry from a file, else "path: [section] key<what>" with the last file read, else
+ * "[section] key<what>". */
+static void absent_desc(const ds_params *p, const char *sec, size_t sec_n, const char *key, const char *what,
+                        char *buf, size_t n)
+{
+  const entry *first = NULL;
+  for (int i = 0; p && i < p->n && !first; i++)
+    if (!p->e[i].from_set && strlen(p->e[i].section) == sec_n && strncmp(p->e[i].section, sec, sec_n) == 0)
+      first = &p->e[i];
+  if (first)
+    snprintf(buf, n, "%s: [%.*s] %s%s", first->origin, (int)sec_n, sec, key, what);
+  else if (p && p->last_file)
+    snprintf(buf, n, "%s: [%.*s] %s%s", p->last_file, (int)sec_n, sec, key, what);
+  else
+    snprintf(buf, n, "[%.*s] %s%s", (int)sec_n, sec, key, what);
+}
+
 /* Raise DS_ERR_INPUT "<origin>: <problem>" about entry e. */
 static int entry_error(ds_ctx *ctx, const entry *e, const char *func, const char *fmt, ...)
     __attribute__((format(printf, 4, 5)));
@@ -296,7 +317,7 @@ int ds_params_error(ds_ctx *ctx, const ds_params *p, const char *name, int code,
     size_t sec_n = 0;
     const char *key = name;
     if (name && split_name(name, &sec_n, &key))
-      snprintf(desc, sizeof desc, "[%.*s] %s (default)", (int)sec_n, name, key);
+      absent_desc(p, name, sec_n, key, " (default)", desc, sizeof desc);
     else
       snprintf(desc, sizeof desc, "%s", name ? name : "?");
   }
@@ -432,6 +453,15 @@ int ds_params_read_ini(ds_ctx *ctx, ds_params *p, const char *path)
     DS_CALL_GOTO(ctx, rc, done, parse_line(ctx, p, path, lineno, s, n, cur_sec, &have_sec, source, first_new));
   }
 done:
+  if (rc == DS_OK) {
+    char *lf = ds_strdup(ctx, path);
+    if (!lf) {
+      rc = ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+    } else {
+      ds_free(ctx, p->last_file);
+      p->last_file = lf;
+    }
+  }
   if (rc != DS_OK)
     truncate_entries(p, first_new);
   ds_free(ctx, buf);
@@ -492,9 +522,10 @@ static int get_entry(ds_ctx *ctx, const ds_params *p, const char *name, int flag
     *use_def = 1;
     return DS_OK;
   }
+  char desc[DESC_CAP];
+  absent_desc(p, name, sec_n, key, "", desc, sizeof desc);
   return ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, func,
-                  "[%.*s] %s: required key not set (add it to the case file or use --set %s=...)", (int)sec_n, name,
-                  key, name);
+                  "%s: required key not set (add it to the case file or use --set %s=...)", desc, name);
 }
 
 /* Text of the range condition, e.g. "must be > 0", "must be in [0, 1)". */

@@ -1,0 +1,55 @@
+#!/bin/bash
+# tests/t601_bad_input.sh: the bad-input corpus (tests/bad_input/expect.tsv): every malformed or hostile input
+# ends `deshell run` with exit status 2, exactly one stderr line that matches its expected pattern (file,
+# line and key, or the mesh entity), and leaves no history.csv / solution.* in the --out folder.
+# TEST_TIMEOUT: 300
+set -u
+BIN=${DESHELL_BIN:-build/deshell}
+cd "${DESHELL_SRC:-.}" || exit 1
+TABLE=tests/bad_input/expect.tsv
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/t601.XXXXXX") || exit 1
+trap 'rm -rf "$WORK"' EXIT
+fails=0 n=0
+while IFS=$'\t' read -r case args pattern; do
+  [[ -z "$case" || "$case" == \#* ]] && continue
+  n=$((n + 1))
+  out="$WORK/out$n"
+  : > "$WORK/afile"
+  args=${args//@FILE@/$WORK/afile}
+  what="$case${args:+ $args}"
+  if [[ ! -f tests/bad_input/$case ]]; then
+    echo "FAIL $what: no such corpus file"; fails=$((fails + 1)); continue
+  fi
+  # shellcheck disable=SC2086  # args are words
+  outarg=(--out "$out")
+  [[ "$args" == *"--out "* ]] && outarg=()
+  timeout 60 "$BIN" run "tests/bad_input/$case" $args -q "${outarg[@]}" > "$WORK/stdout" 2> "$WORK/stderr"
+  rc=$?
+  nl=$(wc -l < "$WORK/stderr")
+  line=$(head -n 1 "$WORK/stderr")
+  msg=${line#deshell: error: }
+  ok=1
+  if [[ $rc -ne 2 ]]; then echo "FAIL $what: exit status $rc, expected 2"; ok=0; fi
+  if [[ $nl -ne 1 ]]; then echo "FAIL $what: $nl lines on stderr, expected 1"; ok=0; fi
+  if [[ "$line" != "deshell: error: "* ]]; then echo "FAIL $what: stderr does not start with 'deshell: error: '"; ok=0; fi
+  if ! grep -Eq -- "$pattern" <<< "$msg"; then echo "FAIL $what: message does not match /$pattern/"; ok=0; fi
+  if [[ -s "$WORK/stdout" ]]; then echo "FAIL $what: output on stdout"; ok=0; fi
+  dir=$out
+  [[ "$args" == *"--out "* ]] && dir=$(sed -E 's/.*--out ([^ ]*).*/\1/' <<< "$args")
+  for f in history.csv solution.h5 solution.xdmf solution.xdmf.tmp; do
+    if [[ -e "$dir/$f" || -e "$out/$f" ]]; then echo "FAIL $what: left $f behind"; ok=0; fi
+  done
+  if [[ $ok -eq 1 ]]; then
+    echo "ok   $what: $msg" | cut -c1-200
+  else
+    echo "     got: $(head -c 600 "$WORK/stderr" | tr -c '[:print:]\n' '?')"
+    fails=$((fails + 1))
+  fi
+done < "$TABLE"
+# every corpus case file is in the table
+for f in tests/bad_input/*.ini; do
+  b=$(basename "$f")
+  if ! grep -q "^$b"$'\t' "$TABLE"; then echo "FAIL $b is not in $TABLE"; fails=$((fails + 1)); fi
+done
+echo "$n bad inputs, $fails failures"
+[[ $n -ge 30 && $fails -eq 0 ]]

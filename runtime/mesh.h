@@ -241,7 +241,8 @@ int ds_mesh_sphere(ds_ctx *ctx, int k, double R, int part, int n, ds_mesh **m);
 /* Read a triangle mesh of order k with Gmsh 4.8 (C API): a ".msh" file (any version Gmsh reads) is loaded
  * as is; any other file (".geo", or CAD Gmsh can open) is meshed at run time with Mesh.ElementOrder = k
  * (nodes of curved elements placed by Gmsh on the CAD). Gmsh is initialised and finalised inside the call
- * (its state is process-global: do not hold a Gmsh session across this call; not thread-safe).
+ * (its state is process-global: do not hold a Gmsh session across this call; not thread-safe). The session
+ * runs in a forked child process, so a file that crashes Gmsh is reported as bad input.
  * Node tags become contiguous indices (ascending tag order, only nodes used by triangles); element order is
  * Gmsh's. Physical groups of dimension 1 become edge labels, of dimension 2 element labels (regions), by
  * their physical names (an unnamed group is named by its tag number). Line elements of physical curves

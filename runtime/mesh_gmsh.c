@@ -6,6 +6,10 @@
  * at DS_LOG_DEBUG); its terminal output is off unless the verbosity is DS_LOG_DEBUG. Every Gmsh call's ierr
  * is checked, and its last error message is copied into the deshell error.
  *
+ * The session runs in a forked child process that sends the finished mesh (or its error) back through a
+ * pipe: Gmsh 4.8 crashes or exits on some malformed files, and this way such a file is a DS_ERR_INPUT
+ * ("Gmsh crashed reading the file") instead of killing deshell.
+ *
  * Run-time .geo numbers (opts "set.NAME=VALUE") are passed through a temporary wrapper file that defines
  * them and Includes the original: Gmsh's own "-setnumber" would outlive gmshFinalize.
  */

@@ -256,16 +256,56 @@ static int check_point(ds_case *c, const char *key, const double x[3])
   return DS_OK;
 }
 
-/* Two [bc.*] sections on edge labels that share an edge conflict, unless both are `fix` on distinct
- * displacement components (e.g. u_x in one section, u_y in another). */
+/* What a boundary condition asserts on an edge: constrained displacement components and their values, the
+ * edge rotation (+1 fixed, -1 free by definition (simple), 0 not said), and "nothing" (free). */
+typedef struct bc_claim {
+  int mask, alpha, free, sym_axis;
+  double v[3];
+} bc_claim;
+
+static bc_claim bc_claim_of(const ds_bc *b)
+{
+  bc_claim q = {0, 0, 0, -1, {0, 0, 0}};
+  switch (b->type) {
+  case DS_BC_CLAMPED: q.mask = 7; q.alpha = 1; break;
+  case DS_BC_SIMPLE: q.mask = 7; q.alpha = -1; break;
+  case DS_BC_SYMMETRY: q.mask = 1 << b->mask; q.alpha = 1; q.sym_axis = b->mask; break;
+  case DS_BC_FIX:
+    q.mask = b->mask;
+    q.alpha = b->fix_alpha ? 1 : 0;
+    for (int i = 0; i < 3; i++)
+      q.v[i] = b->value[i];
+    break;
+  default: q.free = 1; break;
+  }
+  return q;
+}
+
+/* Two [bc.*] sections whose edge labels share an edge conflict when they contradict each other there: one is
+ * `free`; one keeps the rotation free (simple) and the other fixes it (clamped, symmetry, fix with
+ * alpha = fixed); both prescribe a displacement component with different values; or two symmetry planes.
+ * Redundant, consistent conditions (clamped and fix uz = 0, two fix sections on distinct components) pass. */
 static int check_bc_conflicts(ds_case *c, const ds_bc *bcs, char (*names)[64], int nb)
 {
+  static const char *const comp[3] = {"u_x", "u_y", "u_z"};
   for (int a = 0; a < nb; a++)
     for (int b = a + 1; b < nb; b++) {
       const ds_mesh_label *la = bcs[a].label, *lb = bcs[b].label;
       if (!la || !lb)
         continue;
-      if (bcs[a].type == DS_BC_FIX && bcs[b].type == DS_BC_FIX && !(bcs[a].mask & bcs[b].mask))
+      bc_claim qa = bc_claim_of(&bcs[a]), qb = bc_claim_of(&bcs[b]);
+      char why[160] = "";
+      if (qa.free || qb.free)
+        snprintf(why, sizeof why, "one of them is 'free'");
+      else if (qa.alpha * qb.alpha < 0)
+        snprintf(why, sizeof why, "one keeps the edge rotation free (simple), the other fixes it");
+      else if (qa.sym_axis >= 0 && qb.sym_axis >= 0 && qa.sym_axis != qb.sym_axis)
+        snprintf(why, sizeof why, "two different symmetry planes");
+      else
+        for (int i = 0; i < 3 && !why[0]; i++)
+          if ((qa.mask & qb.mask) >> i & 1 && fabs(qa.v[i] - qb.v[i]) > 1e-14 * (fabs(qa.v[i]) + fabs(qb.v[i])))
+            snprintf(why, sizeof why, "%s = %g and %s = %g", comp[i], qa.v[i], comp[i], qb.v[i]);
+      if (!why[0])
         continue;
       int shared = -1;
       for (int i = 0, j = 0; i < la->n && j < lb->n && shared < 0;) /* items ascending */
@@ -283,10 +323,9 @@ static int check_bc_conflicts(ds_case *c, const ds_bc *bcs, char (*names)[64], i
       const double *p = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][0]]];
       const double *q = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][1]]];
       return DS_PARAMS_ERROR(c->ctx, c->p, kb, DS_ERR_INPUT,
-                             "conflicting boundary conditions: edge %d ((%.6g, %.6g, %.6g)-(%.6g, %.6g, %.6g)) is also "
-                             "in label '%s' of [bc.%s] (%s); put one condition per edge (two 'fix' sections may "
-                             "share edges only on distinct components)",
-                             shared, p[0], p[1], p[2], q[0], q[1], q[2], la->name, names[a], origin_of(c->p, ka));
+                             "conflicting boundary conditions on edge %d ((%.6g, %.6g, %.6g)-(%.6g, %.6g, %.6g)), which is "
+                             "also in label '%s' of [bc.%s] (%s): %s",
+                             shared, p[0], p[1], p[2], q[0], q[1], q[2], la->name, names[a], origin_of(c->p, ka), why);
     }
   return DS_OK;
 }
@@ -812,7 +851,25 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       }
     c->sopt.xscale = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
   }
-  CALL(ds_model_setup(c->model));
+  rc = ds_model_setup(c->model);
+  if (rc == DS_ERR_INPUT) {
+    /* a dof-level conflict between conditions on different labels or points (a shared corner node):
+     * the model names the condition; name its section's key */
+    const char *key = NULL;
+    char kb[160];
+    int nbc = sections(p, "bc", secs, MAXSEC);
+    for (int b = 0; b < nbc && !key; b++) {
+      char q[80];
+      snprintf(q, sizeof q, "'%s'", secs[b]);
+      snprintf(kb, sizeof kb, "bc.%s.type", secs[b]);
+      if (strstr(ds_ctx_message(ctx), q))
+        key = kb;
+    }
+    if (key)
+      rc = reraise(c, key, rc);
+  }
+  if (rc)
+    goto fail;
 #undef CALL
   *out = c;
   return DS_OK;

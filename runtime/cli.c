@@ -65,13 +65,14 @@ static int exit_code(int status)
   return EXIT_FATAL;
 }
 
-/* Print the recorded error: the first line only for input errors (unless verbose), else all. */
+/* Print the recorded error: the first line only for input errors and numerical failures (unless verbose),
+ * else all (the call trace of an I/O, library or internal error is part of its report). */
 static int fail(ds_ctx *ctx, int status)
 {
   const char *msg = ds_ctx_message(ctx);
   if (!msg[0])
     msg = ds_status_name(status);
-  int full = status != DS_ERR_INPUT || ds_ctx_verbosity(ctx) >= DS_LOG_INFO;
+  int full = (status != DS_ERR_INPUT && status <= 0) || ds_ctx_verbosity(ctx) >= DS_LOG_INFO;
   size_t n = full ? strlen(msg) : strcspn(msg, "\n");
   fprintf(stderr, "deshell: error: %.*s\n", (int)n, msg);
   return exit_code(status);

@@ -387,8 +387,8 @@ static int build_mesh(ds_case *c, int k)
     else
       snprintf(optbuf, sizeof optbuf, "%s", opts);
     int rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, &c->mesh);
-    if (rc)
-      return reraise(c, "mesh.file", rc);
+    if (rc) /* the reader's message names the mesh file and entity; name the key that caused it */
+      return reraise(c, strstr(ds_ctx_message(ctx), ": mesh option ") ? "mesh.options" : "mesh.file", rc);
   }
   return DS_OK;
 }

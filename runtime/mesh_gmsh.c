@@ -782,7 +782,10 @@ int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds
   close(pfd[0]);
   int wst = 0;
   while (waitpid(pid, &wst, 0) < 0)
-    if (errno != EINTR) {
+    if (errno == ECHILD) { /* SIGCHLD ignored by the caller: the child is reaped already, status unknown */
+      wst = 0;
+      break;
+    } else if (errno != EINTR) {
       if (rc == DS_OK)
         ds_mesh_destroy(out);
       return DS_ERROR(ctx, DS_ERR_IO, "%s: waitpid for the Gmsh reader failed: %s", path, strerror(errno));

@@ -10,8 +10,16 @@ TABLE=tests/bad_input/expect.tsv
 WORK=$(mktemp -d "${TMPDIR:-/tmp}/t601.XXXXXX") || exit 1
 trap 'rm -rf "$WORK"' EXIT
 fails=0 n=0
-while IFS=$'\t' read -r case args pattern; do
-  [[ -z "$case" || "$case" == \#* ]] && continue
+while IFS= read -r line; do
+  [[ -z "$line" || "$line" == \#* ]] && continue
+  # split at the first two tabs by hand: read with IFS=tab would merge an empty argument field
+  case=${line%%$'\t'*}
+  rest=${line#*$'\t'}
+  args=${rest%%$'\t'*}
+  pattern=${rest#*$'\t'}
+  if [[ "$rest" == "$line" || "$pattern" == "$rest" || -z "$pattern" ]]; then
+    echo "FAIL malformed table line (need CASE<TAB>ARGS<TAB>PATTERN): $line"; fails=$((fails + 1)); continue
+  fi
   n=$((n + 1))
   out="$WORK/out$n"
   : > "$WORK/afile"

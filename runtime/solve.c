@@ -473,12 +473,16 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
       /* cut and retry from the last converged state */
       ds_log(ctx, DS_LOG_INFO, "  step %s %.6g from lambda = %.6g failed (%s); cutting it", con == CON_LOAD ? "dlambda" : "ds",
              len, lam_c, ds_ctx_message(ctx));
+      char why[256];
+      const char *msg = ds_ctx_message(ctx);
+      snprintf(why, sizeof why, "%.*s", (int)strcspn(msg, "\n"), msg);
       ds_ctx_clear(ctx);
       ds_model_restore(m);
       st->cuts++;
       if (++cuts > o->max_cuts) {
         rc = ds_error(ctx, DS_STEP_TOO_SMALL, __FILE__, __LINE__, __func__,
-                      "step cut %d times in a row at lambda = %.6g: giving up", o->max_cuts, lam_c);
+                      "step cut %d times in a row at lambda = %.6g: giving up (last failure, %s %.3g: %s)",
+                      o->max_cuts, lam_c, con == CON_LOAD ? "dlambda" : "ds", len, why);
         break;
       }
       if (arc && step > 0)

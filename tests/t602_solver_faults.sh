@@ -28,7 +28,7 @@ check() {
   echo "$name: exit $rc: $msg"
   [[ $rc -eq 3 ]] || fail "$name: exit status $rc, expected 3"
   [[ $(wc -l < "$WORK/$name.stderr") -eq 1 ]] || fail "$name: more than one line on stderr (-q)"
-  grep -Eq '^deshell: error: (load )?step cut [0-9]+ times in a row at lambda = [0-9.e+-]+: giving up$' <<< "$msg" ||
+  grep -Eq '^deshell: error: (load )?step cut [0-9]+ times in a row at lambda = [0-9.e+-]+: giving up \(last failure, (dlambda|ds) [0-9.e+-]+: .+\)$' <<< "$msg" ||
     fail "$name: unexpected message: $msg"
   [[ -f $out/history.csv && -f $out/solution.h5 && -f $out/solution.xdmf ]] || { fail "$name: output files missing"; return; }
   [[ ! -e $out/solution.xdmf.tmp ]] || fail "$name: solution.xdmf.tmp left behind"

@@ -14,6 +14,7 @@
  * --compare reads such a file and prints the largest difference relative to the largest entry
  * (to check an optimisation changes results by round-off only).
  */
+#include "benchutil.h"
 #include "case.h"
 #include "model.h"
 #include "sparse.h"
@@ -22,27 +23,6 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-/* CPU time of all threads of the process: elements per CPU second = elements/s per core */
-static double cpu(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 static double maxdiff(const double *a, const double *b, long n)
 {
@@ -111,7 +91,7 @@ int main(int argc, char **argv)
 
   double te[1000], ta[1000], ce[1000], ca[1000];
   for (int rep = 0; rep < reps; rep++) {
-    double t0 = now(), c0 = cpu();
+    double t0 = bench_wall(), c0 = bench_cpu_process();
     for (int e = 0; e < ne; e++) {
       const double *KUU, *KUY, *KYY, *rU, *rY;
       const int *ef;
@@ -120,21 +100,21 @@ int main(int argc, char **argv)
         return 1;
       }
     }
-    te[rep] = now() - t0;
-    ce[rep] = cpu() - c0;
-    t0 = now();
-    c0 = cpu();
+    te[rep] = bench_wall() - t0;
+    ce[rep] = bench_cpu_process() - c0;
+    t0 = bench_wall();
+    c0 = bench_cpu_process();
     if (ds_model_assemble(m, r, rl, 1)) {
       fprintf(stderr, "%s\n", ds_ctx_message(ctx));
       return 1;
     }
-    ta[rep] = now() - t0;
-    ca[rep] = cpu() - c0;
+    ta[rep] = bench_wall() - t0;
+    ca[rep] = bench_cpu_process() - c0;
   }
-  qsort(te, (size_t)reps, sizeof te[0], cmp);
-  qsort(ta, (size_t)reps, sizeof ta[0], cmp);
-  qsort(ce, (size_t)reps, sizeof ce[0], cmp);
-  qsort(ca, (size_t)reps, sizeof ca[0], cmp);
+  qsort(te, (size_t)reps, sizeof te[0], bench_cmp_double);
+  qsort(ta, (size_t)reps, sizeof ta[0], bench_cmp_double);
+  qsort(ce, (size_t)reps, sizeof ce[0], bench_cmp_double);
+  qsort(ca, (size_t)reps, sizeof ca[0], bench_cmp_double);
   const ds_elem_space *S = ds_model_space(m);
   printf("%s: k = %d, %d elements, nU = %d, nY = %d, %d free dofs, kernel %s, n_xi = %d\n", path,
          ds_elem_order(S), ne, ds_elem_nU(S), ds_elem_nY(S), nf, ds_thick_kernel(ds_model_thick(m))->name,

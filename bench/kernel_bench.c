@@ -6,25 +6,13 @@
  * resulting GFlop/s, and the size of the generated body. Also the through-thickness density
  * (runtime/thickness.c) per midsurface point for the paper's default model (K=2, KE=1, n_xi=5).
  */
+#include "benchutil.h"
 #include "kernels.h"
 #include "thickness.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
 
 static double in_value(const char *n)
 {
@@ -101,7 +89,7 @@ int main(int argc, char **argv)
     double rate[5];
     for (int r = 0; r < 5; r++) {
       long cnt = 0;
-      double t0 = now(), t1;
+      double t0 = bench_wall(), t1;
       do {
         for (int rep = 0; rep < 16; rep++)
           if (k->fn(prm, nq, geo, in, out) != 0) {
@@ -109,11 +97,11 @@ int main(int argc, char **argv)
             return 1;
           }
         cnt += 16L * nq;
-        t1 = now();
+        t1 = bench_wall();
       } while (t1 - t0 < tr);
       rate[r] = cnt / (t1 - t0);
     }
-    qsort(rate, 5, sizeof rate[0], cmp);
+    qsort(rate, 5, sizeof rate[0], bench_cmp_double);
     printf("%-46s %4d %12.3f %8ld %8.3f %9ld\n", k->name, k->nin, rate[2] * 1e-6, k->ops,
            rate[2] * k->ops * 1e-9, k->code_bytes);
     free(geo);
@@ -139,16 +127,16 @@ int main(int argc, char **argv)
   double rate[5];
   for (int r = 0; r < 5; r++) {
     long cnt = 0;
-    double t0 = now(), t1;
+    double t0 = bench_wall(), t1;
     do {
       for (int rep = 0; rep < 64; rep++)
         ds_thick_eval(th, a, b, NULL, 2e4, y, &w, g, H, NULL);
       cnt += 64;
-      t1 = now();
+      t1 = bench_wall();
     } while (t1 - t0 < tr);
     rate[r] = cnt / (t1 - t0);
   }
-  qsort(rate, 5, sizeof rate[0], cmp);
+  qsort(rate, 5, sizeof rate[0], bench_cmp_double);
   printf("thickness-integrated w + gradient + Hessian (K=2, KE=1, n_xi=%d, %d unknowns): %.0f points/s\n",
          ds_thick_nxi(th), ds_thick_nunk(th), rate[2]);
   ds_thick_destroy(&th);

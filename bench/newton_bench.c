@@ -43,6 +43,7 @@
  * the same scene with the lean and with the general variant (model.general), alternating, median
  * and minimum of 7, in thread CPU time.
  */
+#include "benchutil.h"
 #include "case.h"
 #include "condense.h"
 #include "element.h"
@@ -64,34 +65,6 @@
 
 #define MAXREP 16
 #define SAMPLE 400
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-/* CPU time of the calling thread: the serial phases are timed with it, so that other processes on
- * the shared cores (time the thread is not running) do not count */
-static double cpu(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmpd(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-  qsort(v, (size_t)n, sizeof v[0], cmpd);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static void die(ds_ctx *ctx, const char *what, int rc)
 {
@@ -179,7 +152,7 @@ static double replay_time(replay *rs, int nr, int nel, double *flops_per_elem)
     f += (double)rs[i].k->ops * rs[i].batch * rs[i].calls;
   *flops_per_elem = f;
   volatile double sink = 0;
-  double t0 = cpu();
+  double t0 = bench_cpu_thread();
   for (int e = 0; e < nel; e++)
     for (int i = 0; i < nr; i++)
       for (int c = 0; c < rs[i].calls; c++) {
@@ -190,7 +163,7 @@ static double replay_time(replay *rs, int nr, int nel, double *flops_per_elem)
         sink += rs[i].out[0];
       }
   (void)sink;
-  return cpu() - t0;
+  return bench_cpu_thread() - t0;
 }
 
 /* ---- DGEMM ---------------------------------------------------------------------------------- */
@@ -215,14 +188,14 @@ static double dgemm_rate(int n, int reps)
   double t[MAXREP];
   dgemm_("N", "N", &n, &n, &n, &one, A, &n, B, &n, &zero, C, &n); /* warm-up */
   for (int r = 0; r < reps; r++) {
-    double t0 = now();
+    double t0 = bench_wall();
     dgemm_("N", "N", &n, &n, &n, &one, A, &n, B, &n, &zero, C, &n);
-    t[r] = now() - t0;
+    t[r] = bench_wall() - t0;
   }
   free(A);
   free(B);
   free(C);
-  return 2.0 * n * (double)n * n / median(t, reps) * 1e-9;
+  return 2.0 * n * (double)n * n / bench_median(t, reps) * 1e-9;
 }
 
 /* ---- one mesh ------------------------------------------------------------------------------- */
@@ -314,10 +287,10 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
   if ((rc = ds_condense_create(ctx, nU, nY, &cd)))
     die(ctx, "ds_condense_create", rc);
   /* symbolic analysis, once */
-  double t0 = now();
+  double t0 = bench_wall();
   if ((rc = ds_sparse_analyze(A)))
     die(ctx, "ds_sparse_analyze", rc);
-  out->analyze = now() - t0;
+  out->analyze = bench_wall() - t0;
   ds_sparse_stats st;
   ds_sparse_stats_get(A, &st);
   out->lnz = st.lnz_llt;
@@ -343,20 +316,20 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
   for (int rep = 0; rep < reps; rep++) {
     /* the Newton iteration as the solver runs it */
     ds_model_restore(m);
-    double a0 = now();
+    double a0 = bench_wall();
     if ((rc = ds_model_assemble(m, r, dx, 1)))
       die(ctx, "ds_model_assemble", rc);
-    double a1 = now();
+    double a1 = bench_wall();
     if ((rc = ds_sparse_factor(A)))
       die(ctx, "ds_sparse_factor", rc);
-    double a2 = now();
+    double a2 = bench_wall();
     if ((rc = ds_sparse_solve(A, r, dx)))
       die(ctx, "ds_sparse_solve", rc);
     for (int i = 0; i < nfree; i++)
       dx[i] = -dx[i];
-    double a3 = now();
+    double a3 = bench_wall();
     ds_model_update(m, dx, 0.0);
-    double a4 = now();
+    double a4 = bench_wall();
     tas[rep] = a1 - a0;
     tfa[rep] = a2 - a1;
     tso[rep] = a3 - a2;
@@ -369,42 +342,42 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
       const int e = (int)((long)s * ne / nsample);
       const double *pKUU, *pKUY, *pKYY, *prU, *prY;
       const int *ef;
-      double b0 = cpu();
+      double b0 = bench_cpu_thread();
       if ((rc = ds_model_element_system(m, e, &pKUU, &pKUY, &pKYY, &prU, &prY, &ef)))
         die(ctx, "ds_model_element_system", rc);
-      te += cpu() - b0;
+      te += bench_cpu_thread() - b0;
       memcpy(KUU, pKUU, sizeof(double) * nU * nU);
       memcpy(KUY, pKUY, sizeof(double) * nU * nY);
       memcpy(KYY, pKYY, sizeof(double) * nY * nY);
       memcpy(rU, prU, sizeof(double) * nU);
       memcpy(rY, prY, sizeof(double) * nY);
-      b0 = cpu();
+      b0 = bench_cpu_thread();
       if ((rc = ds_condense_element(cd, KUU, KUY, KYY, rU, rY, NULL, NULL, Se, rc_, NULL, Z, z, NULL, NULL)))
         die(ctx, "ds_condense_element", rc);
-      tc += cpu() - b0;
+      tc += bench_cpu_thread() - b0;
     }
     tel[rep] = te * ne / nsample;
     tcd[rep] = tc * ne / nsample;
     /* global scatter of every element (the values of one condensed block) */
-    double c0 = cpu();
+    double c0 = bench_cpu_thread();
     ds_sparse_zero(A);
     for (int e = 0; e < ne; e++)
       if ((rc = ds_sparse_add_element(A, e, Se)))
         die(ctx, "ds_sparse_add_element", rc);
-    tsc[rep] = cpu() - c0;
+    tsc[rep] = bench_cpu_thread() - c0;
     /* kernels */
     tk[rep] = replay_time(rs, 4, nsample, &out->kflops) * ne / nsample;
   }
-  out->kernel = median(tk, reps);
-  out->element = median(tel, reps);
-  out->condense = median(tcd, reps);
-  out->scatter = median(tsc, reps);
-  out->factor = median(tfa, reps);
-  out->solve = median(tso, reps);
-  out->backsub = median(tbs, reps);
-  out->assemble = median(tas, reps);
-  out->iteration = median(tit, reps);
-  out->assemble_min = tas[0]; /* median() sorted them */
+  out->kernel = bench_median(tk, reps);
+  out->element = bench_median(tel, reps);
+  out->condense = bench_median(tcd, reps);
+  out->scatter = bench_median(tsc, reps);
+  out->factor = bench_median(tfa, reps);
+  out->solve = bench_median(tso, reps);
+  out->backsub = bench_median(tbs, reps);
+  out->assemble = bench_median(tas, reps);
+  out->iteration = bench_median(tit, reps);
+  out->assemble_min = tas[0]; /* bench_median() sorted them */
   out->iteration_min = tit[0];
   out->factor_min = tfa[0];
   for (int i = 0; i < 4; i++)
@@ -486,16 +459,16 @@ static void lean_pair(ds_ctx *ctx, const char *casedir, const lean_case *lc, cha
   c[1] = lean_load(ctx, casedir, lc, 1, kg, ksz, &ops[1], &r[1], &dx[1]);
   for (int i = 0; i < LEANREP; i++)
     for (int v = 0; v < 2; v++) {
-      double t0 = cpu();
+      double t0 = bench_cpu_thread();
       int rc = ds_model_assemble(ds_case_model(c[v]), r[v], dx[v], 1);
       if (rc)
         die(ctx, "ds_model_assemble (lean)", rc);
-      t[v][i] = cpu() - t0;
+      t[v][i] = bench_cpu_thread() - t0;
     }
-  *tl = median(t[0], LEANREP);
-  *tg = median(t[1], LEANREP);
+  *tl = bench_median(t[0], LEANREP);
+  *tg = bench_median(t[1], LEANREP);
   *ml = t[0][0];
-  *mg = t[1][0]; /* sorted by median() */
+  *mg = t[1][0]; /* sorted by bench_median() */
   for (int v = 0; v < 2; v++) {
     free(r[v]);
     free(dx[v]);
@@ -540,7 +513,7 @@ int main(int argc, char **argv)
   if (ds_ctx_create(&ctx))
     return 1;
   ds_ctx_set_verbosity(ctx, DS_LOG_QUIET);
-  double T0 = now();
+  double T0 = bench_wall();
   char blas[512];
   printf("BLAS: %s\n", ds_sparse_blas_info(blas, sizeof blas));
   /* DGEMM: 1 thread and the default thread count (OpenBLAS) */
@@ -647,7 +620,7 @@ int main(int argc, char **argv)
   }
   fclose(lf);
   printf("(K = 1 and the constant field: no general variant; their layout has no higher terms / e_j.)\n");
-  printf("\nwrote %s and %s; total %.0f s\n", csv, lcsv, now() - T0);
+  printf("\nwrote %s and %s; total %.0f s\n", csv, lcsv, bench_wall() - T0);
   ds_ctx_destroy(&ctx);
   return 0;
 }

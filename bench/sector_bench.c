@@ -29,6 +29,7 @@
  *           inertia after each step), rest (recovery, commits)
  *   output  ds_case_run minus its solve: output files, monitors, history rows
  */
+#include "benchutil.h"
 #include "case.h"
 #include "mesh.h"
 #include "model.h"
@@ -42,33 +43,6 @@
 #include <unistd.h>
 
 #define MAXREP 32
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-/* CPU time of the calling thread (solver.threads = 1: the whole run is in this thread) */
-static double cpu(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmpd(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-  qsort(v, (size_t)n, sizeof v[0], cmpd);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 static const double R0 = 0.02, A0 = 0.01; /* scene: midsurface radius, half chord */
 
@@ -135,9 +109,9 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
   const int n = make_sets(s, buf, sets);
   memset(r, 0, sizeof *r);
   ds_case *c = NULL;
-  double t0 = now(), c0 = cpu();
+  double t0 = bench_wall(), c0 = bench_cpu_thread();
   r->rc = ds_case_load(ctx, path, n, sets, &c);
-  double t1 = now(), c1 = cpu();
+  double t1 = bench_wall(), c1 = bench_cpu_thread();
   r->t_setup = t1 - t0;
   r->cpu_setup = c1 - c0;
   if (r->rc) {
@@ -149,8 +123,8 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
   ds_solve_stats st;
   memset(&st, 0, sizeof st);
   r->rc = ds_solve_path(ctx, m, ds_case_solver_opts(c), NULL, NULL, &st);
-  r->t_solve = now() - t1;
-  r->cpu_solve = cpu() - c1;
+  r->t_solve = bench_wall() - t1;
+  r->cpu_solve = bench_cpu_thread() - c1;
   r->t_asm = st.wall_assemble;
   r->t_fac = st.wall_factor;
   r->t_sol = st.wall_solve;
@@ -185,14 +159,14 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
   double ts[MAXREP], tr[MAXREP], tt[MAXREP];
   for (int i = 0; i < reps; i++) {
     ds_case *c = NULL;
-    double t0 = now();
+    double t0 = bench_wall();
     int rc = ds_case_load(ctx, path, n, sets, &c);
-    double t1 = now();
+    double t1 = bench_wall();
     if (!rc)
       rc = ds_case_run(ctx, c, out);
-    double t2 = now();
+    double t2 = bench_wall();
     ds_case_destroy(&c);
-    double t3 = now();
+    double t3 = bench_wall();
     if (rc) {
       fprintf(stderr, "sector_bench: run failed (%d): %s\n", rc, ds_ctx_message(ctx));
       exit(1);
@@ -208,9 +182,9 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
     remove(p);
   }
   remove(out);
-  *setup = median(ts, reps);
-  *run = median(tr, reps);
-  *total = median(tt, reps);
+  *setup = bench_median(ts, reps);
+  *run = bench_median(tr, reps);
+  *total = bench_median(tt, reps);
 }
 
 int main(int argc, char **argv)
@@ -254,9 +228,9 @@ int main(int argc, char **argv)
   in.efield = DS_REF_COUPLED;
   double tref[MAXREP];
   for (int i = 0; i < reps && !rc; i++) {
-    double t0 = now();
+    double t0 = bench_wall();
     rc = ds_reference_sector(ctx, &in, &o);
-    tref[i] = now() - t0;
+    tref[i] = bench_wall() - t0;
   }
   if (rc) {
     fprintf(stderr, "sector_bench: reference failed: %s\n", ds_ctx_message(ctx));
@@ -265,7 +239,7 @@ int main(int argc, char **argv)
   const double omega3 = o.omega, ux3 = o.ux_edge_material, uy3 = o.uy_apex_material;
   printf("3D sector (semi-analytic, %.2g s): omega - 1 = %.10e; from its material-midsurface displacements: %.10e "
          "(check)\n\n",
-         median(tref, reps), omega3 - 1, omega_of(ux3, uy3) - 1);
+         bench_median(tref, reps), omega3 - 1, omega_of(ux3, uy3) - 1);
 
   const int KK[4][2] = {{2, 1}, {2, 2}, {3, 1}, {3, 2}};
   const int ks[3] = {1, 2, 3}, nxs[5] = {2, 4, 8, 16, 31}, steps[4] = {1, 2, 4, 18};
@@ -325,7 +299,7 @@ int main(int argc, char **argv)
       tm[rr] = r.cpu_setup + r.cpu_solve;
       err = r.err_angle;
     }
-    const double med = median(tm, reps);
+    const double med = bench_median(tm, reps);
     char lab[96];
     snprintf(lab, sizeof lab, "K=%d KE=%d k=%d nx=%d steps=%d rtol=%g", cand[j].K, cand[j].KE, cand[j].k, cand[j].nx,
              cand[j].steps, cand[j].rtol);
@@ -358,7 +332,7 @@ int main(int argc, char **argv)
         }
         if (bad)
           continue;
-        const double med = median(tm, reps);
+        const double med = bench_median(tm, reps);
         char lab[96];
         snprintf(lab, sizeof lab, "  + qdeg=%d nxi=%d", qd, nx);
         printf("%-40s %9.2e %10s %10.4f\n", lab, err, "", med);
@@ -380,7 +354,7 @@ int main(int argc, char **argv)
       tm[rr] = r.rc ? INFINITY : r.cpu_setup + r.cpu_solve;
       err = r.err_angle;
     }
-    const double med = median(tm, reps);
+    const double med = bench_median(tm, reps);
     printf("%-40s %9.2e %10s %10.4f\n", "  + solver.inertia=false", err, "", med);
     if (err <= 1e-3 && med < best_t) {
       best_t = med;
@@ -415,9 +389,9 @@ int main(int argc, char **argv)
     }
     double setup, run, total;
     run_full(ctx, path, &show[i], reps, &setup, &run, &total);
-    const double ma = median(as, reps), mf = median(fa, reps), ms = median(so, reps), mv = median(sv, reps);
+    const double ma = bench_median(as, reps), mf = bench_median(fa, reps), ms = bench_median(so, reps), mv = bench_median(sv, reps);
     (void)su;
-    const double mno = median(no, reps), mcp = median(cp, reps), msb = median(sb, reps);
+    const double mno = bench_median(no, reps), mcp = bench_median(cp, reps), msb = bench_median(sb, reps);
     printf("%-52s %6d %7d %9.2e | %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f %8.4f | %8.4f %8.4f %8.4f | %8.4f\n",
            names[i], r.nfree, r.newton, r.err_angle, setup, ma, mf, ms, msb, mv - ma - mf - ms - msb, run - mv, mno,
            no[0], mcp, total);

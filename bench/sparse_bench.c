@@ -17,6 +17,7 @@
  * with OpenMP's default active waiting, spinning threads also compete with OpenBLAS's threads
  * (OMP_WAIT_POLICY=passive avoids that on few cores).
  */
+#include "benchutil.h"
 #include "sparse.h"
 #include <math.h>
 #include <stdio.h>
@@ -29,25 +30,6 @@
 
 #define ND 24
 #define NTEMPLATE 8
-
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
-
-static int cmp(const void *a, const void *b)
-{
-  double x = *(const double *)a, y = *(const double *)b;
-  return (x > y) - (x < y);
-}
-
-static double median(double *v, int n)
-{
-  qsort(v, (size_t)n, sizeof *v, cmp);
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 typedef struct {
   int m;            /* squares per side */
@@ -196,50 +178,50 @@ int main(int argc, char **argv)
       return 1;
     }
     ds_sparse *S = NULL;
-    double t0 = now();
+    double t0 = bench_wall();
     int rc = ds_sparse_create(ctx, P.n, P.nelem, P.ndof, P.dl, &S);
-    double tcreate = now() - t0;
+    double tcreate = bench_wall() - t0;
     double *b = malloc(sizeof(double) * P.n), *x = malloc(sizeof(double) * P.n), *r = malloc(sizeof(double) * P.n);
     double tf[100], ts[100];
     if (rc || !b || !x || !r)
       goto fail;
-    t0 = now();
+    t0 = bench_wall();
     ds_sparse_zero(S);
     for (int e = 0; e < P.nelem; e++)
       ds_sparse_add_element(S, e, P.K[e % NTEMPLATE]);
-    double tasm = now() - t0;
+    double tasm = bench_wall() - t0;
     if ((rc = ds_sparse_color_elements(S, NULL, NULL, NULL)))
       goto fail;
-    t0 = now();
+    t0 = bench_wall();
     ds_sparse_zero(S);
     if ((rc = ds_sparse_assemble(S, element_cb, &P, 0)))
       goto fail;
-    double tpar = now() - t0;
-    t0 = now();
+    double tpar = bench_wall() - t0;
+    t0 = bench_wall();
     if ((rc = ds_sparse_analyze(S)))
       goto fail;
-    double tana = now() - t0;
+    double tana = bench_wall() - t0;
     if ((rc = ds_sparse_factor(S))) /* first numeric factorisation: warm-up, not timed */
       goto fail;
     for (int k = 0; k < reps; k++) {
-      t0 = now();
+      t0 = bench_wall();
       if ((rc = ds_sparse_factor(S)))
         goto fail;
-      tf[k] = now() - t0;
+      tf[k] = bench_wall() - t0;
     }
     unsigned long long s = 42;
     for (int i = 0; i < P.n; i++)
       b[i] = rng_uniform(&s) - 0.5;
     for (int k = 0; k < reps; k++) {
-      t0 = now();
+      t0 = bench_wall();
       if ((rc = ds_sparse_solve(S, b, x)))
         goto fail;
-      ts[k] = now() - t0;
+      ts[k] = bench_wall() - t0;
     }
-    t0 = now();
+    t0 = bench_wall();
     if ((rc = ds_sparse_factor_ldl(S))) /* once: what ds_sparse_inertia costs on an indefinite matrix */
       goto fail;
-    double tldl = now() - t0;
+    double tldl = bench_wall() - t0;
     ds_sparse_matvec(S, x, r);
     double rn = 0, bn = 0;
     for (int i = 0; i < P.n; i++) {
@@ -248,10 +230,10 @@ int main(int argc, char **argv)
     }
     ds_sparse_stats st;
     ds_sparse_stats_get(S, &st);
-    double tfac = median(tf, reps);
+    double tfac = bench_median(tf, reps);
     printf("%8d %7d %9ld %10.0f %6s %7.1f %7.1f %8.4f %8.4f %8.4f %8.4f %9.4f %9.5f %8.3f %8.1e\n", P.n, P.nelem,
            st.nnz, st.lnz_llt, st.ordering_name, st.bytes / 1e6, 8e-6 * st.lsize_llt, tcreate, tasm, tpar, tana, tfac,
-           median(ts, reps), tldl, sqrt(rn / bn));
+           bench_median(ts, reps), tldl, sqrt(rn / bn));
     fflush(stdout);
     if (0) {
     fail:

@@ -102,7 +102,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.target_its", DS_KEY_INT, "arc-length: Newton iterations the step adaptation aims for (default 5)"},
     {"solver.ds_max", DS_KEY_DOUBLE, "arc-length: largest arc length as a multiple of the first (default 4)"},
     {"solver.inertia", DS_KEY_BOOL, "negative eigenvalues of the tangent after every step (history neg_eig; default on)"},
-    {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on)"},
+    {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on for crisfield and "
+                                   "riks, off for load)"},
     {"solver.locate_tol", DS_KEY_DOUBLE, "relative load tolerance of the location (default 1e-6)"},
     {"solver.branch", DS_KEY_CHOICE, "off | plus | minus: switch to the bifurcated branch u_c +- tau phi at the first "
                                      "bifurcation (arc-length; default off)"},
@@ -879,7 +880,9 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_params_get_int(ctx, p, "solver.target_its", 5, 1, 100, DS_PARAM_DEFAULT, &c->sopt.target_its));
   CALL(ds_params_get_double(ctx, p, "solver.ds_max", 4.0, 1, INFINITY, DS_PARAM_DEFAULT, &c->sopt.ds_max));
   CALL(ds_params_get_bool(ctx, p, "solver.inertia", 1, DS_PARAM_DEFAULT, &c->sopt.inertia));
-  CALL(ds_params_get_bool(ctx, p, "solver.locate", 1, DS_PARAM_DEFAULT, &c->sopt.locate));
+  /* locating costs a bisection of Newton solves per inertia change: by default only on arc-length
+   * paths (load control cannot pass a limit point anyway) */
+  CALL(ds_params_get_bool(ctx, p, "solver.locate", method != DS_PATH_LOAD, DS_PARAM_DEFAULT, &c->sopt.locate));
   CALL(ds_params_get_double(ctx, p, "solver.locate_tol", 1e-6, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
                             &c->sopt.locate_tol));
   CALL(ds_params_get_choice(ctx, p, "solver.branch", "off", DS_PARAM_DEFAULT, branches, &branch));

@@ -26,6 +26,7 @@
 #include <sys/stat.h>
 #include <signal.h>
 #include <sys/wait.h>
+#include <fcntl.h>
 #include <unistd.h>
 
 #define MAX_OPTS 32
@@ -770,6 +771,14 @@ int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds
   if (pid == 0) {
     close(pfd[0]);
     signal(SIGPIPE, SIG_IGN);
+    /* the child reports through the pipe only: whatever a crashing Gmsh (or a sanitizer runtime
+     * catching the crash) writes to the terminal must not reach the user's one-line error */
+    int dn = open("/dev/null", O_WRONLY);
+    if (dn >= 0) {
+      dup2(dn, 1);
+      dup2(dn, 2);
+      close(dn);
+    }
     ds_mesh *m = NULL;
     int rc = read_in_process(ctx, path, k, opts, &m);
     child_send(pfd[1], ctx, rc, m);

@@ -118,7 +118,8 @@ static const ds_keyspec KEYS[] = {
     {"monitor.*.comp", DS_KEY_CHOICE, "ux | uy | uz | ur (spherical radial) | urho (cylindrical radial) | lam"},
     {"monitor.*.scale", DS_KEY_DOUBLE, "the monitor is offset + scale * value (default 1)"},
     {"monitor.*.offset", DS_KEY_DOUBLE, "see scale (default 0)"},
-    {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only)"},
+    {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only); sub-steps after a "
+                                 "cut, critical points and the last step are always saved"},
     {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},
 };
 
@@ -1154,7 +1155,10 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   }
   const int last = done || (info->at_target && fabs(info->lambda - c->sopt.lambda_end) <=
                                                    1e-12 * fabs(c->sopt.lambda_end) && (arc || s->level == c->sopt.nsteps));
-  int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical;
+  /* sub-steps between target levels (after a cut) are saved too: a run that then gives up keeps its
+   * last converged state in solution.h5 */
+  int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical ||
+             !info->at_target;
   int rc;
   if (save)
     rc = write_fields(s, info);

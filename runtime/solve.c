@@ -400,6 +400,30 @@ static void set_direction(path *P)
   P->tl = P->DL / nn;
 }
 
+/* Commit the converged state of a step, count it, log it and hand it to the callback; info->step
+ * and info->lambda are filled here. Returns DS_OK to go on; otherwise *stop = 1 and the status the
+ * path ends with (DS_OK when the callback said DS_PATH_DONE). */
+static int accept_step(path *P, ds_step_fn cb, void *user, int *step, ds_step_info *info, int *stop)
+{
+  *stop = 1;
+  int rc = ds_model_commit(P->m);
+  if (rc)
+    return rc;
+  info->step = ++*step;
+  info->lambda = ds_model_lambda(P->m);
+  P->st->steps++;
+  P->st->newton_total += info->newton_its;
+  ds_log(P->ctx, DS_LOG_INFO, "step %4d  lambda = %-12.6g newton %2d  |r| = %.2e  neg %d  %.3f s", info->step,
+         info->lambda, info->newton_its, info->residual, info->neg_eig, info->wall);
+  if (cb) {
+    int cr = cb(user, P->m, info);
+    if (cr)
+      return cr == DS_PATH_DONE ? DS_OK : cr;
+  }
+  *stop = 0;
+  return DS_OK;
+}
+
 int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn cb, void *user,
                   ds_solve_stats *st)
 {
@@ -508,25 +532,15 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
         }
       }
     }
-    if ((rc = ds_model_commit(m)))
+    ds_step_info info = {0, 0.0, P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
+                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len};
+    int stop;
+    rc = accept_step(&P, cb, user, &step, &info, &stop);
+    if (stop)
       break;
     cuts = 0;
-    step++;
-    st->steps++;
-    st->newton_total += its;
     if (!arc && at_target)
       target++;
-    ds_step_info info = {step, ds_model_lambda(m), P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
-                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len};
-    ds_log(ctx, DS_LOG_INFO, "step %4d  lambda = %-12.6g newton %2d  |r| = %.2e  neg %d  %.3f s", step,
-           info.lambda, its, res, neg, info.wall);
-    if (cb) {
-      int cr = cb(user, m, &info);
-      if (cr) {
-        rc = cr == DS_PATH_DONE ? DS_OK : cr;
-        break;
-      }
-    }
     if (final)
       break;
     if (neg >= 0)
@@ -574,21 +588,11 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
       }
       if (o->inertia && (rc = stability(&P, &neg)))
         break;
-      if ((rc = ds_model_commit(m)))
+      ds_log(ctx, DS_LOG_WARN, "branch switched: lambda = %.9g, %d negative eigenvalues", ds_model_lambda(m), neg);
+      ds_step_info bi = {0, 0.0, P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau};
+      rc = accept_step(&P, cb, user, &step, &bi, &stop);
+      if (stop)
         break;
-      step++;
-      st->steps++;
-      st->newton_total += its;
-      ds_step_info bi = {step, ds_model_lambda(m), P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH,
-                         NULL, 0.0, tau};
-      ds_log(ctx, DS_LOG_WARN, "branch switched: lambda = %.9g, %d negative eigenvalues", bi.lambda, neg);
-      if (cb) {
-        int cr = cb(user, m, &bi);
-        if (cr) {
-          rc = cr == DS_PATH_DONE ? DS_OK : cr;
-          break;
-        }
-      }
       neg_prev = neg;
       set_direction(&P);
     }

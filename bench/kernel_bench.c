@@ -14,43 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-static double in_value(const char *n)
-{
-  /* geometric kernels: a slightly sheared deformed frame, unit weights */
-  if (!strcmp(n, "x1_0") || !strcmp(n, "x2_1")) return 1.05;
-  if (!strcmp(n, "x1_1") || !strcmp(n, "x2_0")) return 0.02;
-  if (!strncmp(n, "x1", 2) && n[2] != '_') return 0.3;
-  if (!strncmp(n, "x2", 2) && n[2] != '_') return -0.2;
-  if (n[0] == 'c' && n[1] >= '1' && n[1] <= '2') return 1.0;
-  if (!strcmp(n, "snn")) return 1.0;
-  if (!strcmp(n, "alpha")) return 0.01;
-  if (!strcmp(n, "E11") || !strcmp(n, "E22")) return 0.1;
-  if (!strcmp(n, "E12")) return 0.02;
-  if (n[0] == 'K') return 5.0;
-  if (!strcmp(n, "zeta")) return 2e-4;
-  if (!strcmp(n, "lam")) return 0.9;
-  if (!strcmp(n, "p")) return 5e4;
-  if (!strcmp(n, "E3")) return 2e7;
-  if (!strcmp(n, "I1")) return 3.5;
-  if (!strcmp(n, "I2")) return 3.6;
-  return 0.0;
-}
-
-static double geo_value(const char *n)
-{
-  if (!strcmp(n, "nb_2") || !strcmp(n, "et1") || !strcmp(n, "o")) return 1.0;
-  if (!strcmp(n, "nb_1")) return 0.1;
-  if (!strcmp(n, "m2")) return -1.0;
-  if (!strcmp(n, "theta0")) return 1.5707963267948966;
-  if (!strcmp(n, "a11") || !strcmp(n, "a22") || !strcmp(n, "Gi11") || !strcmp(n, "Gi22")) return 1.0;
-  if (!strcmp(n, "b11")) return -50.0;
-  if (!strcmp(n, "Q11")) return 9.0;
-  if (!strcmp(n, "Q22")) return 0.36;
-  if (!strcmp(n, "dfp")) return 1.8;
-  if (!strcmp(n, "xi")) return 2e-4;
-  return 0.0;
-}
-
 int main(int argc, char **argv)
 {
   int nq = argc > 1 ? atoi(argv[1]) : 64;
@@ -82,9 +45,9 @@ int main(int argc, char **argv)
     }
     for (int q = 0; q < nq; q++) {
       for (int j = 0; j < k->ngeo; j++)
-        geo[j * nq + q] = geo_value(k->geo_names[j]);
+        geo[j * nq + q] = bench_geo_value(k->geo_names[j]);
       for (int j = 0; j < k->nin; j++)
-        in[j * nq + q] = in_value(k->in_names[j]) * (1.0 + 1e-3 * q);
+        in[j * nq + q] = bench_in_value(k->in_names[j]) * (1.0 + 1e-3 * q);
     }
     double rate[5];
     for (int r = 0; r < 5; r++) {

@@ -74,40 +74,6 @@ static void die(ds_ctx *ctx, const char *what, int rc)
 
 /* ---- kernel replay -------------------------------------------------------------------------- */
 
-/* admissible pointwise values (as bench/kernel_bench.c) */
-static double in_value(const char *n)
-{
-  if (!strcmp(n, "x1_0") || !strcmp(n, "x2_1")) return 1.05;
-  if (!strcmp(n, "x1_1") || !strcmp(n, "x2_0")) return 0.02;
-  if (!strncmp(n, "x1", 2) && n[2] != '_') return 0.3;
-  if (!strncmp(n, "x2", 2) && n[2] != '_') return -0.2;
-  if (n[0] == 'c' && n[1] >= '1' && n[1] <= '2') return 1.0;
-  if (!strcmp(n, "snn")) return 1.0;
-  if (!strcmp(n, "alpha")) return 0.01;
-  if (!strcmp(n, "E11") || !strcmp(n, "E22")) return 0.1;
-  if (!strcmp(n, "E12")) return 0.02;
-  if (n[0] == 'K') return 5.0;
-  if (!strcmp(n, "zeta")) return 2e-4;
-  if (!strcmp(n, "lam")) return 0.9;
-  if (!strcmp(n, "p")) return 5e4;
-  if (!strcmp(n, "E3")) return 2e7;
-  return 0.0;
-}
-
-static double geo_value(const char *n)
-{
-  if (!strcmp(n, "nb_2") || !strcmp(n, "et1") || !strcmp(n, "o")) return 1.0;
-  if (!strcmp(n, "nb_1")) return 0.1;
-  if (!strcmp(n, "m2")) return -1.0;
-  if (!strcmp(n, "theta0")) return 1.5707963267948966;
-  if (!strcmp(n, "a11") || !strcmp(n, "a22") || !strcmp(n, "Gi11") || !strcmp(n, "Gi22")) return 1.0;
-  if (!strcmp(n, "b11")) return -50.0;
-  if (!strcmp(n, "Q11") || !strcmp(n, "Q22")) return 1.0;
-  if (!strcmp(n, "dfp")) return 1.0;
-  if (!strcmp(n, "xi")) return 2e-4;
-  return 0.0;
-}
-
 typedef struct replay {
   const dsk_kernel *k;
   int batch;   /* points per call */
@@ -131,9 +97,9 @@ static void replay_init(replay *r, const dsk_kernel *k, int batch, int calls, co
   }
   for (int q = 0; q < batch; q++) {
     for (int j = 0; j < k->ngeo; j++)
-      r->geo[j * batch + q] = geo_value(k->geo_names[j]);
+      r->geo[j * batch + q] = bench_geo_value(k->geo_names[j]);
     for (int j = 0; j < k->nin; j++)
-      r->in[j * batch + q] = in_value(k->in_names[j]) * (1.0 + 1e-3 * q);
+      r->in[j * batch + q] = bench_in_value(k->in_names[j]) * (1.0 + 1e-3 * q);
   }
 }
 

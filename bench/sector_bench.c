@@ -163,7 +163,7 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
     int rc = ds_case_load(ctx, path, n, sets, &c);
     double t1 = bench_wall();
     if (!rc)
-      rc = ds_case_run(ctx, c, out);
+      rc = ds_case_run(ctx, c, out, 0);
     double t2 = bench_wall();
     ds_case_destroy(&c);
     double t3 = bench_wall();

@@ -15,6 +15,7 @@
 #include "mesh.h"
 #include "model.h"
 #include "output.h"
+#include "restart.h"
 #include "solve.h"
 #include <errno.h>
 #include <math.h>
@@ -94,6 +95,7 @@ static const ds_keyspec KEYS[] = {
     {"solver.xtol", DS_KEY_DOUBLE, "relative increment tolerance (default 1e-9)"},
     {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
     {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
+    {"solver.max_total_cuts", DS_KEY_INT, "step halvings in the whole run before giving up (default 200; 0: no limit)"},
     {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting) | crisfield (arc-length, spherical "
                                      "constraint) | riks (arc-length, linearised constraint)"},
     {"solver.max_steps", DS_KEY_INT, "arc-length: steps before giving up (default 500)"},
@@ -121,6 +123,8 @@ static const ds_keyspec KEYS[] = {
     {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only); sub-steps after a "
                                  "cut, critical points and the last step are always saved"},
     {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},
+    {"output.checkpoint", DS_KEY_BOOL, "write the solver state to restart.bin after every step, for deshell run --restart "
+                                       "(default on)"},
 };
 
 const ds_keyspec *ds_case_keys(int *n)
@@ -154,6 +158,7 @@ struct ds_case {
   monitor mon[MAXMON];
   double Vmax;
   int every;
+  int checkpoint;      /* write restart.bin after every step */
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
   double stop_value;
   double t;
@@ -920,8 +925,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_params_get_double(ctx, p, "solver.xtol", 1e-9, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->sopt.xtol));
   CALL(ds_params_get_int(ctx, p, "solver.maxit", 25, 1, 1000, DS_PARAM_DEFAULT, &c->sopt.maxit));
   CALL(ds_params_get_int(ctx, p, "solver.max_cuts", 10, 0, 60, DS_PARAM_DEFAULT, &c->sopt.max_cuts));
+  CALL(ds_params_get_int(ctx, p, "solver.max_total_cuts", 200, 0, 100000000, DS_PARAM_DEFAULT,
+                         &c->sopt.max_total_cuts));
   CALL(ds_params_get_int(ctx, p, "output.every", 1, 0, 1000000, DS_PARAM_DEFAULT, &c->every));
   CALL(ds_params_get_bool(ctx, p, "output.verbose", 0, DS_PARAM_DEFAULT, &c->sopt.verbose));
+  CALL(ds_params_get_bool(ctx, p, "output.checkpoint", 1, DS_PARAM_DEFAULT, &c->checkpoint));
   /* dof scale for the increment test: the mesh size */
   {
     double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
@@ -974,6 +982,7 @@ typedef struct runstate {
   int *conn;
   int nsub;          /* output cells per element */
   double *u, *cellbuf;
+  char *params;      /* parameter text of the checkpoints */
 } runstate;
 
 static double wall(void)
@@ -1176,11 +1185,72 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   return done ? DS_PATH_DONE : DS_OK;
 }
 
-int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
+/* Checkpoint after a converged step (ds_checkpoint_fn): the path state, the committed model state and
+ * the driver's own state, as restart.bin in the output directory. */
+static int on_checkpoint(void *user, ds_model *m, const ds_path_state *ps)
+{
+  runstate *s = user;
+  ds_case *c = s->c;
+  if (!c->checkpoint)
+    return DS_OK;
+  ds_restart r = {*ps, s->level, s->stop_start, ds_model_ndof(m), ds_model_nelem(m), ds_model_nY(m),
+                  ds_model_lambda(m), ds_model_x(m), ds_model_Y(m), s->params};
+  void *buf;
+  size_t n;
+  DS_CALL(c->ctx, ds_restart_pack(c->ctx, &r, &buf, &n));
+  int rc = ds_output_checkpoint(s->out, buf, n);
+  ds_free(c->ctx, buf);
+  return rc;
+}
+
+/* Restart: read the checkpoint of outdir and put the model, the driver and *ps in its state. Sets *have
+ * to 0 when there is none (the run starts from the beginning) and *done when the run had completed. */
+static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *have)
+{
+  ds_case *c = s->c;
+  ds_ctx *ctx = c->ctx;
+  *have = 0;
+  void *buf;
+  size_t n;
+  DS_CALL(ctx, ds_output_read_checkpoint(ctx, outdir, &buf, &n));
+  if (!buf)
+    return DS_OK;
+  size_t wl = strlen(outdir) + 16;
+  char *where = ds_malloc(ctx, wl, 1);
+  int rc = where ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  if (where)
+    snprintf(where, wl, "%s/restart.bin", outdir);
+  if (rc == DS_OK)
+    rc = ds_restart_unpack(ctx, where, buf, n, r);
+  ds_free(ctx, buf);
+  if (rc == DS_OK)
+    rc = ds_restart_params_check(ctx, where, r->params, s->params);
+  ds_model *m = c->model;
+  if (rc == DS_OK && (r->ndof != ds_model_ndof(m) || r->nelem != ds_model_nelem(m) || r->nY != ds_model_nY(m) ||
+                      r->ps.nfree != ds_model_nfree(m) || r->ps.method != c->sopt.method))
+    rc = DS_ERROR(ctx, DS_ERR_INPUT,
+                  "%s: checkpoint of a model with %d dofs (%d free), %d elements, %d locals each; this case has %d "
+                  "(%d), %d, %d", where, r->ndof, r->ps.nfree, r->nelem, r->nY, ds_model_ndof(m), ds_model_nfree(m),
+                  ds_model_nelem(m), ds_model_nY(m));
+  if (rc == DS_OK && !r->ps.done)
+    rc = ds_model_set_state(m, r->x, r->Y, r->lambda);
+  if (rc == DS_OK) {
+    s->level = r->level;
+    s->stop_start = r->stop_start;
+    *have = 1;
+  }
+  ds_free(ctx, where);
+  return rc;
+}
+
+int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
 {
   runstate s;
   memset(&s, 0, sizeof s);
   s.c = c;
+  ds_restart r;
+  memset(&r, 0, sizeof r);
+  int have = 0;
   int rc = make_output_mesh(&s);
   if (rc)
     return rc;
@@ -1195,18 +1265,43 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
     rc = DS_ERR_MEMORY;
     goto done;
   }
+  if ((rc = ds_restart_params_text(ctx, c->p, &s.params)))
+    goto done;
+  if (restart) {
+    struct stat sb;
+    if (stat(outdir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "--restart %s: no such directory (the output directory of the run to continue)",
+                    outdir);
+      goto done;
+    }
+    if ((rc = load_checkpoint(&s, outdir, &r, &have)))
+      goto done;
+    if (!have)
+      ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
+    else if (r.ps.done) {
+      ds_log(ctx, DS_LOG_WARN, "restart: the run in '%s' completed at step %d (lambda = %.9g): nothing to do",
+             outdir, r.ps.step, r.lambda);
+      goto done;
+    }
+  }
   static const char *const extra_names[2] = {"neg_eig", "critical"};
-  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, &s.out);
+  if (have)
+    rc = ds_output_open_append(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, r.ps.step, &s.out);
+  else
+    rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)
     goto done;
+  if (have)
+    ds_log(ctx, DS_LOG_WARN, "restart: continuing the run in '%s' after step %d (lambda = %.9g)", outdir,
+           r.ps.step, r.lambda);
   ds_log(ctx, DS_LOG_INFO, "mesh %s: %d elements of order %d, %d nodes; %d global dofs (%d free), %d local per element",
          c->mesh->source, c->mesh->nelem, c->mesh->order, c->mesh->nnode, ds_model_ndof(c->model),
          ds_model_nfree(c->model), ds_model_nY(c->model));
   ds_solve_stats st;
   double t0 = wall();
-  rc = ds_solve_path(ctx, c->model, &c->sopt, on_step, &s, &st);
+  rc = ds_solve_path_resume(ctx, c->model, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
   ds_log(ctx, DS_LOG_WARN,
          "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
          "assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s, total %.3f s",
@@ -1220,6 +1315,8 @@ done:;
   int crc = ds_output_close(&s.out);
   if (!rc)
     rc = crc;
+  ds_restart_free(ctx, &r);
+  ds_free(ctx, s.params);
   ds_free(ctx, s.mon);
   ds_free(ctx, s.u);
   ds_free(ctx, s.cellbuf);

@@ -17,15 +17,20 @@ typedef struct ds_case ds_case;
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **c);
 void ds_case_destroy(ds_case **c);
 
-/* Run the load path, writing history.csv, solution.h5 and solution.xdmf into outdir.
+/* Run the load path, writing history.csv, solution.h5 and solution.xdmf into outdir, and (unless
+ * output.checkpoint = off) the checkpoint restart.bin after every converged step.
+ * restart = 1: continue the run in outdir from its checkpoint (the same case and settings; budgets and
+ * reporting keys may change, see ds_restart_params_check): later history rows and step groups of a
+ * killed run are dropped and the path goes on exactly as the uninterrupted run would have; a completed
+ * run is left as it is; without a checkpoint the run starts from the beginning.
  * Returns DS_OK if the requested path completed, DS_STEP_TOO_SMALL / DS_NOT_CONVERGED (> 0) if
  * the solver gave up (converged steps are kept in the output), or a negative error. */
-int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir);
+int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart);
 
 /* The model of a loaded scene (borrowed). */
 struct ds_model *ds_case_model(ds_case *c);
 /* The solver options of a loaded scene ([solver] keys, dof scale from the mesh; borrowed), for
- * programs that drive ds_solve_load_path themselves (bench/). */
+ * programs that drive ds_solve_path themselves (bench/). */
 const struct ds_solver_opts *ds_case_solver_opts(const ds_case *c);
 /* The mesh of a loaded scene (borrowed). */
 const struct ds_mesh *ds_case_mesh(const ds_case *c);

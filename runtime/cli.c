@@ -25,9 +25,11 @@ static void usage(FILE *f)
         "  deshell reference sector [options]   plane-strain dielectric sector (FORMULATION 8)\n"
         "  deshell reference plate  [options]   pull-in of a free flat plate (FORMULATION 8)\n"
         "  deshell kernels                      list the generated kernels\n"
-        "  deshell run CASE.ini [--set section.key=value]... [--out DIR] [-v|-q]\n"
+        "  deshell run CASE.ini [--set section.key=value]... [--out DIR] [--restart DIR] [-v|-q]\n"
         "                                       follow the load path of a scene; writes DIR/history.csv,\n"
         "                                       DIR/solution.h5 and DIR/solution.xdmf (default DIR: out)\n"
+        "                                       and the checkpoint DIR/restart.bin; --restart DIR continues\n"
+        "                                       the killed (or given-up) run in DIR with the same case\n"
         "  deshell --help | help [reference | run]\n"
         "options:\n"
         "  --set section.key=value   set a case key (repeatable; overrides --case files)\n"
@@ -193,10 +195,10 @@ static int cmd_kernels(void)
   return DS_OK;
 }
 
-/* deshell run CASE.ini [--set k=v]... [--out DIR] [-v|-q] */
+/* deshell run CASE.ini [--set k=v]... [--out DIR] [--restart DIR] [-v|-q] */
 static int cmd_run(int argc, char **argv)
 {
-  const char *casefile = NULL, *outdir = "out";
+  const char *casefile = NULL, *outdir = NULL, *restart = NULL;
   const char **sets = malloc(sizeof(char *) * (size_t)argc);
   int nset = 0, verb = DS_LOG_INFO;
   if (!sets) {
@@ -205,7 +207,7 @@ static int cmd_run(int argc, char **argv)
   }
   for (int i = 2; i < argc; i++) {
     const char *a = argv[i];
-    if ((strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0) && i + 1 >= argc) {
+    if ((strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--restart") == 0) && i + 1 >= argc) {
       fprintf(stderr, "deshell: error: %s needs an argument\n", a);
       free(sets);
       return EXIT_INPUT;
@@ -218,17 +220,34 @@ static int cmd_run(int argc, char **argv)
       outdir = argv[++i];
     else if (strncmp(a, "--out=", 6) == 0)
       outdir = a + 6;
+    else if (strcmp(a, "--restart") == 0)
+      restart = argv[++i];
+    else if (strncmp(a, "--restart=", 10) == 0)
+      restart = a + 10;
     else if (strcmp(a, "-v") == 0 || strcmp(a, "--verbose") == 0)
       verb++;
     else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0)
       verb = DS_LOG_QUIET;
     else if (a[0] == '-' || casefile) {
-      fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--set k=v]... [--out DIR])\n", a);
+      fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--set k=v]... [--out DIR] [--restart DIR])\n", a);
       free(sets);
       return EXIT_INPUT;
     } else
       casefile = a;
   }
+  if (restart && outdir && strcmp(restart, outdir) != 0) {
+    fprintf(stderr, "deshell: error: --restart %s continues the run in that directory; --out %s names another one\n",
+            restart, outdir);
+    free(sets);
+    return EXIT_INPUT;
+  }
+  if (restart && !restart[0]) {
+    fputs("deshell: error: --restart needs the output directory of the run to continue\n", stderr);
+    free(sets);
+    return EXIT_INPUT;
+  }
+  if (!outdir)
+    outdir = restart ? restart : "out";
   if (!casefile) {
     fputs("deshell: error: deshell run needs a case file (deshell run CASE.ini [--set k=v]... [--out DIR])\n", stderr);
     free(sets);
@@ -244,7 +263,7 @@ static int cmd_run(int argc, char **argv)
   ds_case *c = NULL;
   int st = ds_case_load(ctx, casefile, nset, sets, &c);
   if (st == DS_OK)
-    st = ds_case_run(ctx, c, outdir);
+    st = ds_case_run(ctx, c, outdir, restart != NULL);
   int code = EXIT_OK;
   if (st != DS_OK) {
     /* the log runs at INFO by default here: show the call trace only with -v */

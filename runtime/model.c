@@ -786,6 +786,21 @@ int ds_model_commit(ds_model *m)
   return DS_OK;
 }
 
+int ds_model_set_state(ds_model *m, const double *x, const double *Y, double lambda)
+{
+  const size_t nx = (size_t)m->ndof, ny = (size_t)m->nelem * m->nY;
+  DS_CHECK(m->ctx, isfinite(lambda), DS_ERR_INPUT, "state: load factor is not finite");
+  for (size_t i = 0; i < nx; i++)
+    DS_CHECK(m->ctx, isfinite(x[i]), DS_ERR_INPUT, "state: dof %zu is not finite", i);
+  for (size_t i = 0; i < ny; i++)
+    DS_CHECK(m->ctx, isfinite(Y[i]), DS_ERR_INPUT, "state: local %zu of element %zu is not finite", i % m->nY,
+             i / m->nY);
+  memcpy(m->x, x, sizeof(double) * nx);
+  memcpy(m->Y, Y, sizeof(double) * ny);
+  m->lambda = lambda;
+  return ds_model_commit(m);
+}
+
 void ds_model_restore(ds_model *m)
 {
   memcpy(m->nbar, m->nbar0, sizeof(double) * m->nedge * m->ng * 3);

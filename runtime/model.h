@@ -122,6 +122,10 @@ void ds_model_free_kinds(const ds_model *m, int *isrot);
 /* A vector on the free dofs as displacements per node: u[nnode][3] (constrained components 0). */
 void ds_model_free_to_nodes(const ds_model *m, const double *vfree, double *u);
 
+/* Set the current state (global dofs x [ndof], element locals Y [nelem][nY], load factor) and commit
+ * it, as ds_model_commit after a converged step would have (restart). Returns DS_OK, DS_ERR_INPUT
+ * for non-finite values, or DS_DOMAIN (degenerate normals). */
+int ds_model_set_state(ds_model *m, const double *x, const double *Y, double lambda);
 /* Return to the last committed state. */
 void ds_model_restore(ds_model *m);
 

@@ -32,6 +32,8 @@
 #define H5_NAME "solution.h5"
 #define XDMF_NAME "solution.xdmf"
 #define XDMF_TMP_NAME "solution.xdmf.tmp"
+#define RESTART_NAME "restart.bin"
+#define RESTART_TMP_NAME "restart.bin.tmp"
 #define NAME_MAX_LEN 63   /* longest field or column name */
 #define GEOMETRY_FIELD "geometry"
 
@@ -746,29 +748,37 @@ static int grid_append(ds_output *o, int step, double lambda, int nfields, const
 }
 
 /* Write solution.xdmf atomically from o->grids: tmp file, fsync, rename, fsync of the directory. */
-static int xdmf_write(ds_output *o)
+/* Write the concatenation of nparts buffers to path atomically: tmp (created), fsync, rename over path,
+ * fsync of dir. On failure tmp is removed and path is unchanged. */
+static int write_atomic(ds_ctx *ctx, const char *dir, const char *tmp, const char *path, int nparts,
+                        const void *const *buf, const size_t *len)
 {
-  ds_ctx *ctx = o->ctx;
-  int fd = open(o->xdmf_tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0)
-    return DS_ERROR(ctx, DS_ERR_IO, "%s: cannot create: %s", o->xdmf_tmp, strerror(errno));
-  int rc = write_all(ctx, fd, o->xdmf_tmp, xdmf_head, sizeof xdmf_head - 1);
-  if (rc == DS_OK && o->grids.len)
-    rc = write_all(ctx, fd, o->xdmf_tmp, o->grids.s, o->grids.len);
-  if (rc == DS_OK)
-    rc = write_all(ctx, fd, o->xdmf_tmp, xdmf_tail, sizeof xdmf_tail - 1);
+    return DS_ERROR(ctx, DS_ERR_IO, "%s: cannot create: %s", tmp, strerror(errno));
+  int rc = DS_OK;
+  for (int i = 0; rc == DS_OK && i < nparts; i++)
+    if (len[i])
+      rc = write_all(ctx, fd, tmp, buf[i], len[i]);
   if (rc == DS_OK && fsync(fd) != 0)
-    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: fsync failed: %s", o->xdmf_tmp, strerror(errno));
+    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: fsync failed: %s", tmp, strerror(errno));
   if (close(fd) != 0 && rc == DS_OK)
-    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: close failed: %s", o->xdmf_tmp, strerror(errno));
-  if (rc == DS_OK && rename(o->xdmf_tmp, o->xdmf_path) != 0)
-    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: rename to %s failed: %s", o->xdmf_tmp, o->xdmf_path, strerror(errno));
+    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: close failed: %s", tmp, strerror(errno));
+  if (rc == DS_OK && rename(tmp, path) != 0)
+    rc = DS_ERROR(ctx, DS_ERR_IO, "%s: rename to %s failed: %s", tmp, path, strerror(errno));
   if (rc != DS_OK) {
-    unlink(o->xdmf_tmp);
+    unlink(tmp);
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   }
-  DS_CALL(ctx, fsync_dir(ctx, o->dir));
+  DS_CALL(ctx, fsync_dir(ctx, dir));
   return DS_OK;
+}
+
+static int xdmf_write(ds_output *o)
+{
+  const void *bufs[3] = {xdmf_head, o->grids.s, xdmf_tail};
+  const size_t lens[3] = {sizeof xdmf_head - 1, o->grids.len, sizeof xdmf_tail - 1};
+  return write_atomic(o->ctx, o->dir, o->xdmf_tmp, o->xdmf_path, 3, bufs, lens);
 }
 
 /* ---- history -------------------------------------------------------------------------------- */
@@ -897,6 +907,16 @@ int ds_output_create(ds_ctx *ctx, const char *dir, const ds_output_mesh *mesh, c
 
   made_xdmf = 1;
   DS_CALL_GOTO(ctx, rc, done, xdmf_write(o));
+  /* a checkpoint of an earlier run in this directory belongs to files that are gone now */
+  {
+    char *ck = path_join(ctx, dir, RESTART_NAME);
+    DS_CHECK_ALLOC_GOTO(ctx, rc, done, ck);
+    if (unlink(ck) != 0 && errno != ENOENT)
+      rc = DS_ERROR(ctx, DS_ERR_IO, "%s: cannot remove the old checkpoint: %s", ck, strerror(errno));
+    ds_free(ctx, ck);
+    if (rc)
+      goto done;
+  }
 
 done:
   ds_free(ctx, header);
@@ -1013,6 +1033,45 @@ int ds_output_close(ds_output **out)
 }
 
 /* ---- restart -------------------------------------------------------------------------------- */
+
+int ds_output_checkpoint(ds_output *o, const void *data, size_t n)
+{
+  if (!o)
+    return DS_ERR_INPUT;
+  ds_ctx *ctx = o->ctx;
+  DS_CHECK(ctx, data || n == 0, DS_ERR_INPUT, "ds_output_checkpoint: no data");
+  char *path = path_join(ctx, o->dir, RESTART_NAME), *tmp = path_join(ctx, o->dir, RESTART_TMP_NAME);
+  int rc = path && tmp ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  if (rc == DS_OK)
+    rc = write_atomic(ctx, o->dir, tmp, path, 1, &data, &n);
+  ds_free(ctx, path);
+  ds_free(ctx, tmp);
+  return rc;
+}
+
+int ds_output_read_checkpoint(ds_ctx *ctx, const char *dir, void **data, size_t *n)
+{
+  *data = NULL;
+  *n = 0;
+  char *path = path_join(ctx, dir, RESTART_NAME);
+  DS_CHECK_ALLOC(ctx, path);
+  int fd = open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) {
+    int e = errno;
+    int rc = e == ENOENT ? DS_OK /* no checkpoint: *data stays NULL */
+                         : DS_ERROR(ctx, DS_ERR_IO, "%s: cannot open: %s", path, strerror(e));
+    ds_free(ctx, path);
+    return rc;
+  }
+  char *buf = NULL;
+  int rc = read_all(ctx, fd, path, &buf, n);
+  close(fd);
+  ds_free(ctx, path);
+  if (rc)
+    return rc;
+  *data = buf;
+  return DS_OK;
+}
 
 /* Numbers of the /stepN groups in the file root (canonical names "step%d" only). */
 typedef struct steplist {

@@ -155,5 +155,17 @@ int ds_output_step(ds_output *out, int step, double lambda, double V, const doub
  * writer is freed in any case. */
 int ds_output_close(ds_output **out);
 
+/* Checkpoint: replace dir/restart.bin with the n bytes of data, atomically (restart.bin.tmp, fsync,
+ * rename, fsync of the directory), so a kill leaves either the old or the new checkpoint whole. The
+ * bytes are the caller's (this module does not interpret them). ds_output_create removes an old
+ * restart.bin (it would belong to files that were just replaced).
+ * Returns DS_OK, DS_ERR_IO (naming the file), DS_ERR_MEMORY. */
+int ds_output_checkpoint(ds_output *out, const void *data, size_t n);
+
+/* Read dir/restart.bin into *data (n bytes plus a terminating NUL; owned by the caller, ds_free).
+ * Returns DS_OK (with *data = NULL when dir has no checkpoint); DS_ERR_IO (naming the file);
+ * DS_ERR_MEMORY. */
+int ds_output_read_checkpoint(ds_ctx *ctx, const char *dir, void **data, size_t *n);
+
 /* Directory of the writer (borrowed, valid until close). */
 const char *ds_output_dir(const ds_output *out);

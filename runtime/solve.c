@@ -34,6 +34,7 @@ void ds_solver_opts_default(ds_solver_opts *o)
   o->locate_tol = 1e-6;
   o->branch = 0;
   o->branch_tau = 0.0;
+  o->max_total_cuts = 200;
 }
 
 /* constraint of a corrector */
@@ -427,6 +428,12 @@ static int accept_step(path *P, ds_step_fn cb, void *user, int *step, ds_step_in
 int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn cb, void *user,
                   ds_solve_stats *st)
 {
+  return ds_solve_path_resume(ctx, m, o, cb, NULL, user, NULL, st);
+}
+
+int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn cb, ds_checkpoint_fn ck,
+                         void *user, const ds_path_state *resume, ds_solve_stats *st)
+{
   memset(st, 0, sizeof *st);
   st->lambda_critical = NAN;
   const double t_start = now();
@@ -458,10 +465,36 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
   const int con_arc = o->method == DS_PATH_RIKS ? CON_PLANE : CON_SPHERE;
   const double dnom = o->lambda_end / o->nsteps;
   double dl = dnom, ds = 0, ds1 = 0;
-  int target = 1, cuts = 0, step = 0, neg_prev = -1, switched = 0;
+  int target = 1, cuts = 0, step = 0, neg_prev = -1, switched = 0, ck_step = 0;
+  if (resume) {
+    if (resume->method != o->method || resume->nfree != n || !resume->tx || resume->step < 1) {
+      rc = ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                    "resume state (method %d, %d free dofs, step %d) does not fit this path (method %d, %d free dofs)",
+                    resume->method, resume->nfree, resume->step, o->method, n);
+      goto done;
+    }
+    step = ck_step = resume->step;
+    target = resume->target;
+    neg_prev = resume->neg_prev;
+    switched = resume->switched;
+    st->ncritical = resume->ncritical;
+    st->cuts = resume->cuts;
+    dl = resume->dl;
+    ds = resume->ds;
+    ds1 = resume->ds1;
+    P.psi = resume->psi;
+    P.tl = resume->tl;
+    memcpy(P.tx, resume->tx, sizeof(double) * (size_t)n);
+  }
   while (1) {
     const double lam_c = ds_model_lambda(m);
     double t0 = now();
+    if (ck && step > ck_step) {
+      ds_path_state ps = {o->method, n, step, target, neg_prev, switched, st->ncritical, st->cuts, 0, dl, ds, ds1, P.psi, P.tl, P.tx};
+      if ((rc = ck(user, m, &ps)))
+        break;
+      ck_step = step;
+    }
     /* this step: kind and length */
     int con = CON_LOAD, at_target = 1, final = 0;
     double len;
@@ -507,6 +540,12 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
         rc = ds_error(ctx, DS_STEP_TOO_SMALL, __FILE__, __LINE__, __func__,
                       "step cut %d times in a row at lambda = %.6g: giving up (last failure, %s %.3g: %s)",
                       o->max_cuts, lam_c, con == CON_LOAD ? "dlambda" : "ds", len, why);
+        break;
+      }
+      if (o->max_total_cuts > 0 && st->cuts > o->max_total_cuts) {
+        rc = ds_error(ctx, DS_STEP_TOO_SMALL, __FILE__, __LINE__, __func__,
+                      "%d step cuts in this run (solver.max_total_cuts) at lambda = %.6g: giving up (last failure, "
+                      "%s %.3g: %s)", o->max_total_cuts, lam_c, con == CON_LOAD ? "dlambda" : "ds", len, why);
         break;
       }
       if (arc && step > 0)
@@ -610,6 +649,11 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
                     o->lambda_end, o->max_steps, ds_model_lambda(m));
       break;
     }
+  }
+  if (rc == DS_OK && ck) {
+    /* the completed path: a restart of it has nothing left to do */
+    ds_path_state ps = {o->method, n, step, target, neg_prev, switched, st->ncritical, st->cuts, 1, dl, ds, ds1, P.psi, P.tl, P.tx};
+    rc = ck(user, m, &ps);
   }
 done:
   st->lambda_reached = ds_model_lambda(m);

@@ -10,7 +10,8 @@
  * Load control (DS_PATH_LOAD): lambda runs from 0 to lambda_end through nsteps target levels
  * lambda_i = i lambda_end / nsteps; each level is reached by one or more sub-steps: a failed
  * sub-step (Newton not converged, a point outside the model's domain, a singular block, NaN) is
- * undone and retried with half the increment, at most max_cuts times in a row; after a sub-step
+ * undone and retried with half the increment, at most max_cuts times in a row (and max_total_cuts
+ * times in the whole run, so a path that creeps towards a limit point ends); after a sub-step
  * that converged in few iterations the increment grows again (never past the next target).
  *
  * Arc-length (DS_PATH_CRISFIELD, DS_PATH_RIKS): the first step is a load-control step to
@@ -89,6 +90,7 @@ typedef struct ds_solver_opts {
   double locate_tol;   /* relative load tolerance of the location (default 1e-6) */
   int branch;          /* 0: stay on the path; +1 / -1: switch at the first bifurcation (default 0) */
   double branch_tau;   /* branch perturbation length [m]; <= 0: the current arc length (default 0) */
+  int max_total_cuts;  /* cuts in the whole run before giving up (default 200; 0: no limit) */
 } ds_solver_opts;
 
 void ds_solver_opts_default(ds_solver_opts *o);
@@ -115,6 +117,31 @@ typedef struct ds_step_info {
  * (DS_PATH_DONE: the path is complete). */
 typedef int (*ds_step_fn)(void *user, ds_model *m, const ds_step_info *info);
 
+/* The path's own state between two steps: with the model's committed state (x, locals, lambda) it
+ * is all the path needs to go on exactly as it would have (restart). Filled by the solver for the
+ * checkpoint callback, at the start of every step that follows a converged one and once at the end
+ * (done = 1 when the path completed). */
+typedef struct ds_path_state {
+  int method;          /* enum ds_path_method it was made with */
+  int nfree;           /* length of tx */
+  int step;            /* converged steps so far */
+  int target;          /* load control: the load level the path is heading for */
+  int neg_prev;        /* inertia of the last step (-1: not computed) */
+  int switched;        /* 1 once the branch has been switched */
+  int ncritical;       /* located critical points so far */
+  int cuts;            /* step cuts so far (counted against max_total_cuts) */
+  int done;            /* 1: the path is complete */
+  double dl;           /* load control (and the first arc-length step): next load increment */
+  double ds, ds1;      /* arc-length: next arc length, first arc length */
+  double psi;          /* load weight of the constraint */
+  double tl;           /* load part of the predictor direction */
+  double *tx;          /* [nfree] predictor direction (borrowed in the callback; owned by the caller
+                          when passed as resume state) */
+} ds_path_state;
+
+/* Called with the path state (see ds_path_state). Return nonzero to stop with that status. */
+typedef int (*ds_checkpoint_fn)(void *user, ds_model *m, const ds_path_state *ps);
+
 typedef struct ds_solve_stats {
   int steps, cuts, newton_total, factorizations, lu_fallbacks;
   int ncritical;              /* located critical points */
@@ -125,8 +152,17 @@ typedef struct ds_solve_stats {
 } ds_solve_stats;
 
 /* Follow the path. Returns DS_OK when lambda_end was reached or the callback returned
- * DS_PATH_DONE; DS_STEP_TOO_SMALL (> 0) if max_cuts successive cuts failed or max_steps were used
+ * DS_PATH_DONE; DS_STEP_TOO_SMALL (> 0) if max_cuts successive cuts failed, max_total_cuts cuts were
+ * used up or max_steps were used
  * (the model is left at the last converged state); a negative error for fatal problems; or the
  * callback's other nonzero value. */
 int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn cb, void *user,
                   ds_solve_stats *st);
+
+/* ds_solve_path with checkpoints and resumption: ck (may be NULL) is called with user and the path
+ * state at the start of every step that follows a converged one and when the path completes; resume
+ * (may be NULL) continues a path from a state that ck gave (the model must hold, committed, the state
+ * it had then: ds_model_set_state). Given the same model, options and state, the continued path is
+ * the uninterrupted one, bit for bit. */
+int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn cb, ds_checkpoint_fn ck,
+                         void *user, const ds_path_state *resume, ds_solve_stats *st);

@@ -5,6 +5,7 @@
 # one grid per group and every DataItem pointing at an existing dataset.
 #   A: the arc at 4x its pull-in voltage under load control, max_cuts = 2 (the step cuts pile up at pull-in)
 #   B: the arc at 60 kV in 3 steps with max_cuts = 0 (the second step jumps past pull-in; no cut allowed)
+#   C: scene A with max_cuts = 10 but max_total_cuts = 3: the whole-run budget ends it
 # TEST_TIMEOUT: 300
 set -u
 BIN=${DESHELL_BIN:-build/deshell}
@@ -28,7 +29,7 @@ check() {
   echo "$name: exit $rc: $msg"
   [[ $rc -eq 3 ]] || fail "$name: exit status $rc, expected 3"
   [[ $(wc -l < "$WORK/$name.stderr") -eq 1 ]] || fail "$name: more than one line on stderr (-q)"
-  grep -Eq '^deshell: error: (load )?step cut [0-9]+ times in a row at lambda = [0-9.e+-]+: giving up \(last failure, (dlambda|ds) [0-9.e+-]+: .+\)$' <<< "$msg" ||
+  grep -Eq '^deshell: error: ((load )?step cut [0-9]+ times in a row|[0-9]+ step cuts in this run \(solver.max_total_cuts\)) at lambda = [0-9.e+-]+: giving up \(last failure, (dlambda|ds) [0-9.e+-]+: .+\)$' <<< "$msg" ||
     fail "$name: unexpected message: $msg"
   [[ -f $out/history.csv && -f $out/solution.h5 && -f $out/solution.xdmf ]] || { fail "$name: output files missing"; return; }
   [[ ! -e $out/solution.xdmf.tmp ]] || fail "$name: solution.xdmf.tmp left behind"
@@ -90,6 +91,9 @@ PYEOF
 
 check A 2 1 -- cases/arc.ini --set load.V=100000 --set solver.steps=4 --set solver.max_cuts=2 --set solver.maxit=12 \
   --set mesh.nx=4 --set mesh.ny=2
+check C 2 1 -- cases/arc.ini --set load.V=100000 --set solver.steps=4 --set solver.max_cuts=10 --set solver.maxit=12 \
+  --set mesh.nx=4 --set mesh.ny=2 --set solver.max_total_cuts=3
+grep -q 'max_total_cuts' "$WORK/C.stderr" || fail "C: the run did not end on its total cut budget"
 check B 1 1 -- cases/arc.ini --set load.V=60000 --set solver.steps=3 --set solver.max_cuts=0 --set mesh.nx=4 --set mesh.ny=2
 echo "$fails failures"
 [[ $fails -eq 0 ]]

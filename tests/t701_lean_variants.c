@@ -94,7 +94,7 @@ static int run(const variant *v, int general, result *r, char *msg, size_t msgsi
   ds_case *c = NULL;
   int rc = ds_case_load(ctx, v->arc ? "cases/arc.ini" : NULL, n, sets, &c);
   if (!rc)
-    rc = ds_case_run(ctx, c, out);
+    rc = ds_case_run(ctx, c, out, 0);
   snprintf(msg, msgsize, "%s", ds_ctx_message(ctx));
   if (!rc) {
     ds_model *m = ds_case_model(c);

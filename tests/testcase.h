@@ -80,7 +80,7 @@ static inline int tc_run(const char *path, int nset, const char *const *sets, co
   ds_case *c = NULL;
   int rc = ds_case_load(ctx, path, nset, sets, &c);
   if (!rc)
-    rc = ds_case_run(ctx, c, outdir);
+    rc = ds_case_run(ctx, c, outdir, 0);
   if (msg)
     snprintf(msg, msgsize, "%s", ds_ctx_message(ctx));
   ds_case_destroy(&c);

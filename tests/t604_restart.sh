@@ -1,0 +1,162 @@
+#!/bin/bash
+# tests/t604_restart.sh: a run killed with SIGKILL leaves readable output of its completed steps, and
+# `deshell run CASE --restart DIR` continues it to the path of the uninterrupted run (every history column
+# but wall_s and every field of every saved step within 1e-12 relative; bit-identical in practice).
+#   P: the plate through its pull-in limit point by arc-length (located critical point, predictor along
+#      the mode after it): killed after 8 steps, restarted, killed again 15 steps later, restarted to the end.
+#   L: the arc under load control in 40 levels: killed after 12 steps, restarted to the end.
+# Then the refusals and the no-op cases:
+#   a changed path key (solver.ds_max) is refused with exit 2 naming the key; a budget key
+#   (solver.threads) may change; a completed run is left untouched (exit 0); a damaged restart.bin is
+#   refused (exit 2); --restart with --out naming another directory, or a directory that does not exist, is
+#   refused (exit 2); a directory without a checkpoint starts from the beginning.
+# TEST_TIMEOUT: 300
+set -u
+BIN=${DESHELL_BIN:-build/deshell}
+PY=${PYTHON:-/usr/bin/python3}
+cd "${DESHELL_SRC:-.}" || exit 1
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/t604.XXXXXX") || exit 1
+trap 'rm -rf "$WORK"' EXIT
+fails=0
+fail() { echo "FAIL $*"; fails=$((fails + 1)); }
+"$PY" -c 'import h5py' 2> /dev/null || { echo "FAIL $PY has no h5py (Debian package python3-h5py)"; exit 1; }
+
+rows() { if [[ -f $1/history.csv ]]; then echo $(($(wc -l < "$1/history.csv") - 1)); else echo 0; fi; }
+
+# the output of a (killed) run is readable: history rows parse, solution.h5 opens, every XDMF DataItem
+# points at an existing dataset, every history row up to the last has its fields if the XDMF lists it
+check_readable() {
+  "$PY" - "$1" << 'EOF'
+import csv, sys, h5py, xml.etree.ElementTree as ET
+d = sys.argv[1]
+rows = list(csv.reader(open(d + "/history.csv")))
+for r in rows[1:]:
+    assert len(r) == len(rows[0]), "row of %d fields, header %d" % (len(r), len(rows[0]))
+    [float(v) for v in r]
+f = h5py.File(d + "/solution.h5", "r")
+root = ET.parse(d + "/solution.xdmf").getroot()
+for it in root.iter("DataItem"):
+    path = it.text.strip().split(":")[1]
+    f[path][...]
+print("readable: %d rows, %d step groups" % (len(rows) - 1, sum(k.startswith("step") for k in f)))
+EOF
+}
+
+# run in the background, SIGKILL it once history.csv has at least N rows; fails if it ended by itself
+kill_after() {
+  local n=$1 out=$2
+  shift 2
+  "$BIN" run "$@" -q --out "$out" &
+  local pid=$! t=0
+  while [[ $(rows "$out") -lt $n ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 60000 ]]; do
+    sleep 0.005
+    t=$((t + 5))
+  done
+  kill -9 $pid 2> /dev/null
+  { wait $pid; } 2> /dev/null
+  local rc=$?
+  [[ $rc -eq 137 ]] || fail "$out: the run was not killed (exit $rc): it ended before $n steps"
+  echo "killed at $(rows "$out") rows"
+}
+
+compare() {
+  "$PY" - "$1" "$2" << 'EOF'
+import csv, sys, h5py, numpy as np
+A, B = sys.argv[1], sys.argv[2]
+a = list(csv.reader(open(A + "/history.csv")))
+b = list(csv.reader(open(B + "/history.csv")))
+bad = 0
+if a[0] != b[0] or len(a) != len(b):
+    print("FAIL history: %d vs %d rows, headers equal: %s" % (len(a), len(b), a[0] == b[0]))
+    sys.exit(1)
+wi = a[0].index("wall_s")
+worst = 0.0
+for ra, rb in zip(a[1:], b[1:]):
+    for i, (x, y) in enumerate(zip(ra, rb)):
+        if i == wi:
+            continue
+        x, y = float(x), float(y)
+        if x != y:
+            worst = max(worst, abs(x - y) / max(abs(x), abs(y)))
+fa, fb = h5py.File(A + "/solution.h5", "r"), h5py.File(B + "/solution.h5", "r")
+ga = sorted(k for k in fa if k.startswith("step"))
+gb = sorted(k for k in fb if k.startswith("step"))
+if ga != gb:
+    print("FAIL step groups differ: %s vs %s" % (ga, gb))
+    sys.exit(1)
+fw = 0.0
+for g in ga:
+    if sorted(fa[g]) != sorted(fb[g]):
+        print("FAIL %s: fields %s vs %s" % (g, sorted(fa[g]), sorted(fb[g])))
+        sys.exit(1)
+    for n in fa[g]:
+        x, y = fa[g][n][...], fb[g][n][...]
+        s = max(np.max(np.abs(x)), 1e-300)
+        fw = max(fw, np.max(np.abs(x - y)) / s)
+print("%d rows, %d step groups: worst relative difference history %.3g, fields %.3g" % (len(a) - 1, len(ga), worst, fw))
+sys.exit(0 if worst <= 1e-12 and fw <= 1e-12 else 1)
+EOF
+}
+
+# ---- P: arc-length through the limit point, killed twice ----
+P=(cases/plate_pullin.ini)
+"$BIN" run "${P[@]}" -q --out "$WORK/P_ref" || fail "P: uninterrupted run failed"
+kill_after 8 "$WORK/P" "${P[@]}"
+check_readable "$WORK/P" || fail "P: output after the first kill not readable"
+[[ -f $WORK/P/restart.bin ]] || fail "P: no restart.bin after the kill"
+"$BIN" run "${P[@]}" -q --restart "$WORK/P" > /dev/null 2>&1 &
+pid=$!
+n0=$(rows "$WORK/P")
+t=0
+while [[ $(rows "$WORK/P") -lt $((n0 + 15)) ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 60000 ]]; do
+  sleep 0.005
+  t=$((t + 5))
+done
+kill -9 $pid 2> /dev/null
+{ wait $pid; } 2> /dev/null
+rc=$?
+[[ $rc -eq 137 ]] || fail "P: the restarted run was not killed (exit $rc)"
+echo "restarted run killed at $(rows "$WORK/P") rows"
+check_readable "$WORK/P" || fail "P: output after the second kill not readable"
+"$BIN" run "${P[@]}" -q --restart "$WORK/P" || fail "P: second restart failed"
+compare "$WORK/P_ref" "$WORK/P" || fail "P: restarted path differs from the uninterrupted one"
+grep -q ',1$' "$WORK/P/history.csv" || fail "P: the located limit point (critical = 1) is missing"
+
+# ---- L: load control ----
+L=(cases/arc.ini --set solver.steps=40)
+"$BIN" run "${L[@]}" -q --out "$WORK/L_ref" || fail "L: uninterrupted run failed"
+kill_after 12 "$WORK/L" "${L[@]}"
+check_readable "$WORK/L" || fail "L: output after the kill not readable"
+"$BIN" run "${L[@]}" -q --restart "$WORK/L" --set solver.threads=1 || fail "L: restart with solver.threads = 1 failed"
+compare "$WORK/L_ref" "$WORK/L" || fail "L: restarted path differs from the uninterrupted one"
+
+# ---- refusals and no-ops ----
+expect2() {
+  local what=$1 pattern=$2
+  shift 2
+  "$BIN" run "$@" -q > /dev/null 2> "$WORK/err"
+  local rc=$?
+  echo "$what: exit $rc: $(head -n 1 "$WORK/err")"
+  [[ $rc -eq 2 ]] || fail "$what: exit $rc, expected 2"
+  grep -q -- "$pattern" "$WORK/err" || fail "$what: message does not mention '$pattern'"
+}
+kill_after 5 "$WORK/X" "${P[@]}"
+expect2 "changed path key" "solver.ds_max" "${P[@]}" --set solver.ds_max=8 --restart "$WORK/X"
+expect2 "--out elsewhere" "names another" "${P[@]}" --restart "$WORK/X" --out "$WORK/Y"
+sum0=$(md5sum "$WORK/P/history.csv" "$WORK/P/solution.h5" "$WORK/P/solution.xdmf")
+"$BIN" run "${P[@]}" -q --restart "$WORK/P" || fail "restart of a completed run: non-zero exit"
+[[ $(md5sum "$WORK/P/history.csv" "$WORK/P/solution.h5" "$WORK/P/solution.xdmf") == "$sum0" ]] ||
+  fail "restart of a completed run changed its files"
+"$PY" -c "
+import sys; p = sys.argv[1]; b = bytearray(open(p, 'rb').read()); b[len(b) // 2] ^= 1; open(p, 'wb').write(b)" "$WORK/X/restart.bin"
+expect2 "damaged checkpoint" "damaged" "${P[@]}" --restart "$WORK/X"
+expect2 "no such directory" "no such directory" "${P[@]}" --restart "$WORK/none"
+mkdir -p "$WORK/E"
+"$BIN" run "${P[@]}" -q --restart "$WORK/E" || fail "restart without a checkpoint: the fresh run failed"
+[[ $(rows "$WORK/E") -eq $(rows "$WORK/P_ref") ]] || fail "restart without a checkpoint: $(rows "$WORK/E") rows"
+
+if [[ $fails -gt 0 ]]; then
+  echo "$fails failure(s)"
+  exit 1
+fi
+echo "all restart checks passed"

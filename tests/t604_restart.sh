@@ -84,15 +84,19 @@ gb = sorted(k for k in fb if k.startswith("step"))
 if ga != gb:
     print("FAIL step groups differ: %s vs %s" % (ga, gb))
     sys.exit(1)
-fw = 0.0
+# each field's differences relative to its largest value over the whole run (a field that is round-off
+# noise in one step, such as the moments of a uniformly stretched plate, is not compared with itself)
+scale, fw = {}, 0.0
 for g in ga:
     if sorted(fa[g]) != sorted(fb[g]):
         print("FAIL %s: fields %s vs %s" % (g, sorted(fa[g]), sorted(fb[g])))
         sys.exit(1)
     for n in fa[g]:
+        scale[n] = max(scale.get(n, 0.0), np.max(np.abs(fa[g][n][...])))
+for g in ga:
+    for n in fa[g]:
         x, y = fa[g][n][...], fb[g][n][...]
-        s = max(np.max(np.abs(x)), 1e-300)
-        fw = max(fw, np.max(np.abs(x - y)) / s)
+        fw = max(fw, np.max(np.abs(x - y)) / max(scale[n], 1e-300))
 print("%d rows, %d step groups: worst relative difference history %.3g, fields %.3g" % (len(a) - 1, len(ga), worst, fw))
 sys.exit(0 if worst <= 1e-12 and fw <= 1e-12 else 1)
 EOF

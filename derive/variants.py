@@ -32,4 +32,8 @@ def variants():
                 out.append(("kl", dict(law=law, field=field, flat=flat, prestretch=0)))
             out.append(("kl", dict(law=law, field=field, flat=1, prestretch=1)))
     out.append(("geom", dict(which="volume")))  # follower pressure (appended: keeps the order above)
+    # 3D solid (derive/solid.py): field = 1 coupled (Grad phi input), 0 prescribed material field
+    for law in SHELL_LAWS:
+        for field in (1, 0):
+            out.append(("solid", dict(law=law, field=field)))
     return out

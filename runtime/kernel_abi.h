@@ -43,7 +43,11 @@ enum dsk_kind {
                           geo = (a.., [b..], Gi.., xi [, Q.., dfp]) */
   DSK_KIND_KOITER = 3, /* compressible Koiter / Saint-Venant midsurface density (already integrated
                           through the thickness): in = (E.., K..), geo = (a11,a12,a22) */
-  DSK_KIND_GEOM = 4    /* pointwise geometric terms of the HHJ element (curvature, edge angle) */
+  DSK_KIND_GEOM = 4,   /* pointwise geometric terms of the HHJ element (curvature, edge angle) */
+  DSK_KIND_SOLID = 5   /* 3D density Omega(F, E, p) of FORMULATION §1 (derive/solid.py), per unit reference
+                          volume: in = (F11,F12,..,F33 (row-major F_iJ) [, G1,G2,G3 = Grad phi], p);
+                          field = 1: coupled (E = -Grad phi an input), geo empty;
+                          field = 0: prescribed material field, geo = (E1, E2, E3) */
 };
 
 /* Descriptor of one generated kernel (one entry of dsk_registry). */
@@ -51,7 +55,7 @@ typedef struct dsk_kernel {
   const char *name;                /* unique name, e.g. "shell_neohooke_field_exact" */
   const char *law;                 /* material law name ("neohooke", ...) or "" */
   int kind;                        /* enum dsk_kind */
-  int field;                       /* 1: electric input E3 present (last entry of in) */
+  int field;                       /* 1: electric input E3 present (last entry of in); solid: 1 coupled */
   int kinematics;                  /* 0: exact (FORMULATION §3), 1: truncated (paper) */
   int prestretch;                  /* 1: geo carries Q^{ab} (F_p G^-1 F_p^T) and dfp = det F_p */
   int flat;                        /* 1: specialised to b = 0 (geo has no b) */

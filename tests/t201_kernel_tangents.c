@@ -2,7 +2,8 @@
  *
  * For each registry entry and a set of states (random admissible ones and extreme ones:
  * in-plane stretch 3 and 1/3, thickness stretch 0.2, t/R from 1e-1 to 1e-4, fields up to the
- * pull-in value), the gradient is compared with central differences of the value and the
+ * pull-in value; for the 3D solid kernels the same stretches as principal stretches of a rotated F),
+ * the gradient is compared with central differences of the value and the
  * Hessian with central differences of the gradient.
  *
  * Errors are measured in scaled variables: every input x_i has a scale s_i (its magnitude or
@@ -184,6 +185,67 @@ static void make_geom_state(const dsk_kernel *k, trng *r, double s1, double s2, 
   }
 }
 
+/* State of a 3D solid kernel (DSK_KIND_SOLID): F = Q diag(s1, s2, lam) (I + D) with Q a rotation
+ * (random axis and angle; fixed for the extreme states) and D a random perturbation of size 0.05
+ * (none for the extreme states), pressure ~ mu, field E (or Grad phi) of normalised size
+ * fnorm = |E| sqrt(eps/mu) in a random direction. Scales: 0.1 min(s1, s2, lam) for F (a fixed
+ * strain scale, like E_ab above), mu for p, sqrt(mu/eps) for the field. */
+static void make_solid_state(const dsk_kernel *k, trng *r, double s1, double s2, double lam, double fnorm,
+                             int randomise, state *st)
+{
+  memset(st, 0, sizeof *st);
+  double ax[3] = {0.3, -0.5, 0.8}, ang = 0.7;
+  if (randomise) {
+    for (int i = 0; i < 3; i++)
+      ax[i] = trng_range(r, -1, 1);
+    ang = trng_range(r, -3, 3);
+  }
+  double l = sqrt(ax[0] * ax[0] + ax[1] * ax[1] + ax[2] * ax[2]);
+  for (int i = 0; i < 3; i++)
+    ax[i] /= l;
+  /* Rodrigues: Q = cos I + sin [ax]x + (1 - cos) ax ax^T */
+  double c = cos(ang), sn = sin(ang), Q[3][3];
+  const double W[3][3] = {{0, -ax[2], ax[1]}, {ax[2], 0, -ax[0]}, {-ax[1], ax[0], 0}};
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      Q[i][j] = (i == j ? c : 0) + sn * W[i][j] + (1 - c) * ax[i] * ax[j];
+  const double d[3] = {s1, s2, lam};
+  double P[3][3];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++)
+      P[i][j] = (i == j ? 1.0 : 0.0) + (randomise ? trng_range(r, -0.05, 0.05) : 0.0);
+  double F[3][3];
+  for (int i = 0; i < 3; i++)
+    for (int j = 0; j < 3; j++) {
+      F[i][j] = 0;
+      for (int m = 0; m < 3; m++)
+        F[i][j] += Q[i][m] * d[m] * P[m][j];
+    }
+  double mu = 1e5, eps = 4e-11, ef[3] = {0.2, -0.4, 1.0};
+  if (randomise)
+    for (int i = 0; i < 3; i++)
+      ef[i] = trng_range(r, -1, 1);
+  double el = sqrt(ef[0] * ef[0] + ef[1] * ef[1] + ef[2] * ef[2]);
+  for (int i = 0; i < 3; i++)
+    ef[i] *= fnorm * sqrt(mu / eps) / el;
+  for (int i = 0; i < k->ngeo; i++)
+    st->geo[i] = ef[k->geo_names[i][1] - '1'];   /* E1, E2, E3 */
+  const double fs = 0.1 * fmin(fmin(s1, s2), lam);
+  for (int i = 0; i < k->nin; i++) {
+    const char *n = k->in_names[i];
+    if (n[0] == 'F') {
+      st->in[i] = F[n[1] - '1'][n[2] - '1'];
+      st->scale[i] = fs;
+    } else if (n[0] == 'G') {
+      st->in[i] = ef[n[1] - '1'];
+      st->scale[i] = sqrt(mu / eps);
+    } else { /* p */
+      st->in[i] = mu * (randomise ? trng_range(r, -2, 2) : 0.7);
+      st->scale[i] = fmax(fabs(st->in[i]), mu);
+    }
+  }
+}
+
 /* returns the worst scaled error of (gradient, Hessian); -1 if the state is outside the domain */
 static int check(const dsk_kernel *k, const double *prm, const state *st, double *eg, double *eh,
                  double *floor_)
@@ -272,6 +334,8 @@ int main(void)
           s1 = s2 = 1.5;
         if (k->kind == DSK_KIND_GEOM)
           make_geom_state(k, &r, s1, s2, cases[c].R, &st);
+        else if (k->kind == DSK_KIND_SOLID)
+          make_solid_state(k, &r, s1, s2, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         else
           make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         double eg, eh, fl;
@@ -305,6 +369,14 @@ int main(void)
     TCHECK(k->fn(prm, 1, geo, in, out) == 1, "det g < 0 not reported");
     double in2[10] = {0, 0, 0, 0, 0, 0, 0, -0.1, 0, 0};
     TCHECK(k->fn(prm, 1, geo, in2, out) == 1, "lam < 0 not reported");
+  }
+  /* a 3D solid state with det F <= 0 must give a positive status */
+  const dsk_kernel *ks = ds_kernel_find("solid_neohooke_coupled");
+  TCHECK(ks != NULL, "solid_neohooke_coupled missing");
+  if (ks) {
+    double prm[2] = {1e5, 4e-11}, out[MAXOUT];
+    double in[13] = {1, 0, 0, 0, 1, 0, 0, 0, -0.5, 0, 0, 0, 0}; /* det F = -0.5 */
+    TCHECK(ks->fn(prm, 1, NULL, in, out) == 1, "solid: det F < 0 not reported");
   }
   printf("kernels: %d, worst scaled tangent error %.3e (tolerance %.0e)\n", nk, worst_all, TOL);
   printf("%d failures\n", t_failures);

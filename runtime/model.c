@@ -796,7 +796,7 @@ void ds_model_restore(ds_model *m)
 
 /* ---- monitors ----------------------------------------------------------------------------- */
 
-static double comp_value(const double X[3], const double u[3], int comp)
+double ds_mesh_comp_value(const double X[3], const double u[3], int comp)
 {
   if (comp < 3)
     return u[comp];
@@ -832,21 +832,22 @@ int ds_model_point_value(ds_model *m, const double p[3], int comp, double *v)
         }
     }
   }
-  *v = comp_value(m->mesh->x[nd], m->x + 3 * nd, comp);
+  *v = ds_mesh_comp_value(m->mesh->x[nd], m->x + 3 * nd, comp);
   return DS_OK;
 }
 
-static int edge_integrals(ds_model *m, const ds_mesh_label *label, int comp, double *mean, double *vmax)
+int ds_mesh_edge_integrals(ds_ctx *ctx, const ds_mesh *mesh, const double *u, const ds_mesh_label *label, int comp,
+                           double *mean, double *vmax)
 {
-  DS_CHECK(m->ctx, label && label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge monitor needs an edge label");
-  const int k = m->k;
+  DS_CHECK(ctx, label && label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge monitor needs an edge label");
+  const int k = mesh->order;
   double sum = 0, len = 0, mx = -INFINITY;
   const double gs[4] = {0.0694318442029737, 0.3300094782075719, 0.6699905217924281, 0.9305681557970263};
   const double gw[4] = {0.1739274225687269, 0.3260725774312731, 0.3260725774312731, 0.1739274225687269};
   for (int it = 0; it < label->n; it++) {
-    const int *en = m->mesh->edge_node + (size_t)label->items[it] * (k + 1);
+    const int *en = mesh->edge_node + (size_t)label->items[it] * (k + 1);
     for (int j = 0; j <= k; j++) {
-      double v = comp_value(m->mesh->x[en[j]], m->x + 3 * en[j], comp);
+      double v = ds_mesh_comp_value(mesh->x[en[j]], u + 3 * en[j], comp);
       mx = fmax(mx, v);
     }
     for (int g = 0; g < 4; g++) {
@@ -868,16 +869,16 @@ static int edge_integrals(ds_model *m, const ds_mesh_label *label, int comp, dou
       double Xs[3] = {0, 0, 0}, us[3] = {0, 0, 0}, dX[3] = {0, 0, 0};
       for (int j = 0; j <= k; j++)
         for (int i = 0; i < 3; i++) {
-          Xs[i] += L[j] * m->mesh->x[en[j]][i];
-          dX[i] += dL[j] * m->mesh->x[en[j]][i];
-          us[i] += L[j] * m->x[3 * en[j] + i];
+          Xs[i] += L[j] * mesh->x[en[j]][i];
+          dX[i] += dL[j] * mesh->x[en[j]][i];
+          us[i] += L[j] * u[3 * en[j] + i];
         }
       double ds = gw[g] * sqrt(dX[0] * dX[0] + dX[1] * dX[1] + dX[2] * dX[2]);
-      sum += ds * comp_value(Xs, us, comp);
+      sum += ds * ds_mesh_comp_value(Xs, us, comp);
       len += ds;
     }
   }
-  DS_CHECK(m->ctx, len > 0, DS_ERR_INPUT, "edge monitor on empty label '%s'", label->name);
+  DS_CHECK(ctx, len > 0, DS_ERR_INPUT, "edge monitor on empty label '%s'", label->name);
   if (mean)
     *mean = sum / len;
   if (vmax)
@@ -887,12 +888,12 @@ static int edge_integrals(ds_model *m, const ds_mesh_label *label, int comp, dou
 
 int ds_model_edge_mean(ds_model *m, const ds_mesh_label *label, int comp, double *v)
 {
-  return edge_integrals(m, label, comp, v, NULL);
+  return ds_mesh_edge_integrals(m->ctx, m->mesh, m->x, label, comp, v, NULL);
 }
 
 int ds_model_edge_max(ds_model *m, const ds_mesh_label *label, int comp, double *v)
 {
-  return edge_integrals(m, label, comp, NULL, v);
+  return ds_mesh_edge_integrals(m->ctx, m->mesh, m->x, label, comp, NULL, v);
 }
 
 double ds_model_mean_thickness(ds_model *m)

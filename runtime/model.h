@@ -130,5 +130,12 @@ void ds_model_restore(ds_model *m);
 int ds_model_point_value(ds_model *m, const double p[3], int comp, double *v);
 int ds_model_edge_mean(ds_model *m, const ds_mesh_label *label, int comp, double *v);
 int ds_model_edge_max(ds_model *m, const ds_mesh_label *label, int comp, double *v);
+/* The monitor quantity comp (0..4 above) of a displacement u[3] at the reference point X[3]. */
+double ds_mesh_comp_value(const double X[3], const double u[3], int comp);
+/* Mean (length-weighted, 4-point Gauss per edge on the P^k interpolation) and nodal maximum of comp
+ * (0..4) of a nodal displacement field u[3 nnode] of mesh over the edges of label (mean, vmax may be
+ * NULL). Serves the shell model and the 3D solid (its midsurface nodes). Returns DS_OK or DS_ERR_INPUT. */
+int ds_mesh_edge_integrals(ds_ctx *ctx, const ds_mesh *mesh, const double *u, const ds_mesh_label *label, int comp,
+                           double *mean, double *vmax);
 /* Mean thickness stretch (area-weighted mean of lam_0) */
 double ds_model_mean_thickness(ds_model *m);

@@ -15,6 +15,7 @@
 #include "mesh.h"
 #include "model.h"
 #include "output.h"
+#include "solid.h"
 #include "solve.h"
 #include <errno.h>
 #include <math.h>
@@ -64,6 +65,10 @@ static const ds_keyspec KEYS[] = {
     {"model.nxi", DS_KEY_INT, "thickness Gauss points (default K + 3)"},
     {"model.order", DS_KEY_INT, "element order k (1..4, default 2)"},
     {"model.qdeg", DS_KEY_INT, "triangle quadrature degree (default 2k + 2)"},
+    {"model.solid", DS_KEY_CHOICE, "shell (default) | 3d: run the 3D counterpart of the scene instead (the body "
+                                   "X + xi n, |xi| <= t/2, of the k = 2 shell mesh in Taylor-Hood tetrahedra, "
+                                   "runtime/solid.h); supports act on the midsurface line"},
+    {"model.layers", DS_KEY_INT, "3d: element layers through the thickness (default 2)"},
     {"model.general", DS_KEY_STRING, "lean specialisations to switch off, comma-separated (default none): flat "
                                      "(curved kernel with b = 0 on a flat mesh), nofield (field kernel with E3 = 0 "
                                      "when no voltage is applied), efield (the uncoupled field formula on a flat "
@@ -144,6 +149,7 @@ struct ds_case {
   char *path;
   ds_mesh *mesh;
   ds_model *model;
+  ds_solid *solid;     /* model.solid = 3d: the 3D counterpart that ds_case_run solves instead */
   ds_thick_opts topt;
   double prm[8];
   char law[32];
@@ -153,6 +159,7 @@ struct ds_case {
   int nmon;
   monitor mon[MAXMON];
   double Vmax;
+  int layers;          /* model.layers (3d) */
   int every;
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
   double stop_value;
@@ -169,6 +176,7 @@ void ds_case_destroy(ds_case **cp)
     return;
   ds_case *c = *cp;
   ds_model_destroy(&c->model);
+  ds_solid_destroy(&c->solid);
   ds_mesh_destroy(&c->mesh);
   ds_params_destroy(&c->p);
   ds_free(c->ctx, c->path);
@@ -437,6 +445,69 @@ static int mesh_is_flat(const ds_mesh *m)
   }
   return 1;
 }
+
+/* model.solid = 3d: the 3D body of the scene (runtime/solid.h) with the exact normals of the generators
+ * (arc: radial from the z axis; sphere: radial; rectangle: +z), averaged ones for files. Scene parts
+ * without a 3D counterpart here are rejected by key. */
+static int make_solid(ds_case *c, int efield, int koiter, int nvreg, int layers)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  char key[160] = "", fs[MAXSEC][64];
+  if (koiter)
+    snprintf(key, sizeof key, "material.law");
+  else if (c->has_pre)
+    snprintf(key, sizeof key, "material.prestretch");
+  else if (ds_params_has(p, "load.gravity"))
+    snprintf(key, sizeof key, "load.gravity");
+  else if (ds_params_has(p, "load.pressure"))
+    snprintf(key, sizeof key, "load.pressure");
+  else if (nvreg > 0 && sections(p, "voltage", fs, MAXSEC) > 0)
+    snprintf(key, sizeof key, "voltage.%s.V", fs[0]);
+  else if (sections(p, "force", fs, MAXSEC) > 0)
+    snprintf(key, sizeof key, "force.%s.type", fs[0]);
+  else if (ds_params_has(p, "solver.method")) {
+    static const char *const methods[] = {"load", "crisfield", "riks", NULL};
+    int method;
+    DS_CALL(ctx, ds_params_get_choice(ctx, p, "solver.method", "load", DS_PARAM_DEFAULT, methods, &method));
+    if (method != DS_PATH_LOAD)
+      snprintf(key, sizeof key, "solver.method");
+  }
+  if (key[0])
+    return DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT,
+                           "model.solid = 3d: this part of the scene has no 3D counterpart yet (supported: a "
+                           "generated law, load.V on the whole body, bc.*, monitor.*, load control)");
+  static const char *const gens[] = {"rectangle", "arc", "sphere", "file", NULL};
+  int gen;
+  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.generator", "rectangle", DS_PARAM_DEFAULT, gens, &gen));
+  const ds_mesh *m = c->mesh;
+  double(*n)[3] = NULL;
+  if (gen != 3) {
+    n = ds_malloc(ctx, (size_t)m->nnode, sizeof *n);
+    DS_CHECK_ALLOC(ctx, n);
+    for (int a = 0; a < m->nnode; a++) {
+      const double *X = m->x[a];
+      const double l = gen == 1 ? hypot(X[0], X[1]) : sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
+      n[a][0] = gen == 0 ? 0.0 : X[0] / l;
+      n[a][1] = gen == 0 ? 0.0 : X[1] / l;
+      n[a][2] = gen == 0 ? 1.0 : gen == 1 ? 0.0 : X[2] / l;
+    }
+  }
+  ds_solid_opts so = {c->law, c->prm, 0.0, efield, c->t, layers, 0, (const double(*)[3])n, 0};
+  if (efield != DS_EFIELD_NONE)
+    so.eps = c->prm[c->topt.nprm - 1];
+  int nthreads;
+  DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
+  so.nthreads = nthreads;
+  int rc = ds_solid_create(ctx, m, &so, &c->solid);
+  ds_free(ctx, n);
+  if (rc)
+    return reraise(c, m->order != 2 ? "model.order" : efield == DS_EFIELD_UNCOUPLED_LINEAR ? "model.efield" : "model.solid", rc);
+  c->layers = layers;
+  return DS_OK;
+}
+
+static int layers_of(const ds_case *c) { return c->layers; }
 
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
 {
@@ -734,6 +805,19 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
          ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,
          membrane ? "plain" : "Regge", edgem ? "plain" : "weighted");
+  /* ---- the 3D counterpart (model.solid = 3d) ---- */
+  {
+    static const char *const solids[] = {"shell", "3d", NULL};
+    int solid, layers;
+    CALL(ds_params_get_choice(ctx, p, "model.solid", "shell", DS_PARAM_DEFAULT, solids, &solid));
+    CALL(ds_params_get_int(ctx, p, "model.layers", 2, 1, 1000, DS_PARAM_DEFAULT, &layers));
+    if (!solid && ds_params_has(p, "model.layers")) {
+      rc = DS_PARAMS_ERROR(ctx, p, "model.layers", DS_ERR_INPUT, "needs model.solid = 3d");
+      goto fail;
+    }
+    if (solid)
+      CALL(make_solid(c, efield, koiter, nvreg, layers));
+  }
   /* ---- boundary conditions ---- */
   char secs[MAXSEC][64];
   ds_bc bcs[MAXSEC];
@@ -786,8 +870,15 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     bcs[b] = bc;
   }
   CALL(check_bc_conflicts(c, bcs, secs, nb));
-  for (int b = 0; b < nb; b++)
+  for (int b = 0; b < nb; b++) {
     CALL(ds_model_add_bc(c->model, &bcs[b]));
+    if (c->solid && (rc = ds_solid_add_bc(c->solid, &bcs[b]))) {
+      char key[160];
+      snprintf(key, sizeof key, "bc.%s.type", secs[b]);
+      rc = reraise(c, key, rc);
+      goto fail;
+    }
+  }
   /* ---- loads ---- */
   nb = sections(p, "force", secs, MAXSEC);
   for (int b = 0; b < nb; b++) {
@@ -823,6 +914,8 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(ds_model_add_load(c->model, &ld));
   }
   CALL(ds_model_set_voltage(c->model, NULL, c->Vmax));
+  if (c->solid)
+    ds_solid_set_voltage(c->solid, c->Vmax);
   {
     double pr = 0.0;
     CALL(ds_params_get_double(ctx, p, "load.pressure", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &pr));
@@ -951,6 +1044,12 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   }
   if (rc)
     goto fail;
+  if (c->solid) {
+    CALL(ds_solid_setup(c->solid));
+    ds_log(ctx, DS_LOG_INFO, "3D counterpart: %d tetrahedra (%d layers), %d nodes, %d dofs (%d free)",
+           ds_solid_nelem(c->solid), layers_of(c), ds_solid_nnode(c->solid), ds_solid_ndof(c->solid),
+           ds_solid_nfree(c->solid));
+  }
 #undef CALL
   *out = c;
   return DS_OK;
@@ -987,7 +1086,13 @@ static int eval_monitors(ds_case *c, double *v)
 {
   for (int i = 0; i < c->nmon; i++) {
     monitor *mn = &c->mon[i];
-    if (mn->type == 0)
+    if (c->solid && mn->type == 0)
+      DS_CALL(c->ctx, ds_solid_point_value(c->solid, mn->point, mn->comp, &v[i]));
+    else if (c->solid && mn->type == 1)
+      DS_CALL(c->ctx, ds_solid_edge_mean(c->solid, mn->label, mn->comp, &v[i]));
+    else if (c->solid)
+      DS_CALL(c->ctx, ds_solid_edge_max(c->solid, mn->label, mn->comp, &v[i]));
+    else if (mn->type == 0)
       DS_CALL(c->ctx, ds_model_point_value(c->model, mn->point, mn->comp, &v[i]));
     else if (mn->type == 1)
       DS_CALL(c->ctx, ds_model_edge_mean(c->model, mn->label, mn->comp, &v[i]));
@@ -1176,8 +1281,86 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   return done ? DS_PATH_DONE : DS_OK;
 }
 
+/* ---- run driver of the 3D counterpart (model.solid = 3d) --------------------------------- */
+
+typedef struct solidrun {
+  ds_case *c;
+  ds_output *out;
+  double *mon, *u, *p, *phi;
+  int level;
+} solidrun;
+
+static int on_solid_step(void *user, ds_solid *S, const ds_solid_step *info)
+{
+  solidrun *r = user;
+  ds_case *c = r->c;
+  DS_CALL(c->ctx, eval_monitors(c, r->mon));
+  if (info->at_target)
+    r->level++;
+  const int last = info->at_target && r->level == c->sopt.nsteps;
+  const int save = (info->at_target && c->every > 0 && r->level % c->every == 0) || last || !info->at_target;
+  const double extra[2] = {NAN, 0.0}; /* the 3D path computes no inertia */
+  if (!save)
+    return ds_output_step(r->out, info->step, info->lambda, info->lambda * c->Vmax, r->mon, info->newton_its,
+                          info->wall, extra, 0, NULL);
+  ds_solid_nodal_fields(S, r->u, r->p, r->phi);
+  ds_output_field f[3] = {{"displacement", DS_OUTPUT_NODE, 3, r->u},
+                          {"pressure", DS_OUTPUT_NODE, 1, r->p},
+                          {"potential", DS_OUTPUT_NODE, 1, r->phi}};
+  return ds_output_step(r->out, info->step, info->lambda, info->lambda * c->Vmax, r->mon, info->newton_its,
+                        info->wall, extra, c->topt.efield == DS_EFIELD_COUPLED ? 3 : 2, f);
+}
+
+static int solid_run(ds_ctx *ctx, ds_case *c, const char *outdir)
+{
+  ds_solid *S = c->solid;
+  solidrun r;
+  memset(&r, 0, sizeof r);
+  r.c = c;
+  const int nn = ds_solid_nnode(S);
+  ds_output_mesh om = {nn, ds_solid_x(S), ds_solid_nelem(S), 10, ds_solid_conn(S)};
+  const char *names[MAXMON];
+  for (int i = 0; i < c->nmon; i++)
+    names[i] = c->mon[i].name;
+  r.mon = ds_calloc(ctx, (size_t)(c->nmon + 1), sizeof(double));
+  r.u = ds_calloc(ctx, (size_t)nn * 3, sizeof(double));
+  r.p = ds_calloc(ctx, (size_t)nn, sizeof(double));
+  r.phi = ds_calloc(ctx, (size_t)nn, sizeof(double));
+  int rc = DS_OK;
+  DS_CHECK_ALLOC_GOTO(ctx, rc, done, r.mon && r.u && r.p && r.phi ? r.u : NULL);
+  static const char *const extra_names[2] = {"neg_eig", "critical"};
+  rc = ds_output_create(ctx, outdir, &om, names, c->nmon, extra_names, 2, &r.out);
+  if (rc == DS_ERR_IO)
+    rc = DS_ERR_INPUT;
+  if (rc)
+    goto done;
+  ds_log(ctx, DS_LOG_WARN, "3D counterpart of %s: %d tetrahedra (P2/P1%s, %d layers), %d nodes, %d dofs (%d free)",
+         c->mesh->source, ds_solid_nelem(S), c->topt.efield == DS_EFIELD_COUPLED ? "/P2 potential" : "", c->layers, nn,
+         ds_solid_ndof(S), ds_solid_nfree(S));
+  ds_solid_solver so = {c->sopt.nsteps, c->sopt.lambda_end, c->sopt.maxit, c->sopt.max_cuts, c->sopt.xtol,
+                        c->sopt.xscale, c->sopt.verbose};
+  ds_solid_stats st;
+  rc = ds_solid_solve_path(S, &so, on_solid_step, &r, &st);
+  ds_log(ctx, DS_LOG_WARN,
+         "summary (3d): %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations (UMFPACK LU), "
+         "assembly %.3f s, factor %.3f s, solve %.3f s, total %.3f s",
+         rc == 0 ? "completed" : "stopped", ds_solid_lambda(S), st.steps, st.cuts, st.newton_total, st.wall_assemble,
+         st.wall_factor, st.wall_solve, st.wall_total);
+done:;
+  int crc = ds_output_close(&r.out);
+  if (!rc)
+    rc = crc;
+  ds_free(ctx, r.mon);
+  ds_free(ctx, r.u);
+  ds_free(ctx, r.p);
+  ds_free(ctx, r.phi);
+  return rc;
+}
+
 int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
 {
+  if (c->solid)
+    return solid_run(ctx, c, outdir);
   runstate s;
   memset(&s, 0, sizeof s);
   s.c = c;

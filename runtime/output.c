@@ -136,8 +136,9 @@ static int check_mesh(ds_ctx *ctx, const ds_output_mesh *m)
   DS_CHECK(ctx, m, DS_ERR_INPUT, "output mesh: NULL");
   DS_CHECK(ctx, m->nnode >= 1 && m->nelem >= 1, DS_ERR_INPUT,
            "output mesh: nnode = %d, nelem = %d: both must be >= 1", m->nnode, m->nelem);
-  DS_CHECK(ctx, m->npe == 3 || m->npe == 6, DS_ERR_INPUT,
-           "output mesh: npe = %d: must be 3 (Triangle) or 6 (Triangle_6); split higher-order elements first",
+  DS_CHECK(ctx, m->npe == 3 || m->npe == 6 || m->npe == 10, DS_ERR_INPUT,
+           "output mesh: npe = %d: must be 3 (Triangle), 6 (Triangle_6) or 10 (Tetrahedron_10); split "
+           "higher-order elements first",
            m->npe);
   DS_CHECK(ctx, m->x && m->conn, DS_ERR_INPUT, "output mesh: coordinates or connectivity NULL");
   DS_CHECK(ctx, (size_t)m->nnode <= SIZE_MAX / 3 / sizeof(double) && (size_t)m->nelem <= SIZE_MAX / 6 / sizeof(int),
@@ -712,7 +713,7 @@ static int grid_append(ds_output *o, int step, double lambda, int nfields, const
                          H5_NAME ":/mesh/topology</DataItem>\n"
                          "    </Topology>\n"
                          "    <Geometry GeometryType=\"XYZ\">\n",
-                         step, lambda, o->npe == 6 ? "Triangle_6" : "Triangle", o->nelem, o->nelem, o->npe));
+                         step, lambda, o->npe == 10 ? "Tetrahedron_10" : o->npe == 6 ? "Triangle_6" : "Triangle", o->nelem, o->nelem, o->npe));
   if (geo)
     DS_CALL(ctx, sb_printf(ctx, b,
                            "     <DataItem Dimensions=\"%d 3\" NumberType=\"Float\" Precision=\"8\" Format=\"HDF\">"

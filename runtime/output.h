@@ -73,7 +73,8 @@ typedef struct ds_output_mesh {
   const double *x;      /* [nnode][3] row-major node coordinates (reference configuration; SI: m), finite */
   int nelem;            /* number of elements, >= 1 */
   int npe;              /* nodes per element: 3 (XDMF Triangle) or 6 (Triangle_6, order: corners, then
-                           mid-edge 01, 12, 20) */
+                           mid-edge 01, 12, 20), or 10 (Tetrahedron_10, VTK_QUADRATIC_TETRA order: vertices,
+                           then mid-edge 01, 12, 02, 03, 13, 23; the 3D solid, runtime/solid.h) */
   const int *conn;      /* [nelem][npe] row-major 0-based node indices, each in [0, nnode) */
 } ds_output_mesh;
 

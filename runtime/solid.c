@@ -8,6 +8,9 @@
 #include <math.h>
 #include <string.h>
 #include <time.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 #define NV 10            /* P2 tetrahedron nodes */
 #define MAXQ 216         /* up to 6 points per direction */
@@ -674,8 +677,8 @@ static int elem_eval(const ds_solid *s, int e, const double *xe, double lam, dou
             h += H[i][idx[dd][m]] * cf[dd][m];
           HB[i][dd] = h;
         }
-      for (int d1 = 0; d1 < nde; d1++)
-        for (int d2 = 0; d2 < nde; d2++) {
+      for (int d1 = 0; d1 < nde; d1++)   /* upper triangle; mirrored below */
+        for (int d2 = d1; d2 < nde; d2++) {
           double kk = 0;
           for (int m = 0; m < nidx[d1]; m++)
             kk += cf[d1][m] * HB[idx[d1][m]][d2];
@@ -683,6 +686,10 @@ static int elem_eval(const ds_solid *s, int e, const double *xe, double lam, dou
         }
     }
   }
+  if (Ke)
+    for (int d1 = 0; d1 < nde; d1++)
+      for (int d2 = 0; d2 < d1; d2++)
+        Ke[d1 * nde + d2] = Ke[d2 * nde + d1];
   if (energy)
     *energy = W;
   return 0;
@@ -733,7 +740,17 @@ int ds_solid_assemble(ds_solid *s, double *r, int wantK)
   if (wantK) {
     ds_sparse_zero(s->A);
     asm_user u = {s};
-    rc = ds_sparse_assemble(s->A, asm_cb, &u, s->o.nthreads);
+    /* threads: as asked, else the OpenMP default but no more than 1 + one per 64 elements (the
+     * shell model's rule: below that the per-colour barrier costs more than the shared work) */
+    int nt = 1;
+#ifdef _OPENMP
+    nt = omp_get_max_threads();
+#endif
+    if (nt > 1 + s->nelem / 64)
+      nt = 1 + s->nelem / 64;
+    if (s->o.nthreads > 0)
+      nt = s->o.nthreads;
+    rc = ds_sparse_assemble(s->A, asm_cb, &u, nt);
     if (rc == DS_DOMAIN) {
       ds_ctx_clear(ctx);
       return DS_ERROR(ctx, DS_DOMAIN, "solid: a tetrahedron left the model's domain (J <= 0 or the law's limit)");

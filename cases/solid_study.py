@@ -13,15 +13,18 @@ Writes into --out:
                          is not exposed on the CLI: the exact values are computed here from the same
                          closed form, see sphere_exact)
   arc_3d.csv             cases/arc.ini (the paper's supports, free curved edges) at V_max for the three
-                         field variants: the 3D counterpart on two meshes next to the shell (K = 2; the
-                         constant field with K = 1 as in the paper), with DOFs and wall time
---quick drops the finest meshes. Run times (2 shared cores): about 3 min, --quick 1 min.
+                         field variants: the 3D counterpart on refined meshes next to the shell (K = 2; the
+                         constant field with K = 1), with DOFs and wall time
+  arc_paths.csv/png      ux_edge, uy_apex over V on cases/arc.ini: shell and 3D (finest 3D mesh), the
+                         in-code 3D rows of the paper's Fig. 7 comparison
+--quick drops the finest meshes. Run time on 2 shared cores: about 15 min (--quick: 3 min).
 """
 import argparse
 import csv
 import math
 import os
 import re
+import shutil
 import subprocess
 import tempfile
 
@@ -52,6 +55,7 @@ def run(binary, case, sets, tmp, verbose=False):
     m = re.search(r"total ([0-9.]+) s", p.stderr)
     wall = float(m.group(1)) if m else float("nan")
     its = int(sum(r["newton_its"] for r in rows))
+    run.rows = rows
     return rows[-1], dofs, nloc * nel, its, wall
 
 
@@ -110,12 +114,22 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "deshell"))
     ap.add_argument("--out", default=os.path.join(ROOT, "study", "solid"))
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--only", choices=["sector", "sphere", "arc"], help="run only this part")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     tmp = tempfile.mkdtemp(prefix="solid_study_")
     out = os.path.join(tmp, "run")
 
-    # 1. plane-strain sector
+    if args.only in (None, "sector"):
+        sector_study(args, out)
+    if args.only in (None, "sphere"):
+        sphere_study(args, out)
+    if args.only in (None, "arc"):
+        arc_study(args, out)
+    shutil.rmtree(tmp, ignore_errors=True)
+
+
+def sector_study(args, out):
     levels = [(8, 1), (16, 2)] + ([] if args.quick else [(32, 4)])
     rows = []
     for ef in ("coupled", "uncoupled", "constant"):
@@ -134,7 +148,9 @@ def main():
           ["efield", "nx", "layers", "dofs", "newton_its", "wall_s", "ux_edge", "ux_exact", "err_ux", "rate_ux",
            "uy_apex", "uy_exact", "err_uy", "rate_uy"], rows)
 
-    # 2. thick sphere
+
+
+def sphere_study(args, out):
     ur, lam = sphere_exact()
     rows, prev = [], None
     for n, nl in [(3, 1), (6, 2)] + ([] if args.quick else [(12, 4)]):
@@ -149,22 +165,58 @@ def main():
           ["n", "layers", "dofs", "newton_its", "wall_s", "ur_pole", "ur_base", "ur_exact", "err_ur_pole",
            "rate_ur_pole", "err_ur_base", "rate_ur_base", "lam_pole", "lam_exact", "err_lam", "rate_lam"], rows)
 
-    # 3. the paper's arc (free curved edges): 3D next to the shell
-    rows = []
-    meshes3d = [(8, 4, 2), (16, 8, 2)] + ([] if args.quick else [(32, 8, 4)])
+
+
+def arc_study(args, out):
+    """The paper's arc (free curved edges): 3D next to the shell. The 3D paths use 6 load steps (the
+    shell the case's 18): the values at V_max do not depend on the steps."""
+    rows, paths = [], []
+    meshes3d = [(8, 4, 2)] + ([] if args.quick else [(16, 8, 2)])
     for ef, K in (("coupled", 2), ("uncoupled", 2), ("constant", 1)):
         last, dofs, nloc, its, wall = run(args.bin, ARC, ["model.efield=" + ef, "model.K=%d" % K], out, verbose=True)
         rows.append([ef, "shell K=%d" % K, 8, 4, 0, dofs, nloc, its, wall, last["ux_edge"], last["uy_apex"],
                      last["lam_apex"]])
+        paths += [[ef, "shell K=%d" % K, r["V"], r["ux_edge"], r["uy_apex"]] for r in run.rows]
         for nx, ny, nl in meshes3d:
             last, dofs, _, its, wall = run(args.bin, ARC, ["model.solid=3d", "model.efield=" + ef, "mesh.nx=%d" % nx,
-                                                           "mesh.ny=%d" % ny, "model.layers=%d" % nl], out)
+                                                           "mesh.ny=%d" % ny, "model.layers=%d" % nl,
+                                                           "solver.steps=6"], out)
             rows.append([ef, "3d", nx, ny, nl, dofs, 0, its, wall, last["ux_edge"], last["uy_apex"], last["lam_apex"]])
+            if (nx, ny, nl) == meshes3d[-1]:
+                paths += [[ef, "3d %dx%dx%d" % (nx, ny, nl), r["V"], r["ux_edge"], r["uy_apex"]] for r in run.rows]
         for r in rows[-1 - len(meshes3d):]:
             print("arc", r)
     write(os.path.join(args.out, "arc_3d.csv"),
           ["efield", "model", "nx", "ny", "layers", "dofs", "local_dofs", "newton_its", "wall_s", "ux_edge", "uy_apex",
            "lam_apex"], rows)
+    write(os.path.join(args.out, "arc_paths.csv"), ["efield", "model", "V", "ux_edge", "uy_apex"], paths)
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        print("matplotlib not installed (apt-get install python3-matplotlib): CSV only")
+        return
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = {"coupled": "C0", "uncoupled": "C1", "constant": "C2"}
+    for ef in colors:
+        for model in sorted({p[1] for p in paths if p[0] == ef}):
+            pr = [p for p in paths if p[0] == ef and p[1] == model]
+            ls = "o" if model.startswith("3d") else "-"
+            for i in range(2):
+                ax[i].plot([p[2] / 1e3 for p in pr], [1e3 * p[3 + i] for p in pr], ls, color=colors[ef],
+                           mfc="none", label="%s, %s" % (ef, model))
+    for i, key in enumerate(("ux_edge [mm]", "uy_apex [mm]")):
+        ax[i].set_xlabel("V [kV]")
+        ax[i].set_ylabel(key)
+        ax[i].grid(True, alpha=0.3)
+    ax[1].legend(fontsize=7)
+    fig.suptitle("cases/arc.ini (paper supports, free curved edges): shell (lines) and in-code 3D (markers)",
+                 fontsize=9)
+    fig.tight_layout()
+    fig.savefig(os.path.join(args.out, "arc_paths.png"), dpi=130)
+    plt.close(fig)
+    print("wrote", os.path.join(args.out, "arc_paths.png"))
 
 
 if __name__ == "__main__":

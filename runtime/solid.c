@@ -281,9 +281,51 @@ int ds_solid_create(ds_ctx *ctx, const ds_mesh *sh, const ds_solid_opts *o, ds_s
   s->nphi = coupled ? s->nnode : 0;
   s->ndof = s->ndu + s->nphi + s->npv;
   s->nde = 3 * NV + (coupled ? NV : 0) + 4;
-  /* quadrature: collapsed Gauss, z = (u (1 - v)(1 - w), v (1 - w), w) */
-  {
-    const int m = o->qm ? o->qm : 3;
+  /* quadrature. Default: the symmetric 14-point rule of degree 5 with positive weights (Walkington;
+   * Keast's no. 6), checked here against the exact monomial integrals a! b! c! / (a + b + c + 3)!.
+   * o->qm = m >= 1: collapsed Gauss, z = (u (1 - v)(1 - w), v (1 - w), w), Legendre x Jacobi(1,0) x
+   * Jacobi(2,0), m^3 points exact for degree 2m - 1 (for checks of the quadrature error). */
+  if (o->qm == 0) {
+    static const double a1 = 0.0927352503108912, w1 = 0.01224884051939366;
+    static const double a2 = 0.3108859192633006, w2 = 0.01878132095300264;
+    static const double c3 = 0.4544962958743504, d3 = 0.0455037041256496, w3 = 0.007091003462846911;
+    double pts[14][4];
+    double wts[14];
+    int n = 0;
+    const double aa[2] = {a1, a2}, ww[2] = {w1, w2};
+    for (int g = 0; g < 2; g++)
+      for (int v = 0; v < 4; v++, n++) {
+        for (int i = 0; i < 4; i++)
+          pts[n][i] = i == v ? 1 - 3 * aa[g] : aa[g];
+        wts[n] = ww[g];
+      }
+    for (int kk = 0; kk < 6; kk++, n++) {
+      for (int i = 0; i < 4; i++)
+        pts[n][i] = (i == TET_EDGE[kk][0] || i == TET_EDGE[kk][1]) ? c3 : d3;
+      wts[n] = w3;
+    }
+    s->nq = 14;
+    for (int q = 0; q < 14; q++) {
+      const double z[3] = {pts[q][1], pts[q][2], pts[q][3]};
+      s->qw[q] = wts[q];
+      p2_tet(z, s->N[q], s->dN[q]);
+      for (int i = 0; i < 4; i++)
+        s->L[q][i] = pts[q][i];
+    }
+    static const double fact[9] = {1, 1, 2, 6, 24, 120, 720, 5040, 40320};
+    for (int a = 0; a <= 5; a++)
+      for (int b = 0; a + b <= 5; b++)
+        for (int c = 0; a + b + c <= 5; c++) {
+          double sum = 0;
+          for (int q = 0; q < 14; q++)
+            sum += s->qw[q] * pow(s->L[q][1], a) * pow(s->L[q][2], b) * pow(s->L[q][3], c);
+          const double ex = fact[a] * fact[b] * fact[c] / fact[a + b + c + 3];
+          DS_CHECK_GOTO(ctx, rc, fail, fabs(sum - ex) <= 1e-13 * ex, DS_ERR_INTERNAL,
+                        "solid: 14-point tetrahedron rule not exact for x^%d y^%d z^%d (%.17g vs %.17g)", a, b, c,
+                        sum, ex);
+        }
+  } else {
+    const int m = o->qm;
     double ga[8], wa[8], gb[8], wb[8], gc[8], wc[8];
     DS_CALL_GOTO(ctx, rc, fail, ds_quad_gauss_jacobi(ctx, m, 0, 0, ga, wa));
     DS_CALL_GOTO(ctx, rc, fail, ds_quad_gauss_jacobi(ctx, m, 1, 0, gb, wb));

@@ -47,7 +47,7 @@ typedef struct ds_solid_opts {
                                (UNCOUPLED_LINEAR is a shell linearisation: rejected) */
   double t;                 /* reference thickness [m] */
   int nlayer;               /* element layers through the thickness (>= 1) */
-  int qm;                   /* Gauss points per direction of the tet rule (0: 3, exact for degree 5) */
+  int qm;                   /* 0: 14-point degree-5 rule (default); m = 1..6: collapsed Gauss m^3 points */
   const double (*normal)[3];/* [shell nnode] unit normals at the shell nodes, or NULL (averaged) */
   int nthreads;             /* element loop threads (0: OpenMP default) */
 } ds_solid_opts;

@@ -12,6 +12,7 @@
  *    The tangent must be symmetric to 1e-12 relative.
  * 3. Undeformed state (pressure p0 = 2 Psi_1 + 4 Psi_2), no voltage: residual zero to round-off
  *    (1e-12 of mu * 1 mm^2).
+ * 4. Each allocation of create + setup failed in turn: DS_ERR_MEMORY and nothing leaked.
  */
 #include "mesh.h"
 #include "solid.h"
@@ -156,6 +157,26 @@ int main(void)
       TCHECK(rmax < 1e-12 * 1e5 * 1e-6, "%s %s: undeformed residual %.3e", laws[il].law, efn[iv], rmax);
       ds_solid_destroy(&s);
     }
+  /* 4. every allocation failure in create + setup is reported as DS_ERR_MEMORY and frees what was
+   *    allocated (the live count returns to its value before the call) */
+  {
+    const long live0 = ds_ctx_alloc_live(ctx);
+    int n, ok = 0;
+    for (n = 1; n < 400 && !ok; n++) {
+      ds_solid *s = NULL;
+      ds_ctx_fail_alloc(ctx, n);
+      const int rc = make(ctx, m, "neohooke", nh, DS_EFIELD_UNCOUPLED, 2, 1, 1000.0, &s);
+      ds_ctx_fail_alloc(ctx, 0);
+      ok = rc == 0;
+      TCHECK(rc == 0 || rc == DS_ERR_MEMORY, "allocation failure %d: status %d (%s)", n, rc, ds_ctx_message(ctx));
+      ds_ctx_clear(ctx);
+      ds_solid_destroy(&s);
+      TCHECK(ds_ctx_alloc_live(ctx) == live0, "allocation failure %d: %ld blocks leaked", n,
+             ds_ctx_alloc_live(ctx) - live0);
+    }
+    printf("allocation failures 1..%d in create + setup: reported and freed\n", n - 2);
+    TCHECK(ok, "create + setup never succeeded");
+  }
   ds_mesh_destroy(&m);
   printf("worst element FD error %.3e (tolerance 1e-6)\n", worst);
   ds_ctx_destroy(&ctx);

@@ -44,6 +44,7 @@ struct ds_solid {
   double qw[MAXQ];
   double N[MAXQ][NV], dN[MAXQ][NV][3], L[MAXQ][4];
   double *Eq;            /* [nelem][nq][3] prescribed material field per unit lambda, NULL if none */
+  double *phi0;          /* [nnode] undeformed-body potential for bottom 1, top 0 (coupled, uncoupled) */
   /* constraints and numbering */
   int *fixed;            /* [ndof] */
   double *val;           /* [ndof] prescribed value per unit lambda */
@@ -381,6 +382,7 @@ void ds_solid_destroy(ds_solid **sp)
   ds_free(ctx, s->tet);
   ds_free(ctx, s->node_pv);
   ds_free(ctx, s->Eq);
+  ds_free(ctx, s->phi0);
   ds_free(ctx, s->fixed);
   ds_free(ctx, s->val);
   ds_free(ctx, s->who);
@@ -484,9 +486,10 @@ static void elem_dofs(const ds_solid *s, int e, int *d)
     d[n++] = s->ndu + s->nphi + s->node_pv[tn[v]];
 }
 
-/* Undeformed-body potential phi0 (bottom 1, top 0): -eps Laplace with the electrodes as Dirichlet data,
- * SPD after elimination (CHOLMOD LLᵀ). Fills s->Eq = -V Grad phi0 per unit lambda. */
-static int uncoupled_field(ds_solid *s)
+/* Undeformed-body potential s->phi0 (bottom 1, top 0): Laplace with the electrodes as Dirichlet data,
+ * SPD after elimination (CHOLMOD LLᵀ). Fills s->Eq = -V Grad phi0 per unit lambda if s->Eq exists
+ * (uncoupled field); the coupled field uses phi0 as the predictor of its first step. */
+static int undeformed_potential(ds_solid *s)
 {
   ds_ctx *ctx = s->ctx;
   int rc = DS_OK;
@@ -495,7 +498,7 @@ static int uncoupled_field(ds_solid *s)
   int *ed = ds_malloc(ctx, (size_t)s->nelem * NV, sizeof(int));
   int *nd = ds_malloc(ctx, (size_t)s->nelem, sizeof(int));
   const int **ptr = ds_malloc(ctx, (size_t)s->nelem, sizeof(int *));
-  double *phi = ds_calloc(ctx, (size_t)s->nnode, sizeof(double));
+  double *phi = s->phi0 = ds_calloc(ctx, (size_t)s->nnode, sizeof(double));
   double *b = NULL;
   ds_sparse *A = NULL;
   DS_CHECK_ALLOC_GOTO(ctx, rc, done, fi && ed && nd && ptr && phi ? fi : NULL);
@@ -540,7 +543,7 @@ static int uncoupled_field(ds_solid *s)
       if (fi[i] >= 0)
         phi[i] = b[fi[i]];
   }
-  for (int e = 0; e < s->nelem; e++)
+  for (int e = 0; s->Eq && e < s->nelem; e++)
     for (int q = 0; q < s->nq; q++) {
       double gN[NV][3];
       elem_grad(s, e, q, gN);
@@ -557,7 +560,6 @@ done:
   ds_free(ctx, ed);
   ds_free(ctx, nd);
   ds_free(ctx, ptr);
-  ds_free(ctx, phi);
   ds_free(ctx, b);
   return rc;
 }
@@ -600,7 +602,7 @@ int ds_solid_setup(ds_solid *s)
     s->Eq = ds_calloc(ctx, (size_t)s->nelem * s->nq * 3, sizeof(double));
     DS_CHECK_ALLOC_GOTO(ctx, rc, done, s->Eq);
     if (s->efield == DS_EFIELD_UNCOUPLED)
-      DS_CALL_GOTO(ctx, rc, done, uncoupled_field(s));
+      DS_CALL_GOTO(ctx, rc, done, undeformed_potential(s));
     else
       for (int e = 0; e < s->nelem; e++)
         for (int q = 0; q < s->nq; q++) {
@@ -613,6 +615,8 @@ int ds_solid_setup(ds_solid *s)
             s->Eq[((size_t)e * s->nq + q) * 3 + i] = s->V / s->o.t * n[i] / l;
         }
   }
+  if (s->coupled)
+    DS_CALL_GOTO(ctx, rc, done, undeformed_potential(s));
   s->is_setup = 1;
   /* the undeformed state is stress-free with p = p0 (dPsi/dF = (2 Psi_1 + 4 Psi_2) I at F = I) */
   for (int i = 0; i < s->npv; i++)
@@ -880,8 +884,11 @@ int ds_solid_solve_path(ds_solid *s, const ds_solid_solver *o, ds_solid_step_fn 
   const double t0 = now();
   double *r = ds_malloc(ctx, (size_t)s->nfree, sizeof(double));
   double *dx = ds_malloc(ctx, (size_t)s->nfree, sizeof(double));
+  double *xp = ds_malloc(ctx, (size_t)s->ndof, sizeof(double)); /* the converged state before xs0 */
+  double lam_p = 0;
+  int have_p = 0;
   int rc = DS_OK;
-  DS_CHECK_ALLOC_GOTO(ctx, rc, done, r && dx ? r : NULL);
+  DS_CHECK_ALLOC_GOTO(ctx, rc, done, r && dx && xp ? r : NULL);
   const double dl0 = o->lambda_end / o->nsteps;
   double dl = dl0;
   int level = 0, cuts = 0, step = 0;
@@ -894,6 +901,19 @@ int ds_solid_solve_path(ds_solid *s, const ds_solid_solver *o, ds_solid_step_fn 
     memcpy(s->xs0, s->xs, sizeof(double) * (size_t)s->ndof);
     s->lambda0 = s->lambda;
     ds_solid_set_lambda(s, lt);
+    /* predictor: secant through the last two converged states; on the first step the potential
+     * of the undeformed body (the jump of the electrode data alone would put the whole voltage
+     * across the first element layer in the first iteration) */
+    if (have_p && s->lambda0 > lam_p) {
+      const double f = (lt - s->lambda0) / (s->lambda0 - lam_p);
+      for (int d = 0; d < s->ndof; d++)
+        if (!s->fixed[d])
+          s->xs[d] += f * (s->xs0[d] - xp[d]);
+    } else if (s->coupled && s->phi0) {
+      for (int i = 0; i < s->nnode; i++)
+        if (!s->fixed[s->ndu + i])
+          s->xs[s->ndu + i] = lt * s->V * s->phi0[i];
+    }
     int its = 0;
     rc = newton(s, o, r, dx, &its, &st);
     st.newton_total += its;
@@ -913,6 +933,9 @@ int ds_solid_solve_path(ds_solid *s, const ds_solid_solver *o, ds_solid_step_fn 
     }
     if (rc)
       goto done;
+    memcpy(xp, s->xs0, sizeof(double) * (size_t)s->ndof);
+    lam_p = s->lambda0;
+    have_p = 1;
     cuts = 0;
     step++;
     if (at_target) {
@@ -931,6 +954,7 @@ done:
     *stp = st;
   ds_free(ctx, r);
   ds_free(ctx, dx);
+  ds_free(ctx, xp);
   return rc;
 }
 

@@ -61,6 +61,8 @@ struct ds_model {
   double *theta0;      /* [nelem][3][ng] */
   double *blift;       /* [nelem][3][nd] lifted reference kinks */
   double *Zs, *zs, *zVs; /* [nelem] recovery data */
+  double *yscale;      /* [nY] max over the elements of |Y_j| (ds_model_local_increment) */
+  double local_inc;    /* local Newton increment at the last assembly, relative to yscale */
   ds_sparse *A;
   /* scratch of the serial paths (setup, loads, normals, element checks); the assembly uses tw[] */
   double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *nbe, *dUe, *dYe;
@@ -153,6 +155,7 @@ static int alloc_all(ds_model *m)
   ALLOC(m->Zs, ne * nY * nU, double);
   ALLOC(m->zs, ne * nY, double);
   ALLOC(m->zVs, ne * nY, double);
+  ALLOC(m->yscale, nY, double);
   ALLOC(m->X, 3 * m->nk, double);
   ALLOC(m->Ue, nU, double);
   ALLOC(m->KUU, nU * nU, double);
@@ -173,7 +176,7 @@ void ds_model_destroy(ds_model **mp)
   ds_model *m = *mp;
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
-                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->X,
+                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
@@ -642,6 +645,29 @@ static int element_condensed(ds_model *m, tws *w, int e)
   return DS_OK;
 }
 
+/* The local Newton increment at fixed global dofs, -z = -KYY^-1 rY of every element, relative to the
+ * largest |Y_j| of each local unknown j over the mesh (1 for an unknown that is zero everywhere):
+ * the condensed residual does not see local residuals that are the same in every element (a uniform
+ * state on a mesh whose free dofs are all interior or on symmetry planes sums them to zero). */
+static void local_increment(ds_model *m)
+{
+  const int nY = m->nY;
+  for (int j = 0; j < nY; j++)
+    m->yscale[j] = 0.0;
+  for (int e = 0; e < m->nelem; e++)
+    for (int j = 0; j < nY; j++)
+      m->yscale[j] = fmax(m->yscale[j], fabs(m->Y[(size_t)e * nY + j]));
+  double mx = 0.0;
+  for (int e = 0; e < m->nelem; e++)
+    for (int j = 0; j < nY; j++) {
+      const double sc = m->yscale[j] > 0 ? m->yscale[j] : 1.0;
+      mx = fmax(mx, fabs(m->zs[(size_t)e * nY + j]) / sc);
+    }
+  m->local_inc = mx;
+}
+
+double ds_model_local_increment(const ds_model *m) { return m->local_inc; }
+
 int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
 {
   memset(r, 0, sizeof(double) * m->nfree);
@@ -707,6 +733,7 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
       ds_ctx_clear(m->tw[t].ctx);
     return code;
   }
+  local_increment(m);
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0) {
       r[m->dfree[d]] -= m->lambda * m->fext[d];

@@ -101,6 +101,10 @@ void ds_model_set_lambda(ds_model *m, double lambda);
  * cut the step; the message names the element), DS_NOT_POSDEF (singular local block), or an error. */
 int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK);
 
+/* Largest local Newton increment |KYY^-1 rY|_j of the last assembly (all elements), relative to the
+ * largest |Y_j| of each local unknown over the mesh: the local residuals the condensed residual can miss. */
+double ds_model_local_increment(const ds_model *m);
+
 /* Apply a global update dx[nfree] and a load increment dlam (recovering the locals from the last
  * assembly): x += dx, Y += dY(dx, dlam), lambda += dlam. */
 void ds_model_update(ds_model *m, const double *dx, double dlam);

@@ -119,7 +119,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
   ds_model *m = P->m;
   const ds_solver_opts *o = P->o;
   const int n = P->n, arc = con != CON_LOAD;
-  double rref = 0, prev_dmax = INFINITY, prev_dl = 0;
+  double rref = 0, prev_dmax = INFINITY, prev_dl = 0, prev_linc = INFINITY;
   const double *x = ds_model_x(m);
   for (int it = 1; it <= o->maxit + 1; it++) {
     double t0 = now();
@@ -144,7 +144,14 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
                          fabs(prev_dl) <= o->xtol * (fabs(ds_model_lambda(m)) + fabs(o->lambda_end));
     const int conv_r = rn <= o->rtol * rref || rn <= o->atol;
     const int floor_r = rn <= sqrt(o->rtol) * rref && small_dx;
-    if ((conv_r && (small_dx || rn <= o->atol)) || floor_r) {
+    /* the element-local unknowns too: their Newton increment at fixed x is below xtol (relative to
+     * each local unknown's size) or no longer shrinking (its round-off floor); the condensed residual
+     * alone misses local residuals that are equal in all elements, e.g. the pressure of a uniform
+     * pre-stretched state on a frame-held mesh */
+    const double linc = ds_model_local_increment(m);
+    const int local_ok = linc <= o->xtol || linc > 0.25 * prev_linc;
+    prev_linc = linc;
+    if (((conv_r && (small_dx || rn <= o->atol)) || floor_r) && local_ok) {
       *its = it - 1;
       *res = rn;
       return DS_OK;

@@ -26,6 +26,10 @@
 
 #define MAXMON 32
 #define MAXSEC 64
+#define MAXSTAGE 4
+
+enum stage_group { STAGE_PRESTRETCH = 0, STAGE_GRAVITY = 1, STAGE_FORCES = 2, STAGE_VOLTAGE = 3 };
+static const char *const STAGE_NAMES[] = {"prestretch", "gravity", "forces", "voltage", NULL};
 
 static const ds_keyspec KEYS[] = {
     {"mesh.generator", DS_KEY_CHOICE, "rectangle | arc | sphere | file (default rectangle)"},
@@ -81,6 +85,12 @@ static const ds_keyspec KEYS[] = {
     {"load.pressure", DS_KEY_DOUBLE, "follower pressure on the midsurface at load factor 1 [Pa] (all elements; "
                                      "along the element normal)"},
     {"load.gravity", DS_KEY_DOUBLE_LIST, "gravity vector gx, gy, gz [m/s^2] (mass rho t / det F_p)"},
+    {"load.stages", DS_KEY_STRING, "load groups applied one after another, comma-separated; each stage ramps its "
+                                   "group with lambda 0 -> 1 while the earlier ones stay applied: prestretch (no load: "
+                                   "one step to the equilibrium of the pre-stretched reference), gravity, forces "
+                                   "([force.*]; prescribed displacements ramp with the first stage), voltage (load.V, "
+                                   "[voltage.*]); every load of the scene must be in a stage (default: all at once)"},
+    {"load.stage_steps", DS_KEY_DOUBLE_LIST, "solver.steps of each stage (default solver.steps; prestretch: 1)"},
     {"force.*.type", DS_KEY_CHOICE, "point | edge | moment | surface"},
     {"force.*.label", DS_KEY_STRING, "edge label (edge, moment)"},
     {"force.*.point", DS_KEY_DOUBLE_LIST, "point of a point force [m]"},
@@ -157,6 +167,16 @@ struct ds_case {
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
   double stop_value;
   double t;
+  /* load stages (load.stages); nstage = 0: all loads in one path */
+  int nstage;
+  int stage_group[MAXSTAGE];   /* enum stage_group */
+  int stage_steps[MAXSTAGE];
+  int npend;                   /* loads of the later stages, added when their stage starts */
+  ds_load pend[MAXSEC + 1];
+  int pend_group[MAXSEC + 1];
+  int nvpend;                  /* voltages of the voltage stage (region NULL: all elements) */
+  const ds_mesh_label *vpend_reg[MAXSEC + 1];
+  double vpend_V[MAXSEC + 1];
 };
 
 struct ds_model *ds_case_model(ds_case *c) { return c->model; }
@@ -436,6 +456,85 @@ static int mesh_is_flat(const ds_mesh *m)
       return 0;
   }
   return 1;
+}
+
+/* load.stages and load.stage_steps: the sequence of load groups; every load group the scene has must
+ * be in it, and every listed group must have a load (prestretch: a pre-stretch) */
+static int parse_stages(ds_case *c, int has_forces, int has_gravity, int has_voltage)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  c->nstage = 0;
+  if (!ds_params_has(p, "load.stages"))
+    return DS_OK;
+  const char *sv;
+  DS_CALL(ctx, ds_params_get_string(ctx, p, "load.stages", NULL, 0, &sv));
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", sv);
+  int seen[MAXSTAGE] = {0};
+  const int has[MAXSTAGE] = {c->has_pre, has_gravity, has_forces, has_voltage};
+  for (char *sp = NULL, *tok = strtok_r(buf, ", ", &sp); tok; tok = strtok_r(NULL, ", ", &sp)) {
+    int g = -1;
+    for (int i = 0; STAGE_NAMES[i]; i++)
+      if (!strcmp(tok, STAGE_NAMES[i]))
+        g = i;
+    if (g < 0)
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT,
+                             "unknown stage '%s' (expected prestretch, gravity, forces or voltage)", tok);
+    if (seen[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s' listed twice", tok);
+    if (!has[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s': the scene has no %s", tok,
+                             g == STAGE_PRESTRETCH ? "pre-stretch (material.prestretch)"
+                             : g == STAGE_GRAVITY  ? "gravity (load.gravity)"
+                             : g == STAGE_FORCES   ? "[force.*]"
+                                                   : "voltage (load.V or [voltage.*])");
+    seen[g] = 1;
+    c->stage_group[c->nstage++] = g;
+  }
+  if (!c->nstage)
+    return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage given");
+  for (int g = 1; g < MAXSTAGE; g++)
+    if (has[g] && !seen[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "the scene's %s is in no stage", STAGE_NAMES[g]);
+  int steps;
+  DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &steps));
+  for (int s = 0; s < c->nstage; s++)
+    c->stage_steps[s] = c->stage_group[s] == STAGE_PRESTRETCH ? 1 : steps;
+  if (ds_params_has(p, "load.stage_steps")) {
+    double v[MAXSTAGE];
+    int n;
+    DS_CALL(ctx, ds_params_get_double_list(ctx, p, "load.stage_steps", 1, 1e6, 0, MAXSTAGE, v, &n));
+    if (n != c->nstage)
+      return DS_PARAMS_ERROR(ctx, p, "load.stage_steps", DS_ERR_INPUT, "%d values for %d stages", n, c->nstage);
+    for (int s = 0; s < n; s++) {
+      if (v[s] != floor(v[s]))
+        return DS_PARAMS_ERROR(ctx, p, "load.stage_steps", DS_ERR_INPUT, "%g is not a whole number of steps", v[s]);
+      c->stage_steps[s] = (int)v[s];
+    }
+  }
+  return DS_OK;
+}
+
+/* a load of group g: into the model now (no stages, or g is the first stage) or when its stage starts */
+static int add_load(ds_case *c, int g, const ds_load *ld)
+{
+  if (!c->nstage || c->stage_group[0] == g)
+    return ds_model_add_load(c->model, ld);
+  DS_CHECK(c->ctx, c->npend < MAXSEC + 1, DS_ERR_INPUT, "too many loads");
+  c->pend[c->npend] = *ld;
+  c->pend_group[c->npend++] = g;
+  return DS_OK;
+}
+
+static int add_voltage(ds_case *c, const ds_mesh_label *reg, double V)
+{
+  if (!c->nstage || c->stage_group[0] == STAGE_VOLTAGE)
+    return ds_model_set_voltage(c->model, reg, V);
+  DS_CHECK(c->ctx, c->nvpend < MAXSEC + 1, DS_ERR_INPUT, "too many voltage regions");
+  c->vpend_reg[c->nvpend] = reg;
+  c->vpend_V[c->nvpend++] = V;
+  return DS_OK;
 }
 
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
@@ -790,6 +889,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(ds_model_add_bc(c->model, &bcs[b]));
   /* ---- loads ---- */
   nb = sections(p, "force", secs, MAXSEC);
+  CALL(parse_stages(c, nb > 0, ds_params_has(p, "load.gravity"), c->Vmax != 0.0 || nvreg > 0));
   for (int b = 0; b < nb; b++) {
     char key[160];
     static const char *const types[] = {"point", "edge", "moment", "surface", NULL};
@@ -812,7 +912,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       snprintf(key, sizeof key, "force.%s.label", secs[b]);
       CALL(need_label(c, key, DS_MESH_EDGES, &ld.label));
     }
-    CALL(ds_model_add_load(c->model, &ld));
+    CALL(add_load(c, STAGE_FORCES, &ld));
   }
   if (ds_params_has(p, "load.gravity")) {
     double g[3], rho;
@@ -820,12 +920,17 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(ds_params_get_double(ctx, p, "material.density", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &rho));
     double mass = rho * c->t / (c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0);
     ds_load ld = {DS_LOAD_SURFACE, NULL, {0, 0, 0}, {mass * g[0], mass * g[1], mass * g[2]}, 0};
-    CALL(ds_model_add_load(c->model, &ld));
+    CALL(add_load(c, STAGE_GRAVITY, &ld));
   }
-  CALL(ds_model_set_voltage(c->model, NULL, c->Vmax));
+  CALL(add_voltage(c, NULL, c->Vmax));
   {
     double pr = 0.0;
     CALL(ds_params_get_double(ctx, p, "load.pressure", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &pr));
+    if (pr != 0.0 && c->nstage) {
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "a follower pressure (load.pressure) cannot be held "
+                                                                 "between stages: remove load.stages or the pressure");
+      goto fail;
+    }
     if (pr != 0.0)
       CALL(ds_model_set_pressure(c->model, NULL, pr));
   }
@@ -837,7 +942,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(need_label(c, key, DS_MESH_ELEMENTS, &reg));
     snprintf(key, sizeof key, "voltage.%s.V", vsec[b]);
     CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &V));
-    CALL(ds_model_set_voltage(c->model, reg, V));
+    CALL(add_voltage(c, reg, V));
   }
   /* ---- monitors ---- */
   c->nmon = sections(p, "monitor", secs, MAXMON);
@@ -974,7 +1079,23 @@ typedef struct runstate {
   int *conn;
   int nsub;          /* output cells per element */
   double *u, *cellbuf;
+  /* load stages */
+  int stage;         /* current stage (0 without stages) */
+  int step_off;      /* converged steps of the earlier stages */
+  int stop;          /* the stop condition ended the path */
 } runstate;
+
+/* the voltage at load factor lambda of the current stage [V] */
+static double run_voltage(const runstate *s, double lambda)
+{
+  const ds_case *c = s->c;
+  if (!c->nstage)
+    return lambda * c->Vmax;
+  for (int i = 0; i < s->stage; i++)
+    if (c->stage_group[i] == STAGE_VOLTAGE)
+      return c->Vmax;
+  return c->stage_group[s->stage] == STAGE_VOLTAGE ? lambda * c->Vmax : 0.0;
+}
 
 static double wall(void)
 {
@@ -1089,7 +1210,7 @@ static int write_fields(runstate *s, const ds_step_info *info)
         lb += vals[6 + i] * Pm[i];
         lt += vals[6 + i] * Pp[i];
       }
-      const double V = info->lambda * c->Vmax;
+      const double V = run_voltage(s, info->lambda);
       double E3b = V / c->t, E3m = V / c->t, E3t = V / c->t;
       if (c->topt.efield == DS_EFIELD_COUPLED)
         for (int j = 1; j <= c->topt.KE; j++) {
@@ -1131,9 +1252,9 @@ static int write_fields(runstate *s, const ds_step_info *info)
     ds_model_free_to_nodes(c->model, info->mode, s->umode);
     nf = 7;
   }
-  const double extra[2] = {info->neg_eig, info->critical};
-  return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, extra, nf, f);
+  const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+  return ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
+                        info->newton_its, info->wall, extra, nf, f);
 }
 
 static int on_step(void *user, ds_model *m, const ds_step_info *info)
@@ -1149,12 +1270,14 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   int done = 0;
   if (c->stop_mon >= 0) {
     const double v = s->mon[c->stop_mon];
-    if (info->step == 1)
+    if (s->step_off + info->step == 1)
       s->stop_start = v;
     done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
   }
-  const int last = done || (info->at_target && fabs(info->lambda - c->sopt.lambda_end) <=
-                                                   1e-12 * fabs(c->sopt.lambda_end) && (arc || s->level == c->sopt.nsteps));
+  const int nsteps = c->nstage ? c->stage_steps[s->stage] : c->sopt.nsteps;
+  const double lend = c->nstage ? 1.0 : c->sopt.lambda_end;
+  const int last = done || (info->at_target && fabs(info->lambda - lend) <= 1e-12 * fabs(lend) &&
+                            (arc || s->level == nsteps));
   /* sub-steps between target levels (after a cut) are saved too: a run that then gives up keeps its
    * last converged state in solution.h5 */
   int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical ||
@@ -1164,16 +1287,72 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
     rc = write_fields(s, info);
   else {
     /* history row only */
-    const double extra[2] = {info->neg_eig, info->critical};
-    rc = ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, extra, 0, NULL);
+    const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+    rc = ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
+                        info->newton_its, info->wall, extra, 0, NULL);
   }
   if (rc)
     return rc;
+  s->stop = done;
   if (done)
     ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
            c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->lambda);
   return done ? DS_PATH_DONE : DS_OK;
+}
+
+/* The load stages one after another: stage i ramps its group with lambda 0 -> 1 in stage_steps[i]
+ * levels (the prestretch stage: one load-control step with nothing ramped), then holds it
+ * (ds_model_hold_loads) and adds the next group's loads. st sums the stages (its critical point is
+ * the first one of any stage). */
+static int run_stages(runstate *s, ds_solve_stats *st)
+{
+  ds_case *c = s->c;
+  ds_ctx *ctx = c->ctx;
+  memset(st, 0, sizeof *st);
+  st->lambda_critical = NAN;
+  int rc = DS_OK;
+  for (int i = 0; i < c->nstage && !rc && !s->stop; i++) {
+    const int g = c->stage_group[i];
+    if (i > 0) {
+      DS_CALL(ctx, ds_model_hold_loads(c->model));
+      for (int l = 0; l < c->npend; l++)
+        if (c->pend_group[l] == g)
+          DS_CALL(ctx, ds_model_add_load(c->model, &c->pend[l]));
+      if (g == STAGE_VOLTAGE)
+        for (int l = 0; l < c->nvpend; l++)
+          DS_CALL(ctx, ds_model_set_voltage(c->model, c->vpend_reg[l], c->vpend_V[l]));
+    }
+    ds_solver_opts o = c->sopt;
+    o.nsteps = c->stage_steps[i];
+    o.lambda_end = 1.0;
+    if (g == STAGE_PRESTRETCH) {
+      o.method = DS_PATH_LOAD;
+      o.locate = 0;
+    }
+    s->stage = i;
+    s->level = 0;
+    ds_log(ctx, DS_LOG_INFO, "stage %d: %s", i + 1, STAGE_NAMES[g]);
+    ds_solve_stats si;
+    rc = ds_solve_path(ctx, c->model, &o, on_step, s, &si);
+    s->step_off += si.steps;
+    st->steps += si.steps;
+    st->cuts += si.cuts;
+    st->newton_total += si.newton_total;
+    st->factorizations += si.factorizations;
+    st->lu_fallbacks += si.lu_fallbacks;
+    if (si.ncritical && !st->ncritical) {
+      st->lambda_critical = si.lambda_critical;
+      st->critical_kind = si.critical_kind;
+    }
+    st->ncritical += si.ncritical;
+    st->wall_assemble += si.wall_assemble;
+    st->wall_factor += si.wall_factor;
+    st->wall_solve += si.wall_solve;
+    st->wall_stability += si.wall_stability;
+    st->wall_total += si.wall_total;
+    st->lambda_reached = si.lambda_reached;
+  }
+  return rc;
 }
 
 int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
@@ -1195,8 +1374,8 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
     rc = DS_ERR_MEMORY;
     goto done;
   }
-  static const char *const extra_names[2] = {"neg_eig", "critical"};
-  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, &s.out);
+  static const char *const extra_names[3] = {"neg_eig", "critical", "stage"};
+  rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, c->nstage ? 3 : 2, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)
@@ -1206,7 +1385,10 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir)
          ds_model_nfree(c->model), ds_model_nY(c->model));
   ds_solve_stats st;
   double t0 = wall();
-  rc = ds_solve_path(ctx, c->model, &c->sopt, on_step, &s, &st);
+  if (!c->nstage)
+    rc = ds_solve_path(ctx, c->model, &c->sopt, on_step, &s, &st);
+  else
+    rc = run_stages(&s, &st);
   ds_log(ctx, DS_LOG_WARN,
          "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
          "assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s, total %.3f s",

@@ -55,6 +55,10 @@ struct ds_model {
   double *pressure;    /* [nelem] follower pressure per unit lambda [Pa], NULL if none */
   ds_pressure *press;  /* its volume term */
   double *fext;        /* [ndof] per unit lambda */
+  /* load stages (ds_model_hold_loads): what earlier stages applied, held at its final value */
+  double *fhold;       /* [ndof] dead external load [N] */
+  double *Vhold;       /* [nelem] voltage [V] */
+  double *phold;       /* [ndof] prescribed value [m] */
   int *edge_kind;      /* [nedge] */
   double *nbar, *nbar0, *nbar_ref; /* [nedge][ng][3] current, committed, reference */
   double *symmu;       /* [nedge][ng][3] reference co-normal for symmetry edges */
@@ -145,6 +149,9 @@ static int alloc_all(ds_model *m)
   ALLOC(m->Y0, ne * nY, double);
   ALLOC(m->Vmax, ne, double);
   ALLOC(m->fext, m->ndof, double);
+  ALLOC(m->fhold, m->ndof, double);
+  ALLOC(m->Vhold, ne, double);
+  ALLOC(m->phold, m->ndof, double);
   ALLOC(m->edge_kind, m->nedge, int);
   ALLOC(m->nbar, (size_t)m->nedge * ng * 3, double);
   ALLOC(m->nbar0, (size_t)m->nedge * ng * 3, double);
@@ -176,6 +183,7 @@ void ds_model_destroy(ds_model **mp)
   ds_model *m = *mp;
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
+                  m->fhold, m->Vhold, m->phold,
                   m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
                   m->dUe, m->dYe};
@@ -220,10 +228,36 @@ int ds_model_add_bc(ds_model *m, const ds_bc *bc)
   return DS_OK;
 }
 
+static int add_fext(ds_model *m, const ds_load *ld);
+
 int ds_model_add_load(ds_model *m, const ds_load *ld)
 {
   DS_CHECK(m->ctx, m->nload < 64, DS_ERR_INPUT, "too many loads (max 64)");
   m->load[m->nload++] = *ld;
+  /* after ds_model_setup (a later load stage): into f_ext at once */
+  if (m->tw)
+    return add_fext(m, &m->load[m->nload - 1]);
+  return DS_OK;
+}
+
+int ds_model_hold_loads(ds_model *m)
+{
+  DS_CHECK(m->ctx, m->tw, DS_ERR_INPUT, "hold loads: the model is not set up");
+  DS_CHECK(m->ctx, !m->pressure, DS_ERR_INPUT, "hold loads: a follower pressure cannot be held");
+  const double l = m->lambda;
+  for (int d = 0; d < m->ndof; d++) {
+    m->fhold[d] += l * m->fext[d];
+    m->fext[d] = 0.0;
+    if (m->fixed[d]) {
+      m->phold[d] += l * m->pres[d];
+      m->pres[d] = 0.0;
+    }
+  }
+  for (int e = 0; e < m->nelem; e++) {
+    m->Vhold[e] += l * m->Vmax[e];
+    m->Vmax[e] = 0.0;
+  }
+  m->lambda = m->lambda0 = 0.0;
   return DS_OK;
 }
 
@@ -342,6 +376,44 @@ static void gather_to(const ds_model *m, int e, const double *x, double *X, doub
 static void gather(ds_model *m, int e, const double *x, double *Ue) { gather_to(m, e, x, m->X, Ue); }
 
 /* averaged normals of element e in element point order from the per-edge global storage */
+/* add load ld (per unit lambda) into fext */
+static int add_fext(ds_model *m, const ds_load *ld)
+{
+  const ds_mesh *me = m->mesh;
+  if (ld->type == DS_LOAD_POINT) {
+    int nd = ds_mesh_nearest_node(me, ld->point);
+    for (int i = 0; i < 3; i++)
+      m->fext[3 * nd + i] += ld->vec[i];
+  } else if (ld->type == DS_LOAD_SURFACE) {
+    for (int e = 0; e < m->nelem; e++) {
+      gather(m, e, NULL, NULL);
+      memset(m->rU, 0, sizeof(double) * m->nU);
+      ds_elem_surface_load(m->S, m->X, ld->vec, m->rU, NULL);
+      const int *ed = m->edofs + (size_t)e * m->nU;
+      for (int i = 0; i < m->nU; i++)
+        m->fext[ed[i]] += m->rU[i];
+    }
+  } else {
+    DS_CHECK(m->ctx, ld->label && ld->label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge load needs an edge label");
+    for (int it = 0; it < ld->label->n; it++) {
+      int E = ld->label->items[it], e = me->edge_elem[E][0], le = me->edge_ledge[E][0];
+      DS_CHECK(m->ctx, me->edge_elem[E][1] < 0, DS_ERR_INPUT, "edge load on label '%s': edge %d is not a boundary edge",
+               ld->label->name, E);
+      gather(m, e, NULL, NULL);
+      memset(m->rU, 0, sizeof(double) * m->nU);
+      double f0[3] = {0, 0, 0};
+      if (ld->type == DS_LOAD_EDGE_FORCE)
+        ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], ld->vec, 0.0, m->rU);
+      else
+        ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], f0, ld->value, m->rU);
+      const int *ed = m->edofs + (size_t)e * m->nU;
+      for (int i = 0; i < m->nU; i++)
+        m->fext[ed[i]] += m->rU[i];
+    }
+  }
+  return DS_OK;
+}
+
 static void gather_nbar(const ds_model *m, int e, const double *nb, double *out)
 {
   const int ng = m->ng;
@@ -483,40 +555,8 @@ int ds_model_setup(ds_model *m)
   memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
   /* external loads per unit lambda */
   memset(m->fext, 0, sizeof(double) * m->ndof);
-  for (int l = 0; l < m->nload; l++) {
-    const ds_load *ld = &m->load[l];
-    if (ld->type == DS_LOAD_POINT) {
-      int nd = ds_mesh_nearest_node(me, ld->point);
-      for (int i = 0; i < 3; i++)
-        m->fext[3 * nd + i] += ld->vec[i];
-    } else if (ld->type == DS_LOAD_SURFACE) {
-      for (int e = 0; e < m->nelem; e++) {
-        gather(m, e, NULL, NULL);
-        memset(m->rU, 0, sizeof(double) * m->nU);
-        ds_elem_surface_load(m->S, m->X, ld->vec, m->rU, NULL);
-        const int *ed = m->edofs + (size_t)e * m->nU;
-        for (int i = 0; i < m->nU; i++)
-          m->fext[ed[i]] += m->rU[i];
-      }
-    } else {
-      DS_CHECK(m->ctx, ld->label && ld->label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "edge load needs an edge label");
-      for (int it = 0; it < ld->label->n; it++) {
-        int E = ld->label->items[it], e = me->edge_elem[E][0], le = me->edge_ledge[E][0];
-        DS_CHECK(m->ctx, me->edge_elem[E][1] < 0, DS_ERR_INPUT, "edge load on label '%s': edge %d is not a boundary edge",
-                 ld->label->name, E);
-        gather(m, e, NULL, NULL);
-        memset(m->rU, 0, sizeof(double) * m->nU);
-        double f0[3] = {0, 0, 0};
-        if (ld->type == DS_LOAD_EDGE_FORCE)
-          ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], ld->vec, 0.0, m->rU);
-        else
-          ds_elem_edge_load(m->S, m->X, le, me->elem_sign[e][le], f0, ld->value, m->rU);
-        const int *ed = m->edofs + (size_t)e * m->nU;
-        for (int i = 0; i < m->nU; i++)
-          m->fext[ed[i]] += m->rU[i];
-      }
-    }
-  }
+  for (int l = 0; l < m->nload; l++)
+    DS_CALL(m->ctx, add_fext(m, &m->load[l]));
   m->lambda = m->lambda0 = 0;
   ds_model_set_lambda(m, 0.0);
   memcpy(m->x0, m->x, sizeof(double) * m->ndof);
@@ -590,7 +630,7 @@ void ds_model_set_lambda(ds_model *m, double lambda)
   m->lambda = lambda;
   for (int d = 0; d < m->ndof; d++)
     if (m->fixed[d])
-      m->x[d] = lambda * m->pres[d];
+      m->x[d] = m->phold[d] + lambda * m->pres[d];
 }
 
 /* element e's inputs at the current state, gathered into the buffers X, Ue, nbe */
@@ -600,7 +640,7 @@ static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue,
   gather_nbar(m, e, m->nbar, nbe);
   ds_elem_in in = {X, Ue, m->Y + (size_t)e * m->nY, nbe, m->theta0 + (size_t)e * 3 * m->ng,
                    {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
-                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->lambda * m->Vmax[e],
+                   m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->Vhold[e] + m->lambda * m->Vmax[e],
                    m->has_pre ? &m->pre : NULL};
   return in;
 }
@@ -736,7 +776,7 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
   local_increment(m);
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0) {
-      r[m->dfree[d]] -= m->lambda * m->fext[d];
+      r[m->dfree[d]] -= m->fhold[d] + m->lambda * m->fext[d];
       if (rl)
         rl[m->dfree[d]] -= m->fext[d];
     }
@@ -767,7 +807,7 @@ void ds_model_external(const ds_model *m, double *f)
 {
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0)
-      f[m->dfree[d]] = m->lambda * m->fext[d];
+      f[m->dfree[d]] = m->fhold[d] + m->lambda * m->fext[d];
 }
 int ds_model_nelem(const ds_model *m) { return m->nelem; }
 

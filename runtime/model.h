@@ -5,8 +5,11 @@
  * Global unknowns: u (3 per mesh node, index 3 node + i) and alpha (k Legendre coefficients per
  * mesh edge, index 3 nnode + k edge + m, in the edge's global orientation). Constrained dofs are
  * eliminated (prescribed value lambda * value); the others are numbered 0..nfree-1.
- * Residual convention: r(x, lambda) = dL_int/dx - lambda f_ext, with the voltage of every element
- * V_e = lambda V_e^max; the load derivative is dr/dlambda = sum_e rV_e V_e^max - f_ext.
+ * Residual convention: r(x, lambda) = dL_int/dx - f_hold - lambda f_ext, with the voltage of every
+ * element V_e = V_e^hold + lambda V_e^max; the load derivative is dr/dlambda = sum_e rV_e V_e^max - f_ext.
+ * f_hold, V^hold (and held prescribed values) are zero unless load stages were ended with
+ * ds_model_hold_loads: then the loads of the earlier stages stay at their final values while lambda
+ * ramps the next stage's.
  */
 #pragma once
 #include "ctx.h"
@@ -69,6 +72,7 @@ void ds_model_destroy(ds_model **m);
  * (different prescribed values) are an input error naming both conditions. */
 int ds_model_add_bc(ds_model *m, const ds_bc *bc);
 int ds_model_add_load(ds_model *m, const ds_load *ld);
+/* Loads may also be added after ds_model_setup (the next load stage, after ds_model_hold_loads). */
 /* Maximum voltage of the elements of a region label (NULL: all elements) [V]. */
 int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax);
 
@@ -77,6 +81,14 @@ int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax);
  * symmetry-closed surface: inflation). Potential -lambda p V (runtime/pressure.h); residual and
  * tangent include the load stiffness. Before ds_model_setup. */
 int ds_model_set_pressure(ds_model *m, const ds_mesh_label *region, double p);
+
+/* End a load stage (after ds_model_setup, at a committed state): the loads of the current state
+ * (lambda f_ext, the voltages lambda V_e^max, the prescribed values lambda * value) are held from now
+ * on; f_ext, V^max and the prescribed values per unit lambda become zero and lambda (current and
+ * committed) 0, the state is unchanged. The next stage adds its loads (ds_model_add_load,
+ * ds_model_set_voltage) and ramps them with lambda from 0. DS_ERR_INPUT with a follower pressure
+ * (its potential is written for lambda p only). */
+int ds_model_hold_loads(ds_model *m);
 
 /* Number the dofs, build the sparse pattern, reference normals and angles, initial locals. */
 int ds_model_setup(ds_model *m);

@@ -120,6 +120,7 @@ static const ds_keyspec KEYS[] = {
     {"solver.branch_tau", DS_KEY_DOUBLE, "branch perturbation length tau [m] (default: the current arc length)"},
     {"solver.stop_monitor", DS_KEY_STRING, "monitor whose crossing of stop_value completes the path"},
     {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
+    {"solver.stop_critical", DS_KEY_BOOL, "the first located critical point completes the path (default off)"},
     {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
                                    "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
@@ -165,6 +166,7 @@ struct ds_case {
   double Vmax;
   int every;
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
+  int stop_critical;   /* the first located critical point completes the path */
   double stop_value;
   double t;
   /* load stages (load.stages); nstage = 0: all loads in one path */
@@ -1017,6 +1019,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       CALL(ds_params_get_double(ctx, p, "solver.stop_value", 0.0, -INFINITY, INFINITY, 0, &c->stop_value));
     }
   }
+  CALL(ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical));
+  if (c->stop_critical && !(c->sopt.inertia && c->sopt.locate)) {
+    rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT, "needs solver.inertia and solver.locate on");
+    goto fail;
+  }
   CALL(ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.nsteps));
   CALL(ds_params_get_double(ctx, p, "solver.lambda", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
                             &c->sopt.lambda_end));
@@ -1274,6 +1281,8 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
       s->stop_start = v;
     done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
   }
+  const int crit_done = c->stop_critical && (info->critical == DS_CRIT_LIMIT || info->critical == DS_CRIT_BIFURCATION);
+  done = done || crit_done;
   const int nsteps = c->nstage ? c->stage_steps[s->stage] : c->sopt.nsteps;
   const double lend = c->nstage ? 1.0 : c->sopt.lambda_end;
   const int last = done || (info->at_target && fabs(info->lambda - lend) <= 1e-12 * fabs(lend) &&
@@ -1294,7 +1303,10 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   if (rc)
     return rc;
   s->stop = done;
-  if (done)
+  if (crit_done)
+    ds_log(c->ctx, DS_LOG_WARN, "stop at the first critical point (solver.stop_critical), lambda = %.9g",
+           info->lambda);
+  else if (done)
     ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
            c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->lambda);
   return done ? DS_PATH_DONE : DS_OK;

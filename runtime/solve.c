@@ -474,10 +474,11 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
     double len;
     if (!arc || step == 0) {
       const double lt = arc ? dnom : target * dnom;
-      if (lam_c + dl > lt - 1e-12 * fabs(dnom))
-        dl = lt - lam_c;
-      len = dl;
-      at_target = fabs(lam_c + dl - lt) <= 1e-12 * fabs(dnom);
+      /* a sub-step that reaches the level or would end within 1e-9 dnom short of it lands on it; dl
+       * itself is kept: clamping it to the few ulps that sub-steps leave short of a level shrank every
+       * later step to them (doubling back over ~40 steps of one Newton iteration) */
+      len = lam_c + dl > lt - 1e-9 * fabs(dnom) ? lt - lam_c : dl;
+      at_target = fabs(lam_c + len - lt) <= 1e-12 * fabs(dnom);
       final = !arc && at_target && target == o->nsteps;
     } else {
       con = con_arc;
@@ -519,7 +520,7 @@ int ds_solve_path(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_step_fn 
       if (arc && step > 0)
         ds *= 0.5;
       else
-        dl *= 0.5;
+        dl = 0.5 * len;
       continue;
     }
     /* stability and critical points */

@@ -498,7 +498,7 @@ static int parse_stages(ds_case *c, int has_forces, int has_gravity, int has_vol
     return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage given");
   for (int g = 1; g < MAXSTAGE; g++)
     if (has[g] && !seen[g])
-      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "the scene's %s is in no stage", STAGE_NAMES[g]);
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage for the scene's %s", STAGE_NAMES[g]);
   int steps;
   DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &steps));
   for (int s = 0; s < c->nstage; s++)

@@ -28,6 +28,11 @@
 
 #define MAXMON 32
 #define MAXSEC 64
+#define MAXSTAGE 4
+_Static_assert(MAXSTAGE == DS_RESTART_MAXSTAGE, "the checkpoint records the end of every stage");
+
+enum stage_group { STAGE_PRESTRETCH = 0, STAGE_GRAVITY = 1, STAGE_FORCES = 2, STAGE_VOLTAGE = 3 };
+static const char *const STAGE_NAMES[] = {"prestretch", "gravity", "forces", "voltage", NULL};
 
 static const ds_keyspec KEYS[] = {
     {"mesh.generator", DS_KEY_CHOICE, "rectangle | arc | sphere | file (default rectangle)"},
@@ -87,6 +92,12 @@ static const ds_keyspec KEYS[] = {
     {"load.pressure", DS_KEY_DOUBLE, "follower pressure on the midsurface at load factor 1 [Pa] (all elements; "
                                      "along the element normal)"},
     {"load.gravity", DS_KEY_DOUBLE_LIST, "gravity vector gx, gy, gz [m/s^2] (mass rho t / det F_p)"},
+    {"load.stages", DS_KEY_STRING, "load groups applied one after another, comma-separated; each stage ramps its "
+                                   "group with lambda 0 -> 1 while the earlier ones stay applied: prestretch (no load: "
+                                   "one step to the equilibrium of the pre-stretched reference), gravity, forces "
+                                   "([force.*]; prescribed displacements ramp with the first stage), voltage (load.V, "
+                                   "[voltage.*]); every load of the scene must be in a stage (default: all at once)"},
+    {"load.stage_steps", DS_KEY_DOUBLE_LIST, "solver.steps of each stage (default solver.steps; prestretch: 1)"},
     {"force.*.type", DS_KEY_CHOICE, "point | edge | moment | surface"},
     {"force.*.label", DS_KEY_STRING, "edge label (edge, moment)"},
     {"force.*.point", DS_KEY_DOUBLE_LIST, "point of a point force [m]"},
@@ -117,6 +128,7 @@ static const ds_keyspec KEYS[] = {
     {"solver.branch_tau", DS_KEY_DOUBLE, "branch perturbation length tau [m] (default: the current arc length)"},
     {"solver.stop_monitor", DS_KEY_STRING, "monitor whose crossing of stop_value completes the path"},
     {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
+    {"solver.stop_critical", DS_KEY_BOOL, "the first located critical point completes the path (default off)"},
     {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
                                    "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
@@ -167,8 +179,19 @@ struct ds_case {
   int every;
   int checkpoint;      /* write restart.bin after every step */
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
+  int stop_critical;   /* the first located critical point completes the path */
   double stop_value;
   double t;
+  /* load stages (load.stages); nstage = 0: all loads in one path */
+  int nstage;
+  int stage_group[MAXSTAGE];   /* enum stage_group */
+  int stage_steps[MAXSTAGE];
+  int npend;                   /* loads of the later stages, added when their stage starts */
+  ds_load pend[MAXSEC + 1];
+  int pend_group[MAXSEC + 1];
+  int nvpend;                  /* voltages of the voltage stage (region NULL: all elements) */
+  const ds_mesh_label *vpend_reg[MAXSEC + 1];
+  double vpend_V[MAXSEC + 1];
 };
 
 struct ds_model *ds_case_model(ds_case *c) { return c->model; }
@@ -513,6 +536,85 @@ static int make_solid(ds_case *c, int efield, int koiter, int nvreg, int layers)
 }
 
 static int layers_of(const ds_case *c) { return c->layers; }
+
+/* load.stages and load.stage_steps: the sequence of load groups; every load group the scene has must
+ * be in it, and every listed group must have a load (prestretch: a pre-stretch) */
+static int parse_stages(ds_case *c, int has_forces, int has_gravity, int has_voltage)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  c->nstage = 0;
+  if (!ds_params_has(p, "load.stages"))
+    return DS_OK;
+  const char *sv;
+  DS_CALL(ctx, ds_params_get_string(ctx, p, "load.stages", NULL, 0, &sv));
+  char buf[256];
+  snprintf(buf, sizeof buf, "%s", sv);
+  int seen[MAXSTAGE] = {0};
+  const int has[MAXSTAGE] = {c->has_pre, has_gravity, has_forces, has_voltage};
+  for (char *sp = NULL, *tok = strtok_r(buf, ", ", &sp); tok; tok = strtok_r(NULL, ", ", &sp)) {
+    int g = -1;
+    for (int i = 0; STAGE_NAMES[i]; i++)
+      if (!strcmp(tok, STAGE_NAMES[i]))
+        g = i;
+    if (g < 0)
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT,
+                             "unknown stage '%s' (expected prestretch, gravity, forces or voltage)", tok);
+    if (seen[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s' listed twice", tok);
+    if (!has[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s': the scene has no %s", tok,
+                             g == STAGE_PRESTRETCH ? "pre-stretch (material.prestretch)"
+                             : g == STAGE_GRAVITY  ? "gravity (load.gravity)"
+                             : g == STAGE_FORCES   ? "[force.*]"
+                                                   : "voltage (load.V or [voltage.*])");
+    seen[g] = 1;
+    c->stage_group[c->nstage++] = g;
+  }
+  if (!c->nstage)
+    return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage given");
+  for (int g = 1; g < MAXSTAGE; g++)
+    if (has[g] && !seen[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage for the scene's %s", STAGE_NAMES[g]);
+  int steps;
+  DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &steps));
+  for (int s = 0; s < c->nstage; s++)
+    c->stage_steps[s] = c->stage_group[s] == STAGE_PRESTRETCH ? 1 : steps;
+  if (ds_params_has(p, "load.stage_steps")) {
+    double v[MAXSTAGE];
+    int n;
+    DS_CALL(ctx, ds_params_get_double_list(ctx, p, "load.stage_steps", 1, 1e6, 0, MAXSTAGE, v, &n));
+    if (n != c->nstage)
+      return DS_PARAMS_ERROR(ctx, p, "load.stage_steps", DS_ERR_INPUT, "%d values for %d stages", n, c->nstage);
+    for (int s = 0; s < n; s++) {
+      if (v[s] != floor(v[s]))
+        return DS_PARAMS_ERROR(ctx, p, "load.stage_steps", DS_ERR_INPUT, "%g is not a whole number of steps", v[s]);
+      c->stage_steps[s] = (int)v[s];
+    }
+  }
+  return DS_OK;
+}
+
+/* a load of group g: into the model now (no stages, or g is the first stage) or when its stage starts */
+static int add_load(ds_case *c, int g, const ds_load *ld)
+{
+  if (!c->nstage || c->stage_group[0] == g)
+    return ds_model_add_load(c->model, ld);
+  DS_CHECK(c->ctx, c->npend < MAXSEC + 1, DS_ERR_INPUT, "too many loads");
+  c->pend[c->npend] = *ld;
+  c->pend_group[c->npend++] = g;
+  return DS_OK;
+}
+
+static int add_voltage(ds_case *c, const ds_mesh_label *reg, double V)
+{
+  if (!c->nstage || c->stage_group[0] == STAGE_VOLTAGE)
+    return ds_model_set_voltage(c->model, reg, V);
+  DS_CHECK(c->ctx, c->nvpend < MAXSEC + 1, DS_ERR_INPUT, "too many voltage regions");
+  c->vpend_reg[c->nvpend] = reg;
+  c->vpend_V[c->nvpend++] = V;
+  return DS_OK;
+}
 
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
 {
@@ -886,6 +988,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   }
   /* ---- loads ---- */
   nb = sections(p, "force", secs, MAXSEC);
+  CALL(parse_stages(c, nb > 0, ds_params_has(p, "load.gravity"), c->Vmax != 0.0 || nvreg > 0));
   for (int b = 0; b < nb; b++) {
     char key[160];
     static const char *const types[] = {"point", "edge", "moment", "surface", NULL};
@@ -908,7 +1011,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       snprintf(key, sizeof key, "force.%s.label", secs[b]);
       CALL(need_label(c, key, DS_MESH_EDGES, &ld.label));
     }
-    CALL(ds_model_add_load(c->model, &ld));
+    CALL(add_load(c, STAGE_FORCES, &ld));
   }
   if (ds_params_has(p, "load.gravity")) {
     double g[3], rho;
@@ -916,14 +1019,19 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(ds_params_get_double(ctx, p, "material.density", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &rho));
     double mass = rho * c->t / (c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0);
     ds_load ld = {DS_LOAD_SURFACE, NULL, {0, 0, 0}, {mass * g[0], mass * g[1], mass * g[2]}, 0};
-    CALL(ds_model_add_load(c->model, &ld));
+    CALL(add_load(c, STAGE_GRAVITY, &ld));
   }
-  CALL(ds_model_set_voltage(c->model, NULL, c->Vmax));
+  CALL(add_voltage(c, NULL, c->Vmax));
   if (c->solid)
     ds_solid_set_voltage(c->solid, c->Vmax);
   {
     double pr = 0.0;
     CALL(ds_params_get_double(ctx, p, "load.pressure", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &pr));
+    if (pr != 0.0 && c->nstage) {
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "a follower pressure (load.pressure) cannot be held "
+                                                                 "between stages: remove load.stages or the pressure");
+      goto fail;
+    }
     if (pr != 0.0)
       CALL(ds_model_set_pressure(c->model, NULL, pr));
   }
@@ -935,7 +1043,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     CALL(need_label(c, key, DS_MESH_ELEMENTS, &reg));
     snprintf(key, sizeof key, "voltage.%s.V", vsec[b]);
     CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &V));
-    CALL(ds_model_set_voltage(c->model, reg, V));
+    CALL(add_voltage(c, reg, V));
   }
   /* ---- monitors ---- */
   c->nmon = sections(p, "monitor", secs, MAXMON);
@@ -1010,6 +1118,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       CALL(ds_params_get_double(ctx, p, "solver.stop_value", 0.0, -INFINITY, INFINITY, 0, &c->stop_value));
     }
   }
+  CALL(ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical));
+  if (c->stop_critical && !(c->sopt.inertia && c->sopt.locate)) {
+    rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT, "needs solver.inertia and solver.locate on");
+    goto fail;
+  }
   CALL(ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.nsteps));
   CALL(ds_params_get_double(ctx, p, "solver.lambda", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
                             &c->sopt.lambda_end));
@@ -1082,7 +1195,24 @@ typedef struct runstate {
   int nsub;          /* output cells per element */
   double *u, *cellbuf;
   char *params;      /* parameter text of the checkpoints */
+  /* load stages */
+  int stage;         /* current stage (0 without stages) */
+  int step_off;      /* converged steps of the earlier stages */
+  double stage_end[DS_RESTART_MAXSTAGE]; /* load factor at the end of each stage */
+  int stop;          /* the stop condition ended the path */
 } runstate;
+
+/* the voltage at load factor lambda of the current stage [V] */
+static double run_voltage(const runstate *s, double lambda)
+{
+  const ds_case *c = s->c;
+  if (!c->nstage)
+    return lambda * c->Vmax;
+  for (int i = 0; i < s->stage; i++)
+    if (c->stage_group[i] == STAGE_VOLTAGE)
+      return c->Vmax;
+  return c->stage_group[s->stage] == STAGE_VOLTAGE ? lambda * c->Vmax : 0.0;
+}
 
 static double wall(void)
 {
@@ -1203,7 +1333,7 @@ static int write_fields(runstate *s, const ds_step_info *info)
         lb += vals[6 + i] * Pm[i];
         lt += vals[6 + i] * Pp[i];
       }
-      const double V = info->lambda * c->Vmax;
+      const double V = run_voltage(s, info->lambda);
       double E3b = V / c->t, E3m = V / c->t, E3t = V / c->t;
       if (c->topt.efield == DS_EFIELD_COUPLED)
         for (int j = 1; j <= c->topt.KE; j++) {
@@ -1245,9 +1375,9 @@ static int write_fields(runstate *s, const ds_step_info *info)
     ds_model_free_to_nodes(c->model, info->mode, s->umode);
     nf = 7;
   }
-  const double extra[2] = {info->neg_eig, info->critical};
-  return ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, extra, nf, f);
+  const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+  return ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
+                        info->newton_its, info->wall, extra, nf, f);
 }
 
 static int on_step(void *user, ds_model *m, const ds_step_info *info)
@@ -1263,12 +1393,16 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
   int done = 0;
   if (c->stop_mon >= 0) {
     const double v = s->mon[c->stop_mon];
-    if (info->step == 1)
+    if (s->step_off + info->step == 1)
       s->stop_start = v;
     done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
   }
-  const int last = done || (info->at_target && fabs(info->lambda - c->sopt.lambda_end) <=
-                                                   1e-12 * fabs(c->sopt.lambda_end) && (arc || s->level == c->sopt.nsteps));
+  const int crit_done = c->stop_critical && (info->critical == DS_CRIT_LIMIT || info->critical == DS_CRIT_BIFURCATION);
+  done = done || crit_done;
+  const int nsteps = c->nstage ? c->stage_steps[s->stage] : c->sopt.nsteps;
+  const double lend = c->nstage ? 1.0 : c->sopt.lambda_end;
+  const int last = done || (info->at_target && fabs(info->lambda - lend) <= 1e-12 * fabs(lend) &&
+                            (arc || s->level == nsteps));
   /* sub-steps between target levels (after a cut) are saved too: a run that then gives up keeps its
    * last converged state in solution.h5 */
   int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical ||
@@ -1278,13 +1412,17 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
     rc = write_fields(s, info);
   else {
     /* history row only */
-    const double extra[2] = {info->neg_eig, info->critical};
-    rc = ds_output_step(s->out, info->step, info->lambda, info->lambda * c->Vmax, s->mon, info->newton_its,
-                        info->wall, extra, 0, NULL);
+    const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+    rc = ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
+                        info->newton_its, info->wall, extra, 0, NULL);
   }
   if (rc)
     return rc;
-  if (done)
+  s->stop = done;
+  if (crit_done)
+    ds_log(c->ctx, DS_LOG_WARN, "stop at the first critical point (solver.stop_critical), lambda = %.9g",
+           info->lambda);
+  else if (done)
     ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
            c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->lambda);
   return done ? DS_PATH_DONE : DS_OK;
@@ -1374,8 +1512,10 @@ static int on_checkpoint(void *user, ds_model *m, const ds_path_state *ps)
   ds_case *c = s->c;
   if (!c->checkpoint)
     return DS_OK;
-  ds_restart r = {*ps, s->level, s->stop_start, ds_model_ndof(m), ds_model_nelem(m), ds_model_nY(m),
-                  ds_model_lambda(m), ds_model_x(m), ds_model_Y(m), s->params};
+  ds_restart r = {.ps = *ps, .level = s->level, .stop_start = s->stop_start, .stage = s->stage,
+                  .step_off = s->step_off, .ndof = ds_model_ndof(m), .nelem = ds_model_nelem(m), .nY = ds_model_nY(m),
+                  .lambda = ds_model_lambda(m), .x = ds_model_x(m), .Y = ds_model_Y(m), .params = s->params};
+  memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
   void *buf;
   size_t n;
   DS_CALL(c->ctx, ds_restart_pack(c->ctx, &r, &buf, &n));
@@ -1407,20 +1547,112 @@ static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *
   if (rc == DS_OK)
     rc = ds_restart_params_check(ctx, where, r->params, s->params);
   ds_model *m = c->model;
+  if (rc == DS_OK && r->stage >= (c->nstage ? c->nstage : 1))
+    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint in load stage %d of a case with %d", where, r->stage + 1,
+                  c->nstage ? c->nstage : 1);
+  const int method = rc == DS_OK && c->nstage && c->stage_group[r->stage] == STAGE_PRESTRETCH ? DS_PATH_LOAD
+                                                                                              : c->sopt.method;
   if (rc == DS_OK && (r->ndof != ds_model_ndof(m) || r->nelem != ds_model_nelem(m) || r->nY != ds_model_nY(m) ||
-                      r->ps.nfree != ds_model_nfree(m) || r->ps.method != c->sopt.method))
+                      r->ps.nfree != ds_model_nfree(m) || r->ps.method != method))
     rc = DS_ERROR(ctx, DS_ERR_INPUT,
                   "%s: checkpoint of a model with %d dofs (%d free), %d elements, %d locals each; this case has %d "
                   "(%d), %d, %d", where, r->ndof, r->ps.nfree, r->nelem, r->nY, ds_model_ndof(m), ds_model_nfree(m),
                   ds_model_nelem(m), ds_model_nY(m));
-  if (rc == DS_OK && !r->ps.done)
+  /* with stages, run_stages rebuilds the stage's loads before it sets the state */
+  if (rc == DS_OK && !r->ps.done && !c->nstage)
     rc = ds_model_set_state(m, r->x, r->Y, r->lambda);
   if (rc == DS_OK) {
     s->level = r->level;
     s->stop_start = r->stop_start;
+    s->stage = r->stage;
+    s->step_off = r->step_off;
+    memcpy(s->stage_end, r->stage_end, sizeof s->stage_end);
     *have = 1;
   }
   ds_free(ctx, where);
+  return rc;
+}
+
+/* Stage i's loads: hold what the earlier stages applied at the load factor the model has now (the
+ * end of stage i - 1), then add the loads of stage i's group. */
+static int start_stage(ds_case *c, int i)
+{
+  ds_ctx *ctx = c->ctx;
+  const int g = c->stage_group[i];
+  DS_CALL(ctx, ds_model_hold_loads(c->model));
+  for (int l = 0; l < c->npend; l++)
+    if (c->pend_group[l] == g)
+      DS_CALL(ctx, ds_model_add_load(c->model, &c->pend[l]));
+  if (g == STAGE_VOLTAGE)
+    for (int l = 0; l < c->nvpend; l++)
+      DS_CALL(ctx, ds_model_set_voltage(c->model, c->vpend_reg[l], c->vpend_V[l]));
+  return DS_OK;
+}
+
+/* The load stages one after another: stage i ramps its group with lambda 0 -> 1 in stage_steps[i]
+ * levels (the prestretch stage: one load-control step with nothing ramped), then holds it
+ * (ds_model_hold_loads) and adds the next group's loads. st sums the stages (its critical point is
+ * the first one of any stage). resume (restart; may be NULL): the checkpoint, whose stage's loads are
+ * rebuilt from the stage ends it recorded before its state is set. */
+static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
+{
+  ds_case *c = s->c;
+  ds_ctx *ctx = c->ctx;
+  memset(st, 0, sizeof *st);
+  st->lambda_critical = NAN;
+  int rc = DS_OK, i0 = 0;
+  const ds_path_state *ps = NULL;
+  if (resume) {
+    i0 = resume->stage;
+    for (int j = 1; j <= i0; j++) {
+      ds_model_set_lambda(c->model, resume->stage_end[j - 1]);
+      DS_CALL(ctx, start_stage(c, j));
+    }
+    DS_CALL(ctx, ds_model_set_state(c->model, resume->x, resume->Y, resume->lambda));
+    if (resume->ps.done) {
+      /* that stage had completed: the next one starts from its end */
+      s->step_off += resume->ps.step;
+      s->stage_end[i0++] = resume->lambda;
+    } else
+      ps = &resume->ps;
+  }
+  for (int i = i0; i < c->nstage && !rc && !s->stop; i++) {
+    const int g = c->stage_group[i];
+    if (i > 0 && !ps)
+      DS_CALL(ctx, start_stage(c, i));
+    ds_solver_opts o = c->sopt;
+    o.nsteps = c->stage_steps[i];
+    o.lambda_end = 1.0;
+    if (g == STAGE_PRESTRETCH) {
+      o.method = DS_PATH_LOAD;
+      o.locate = 0;
+    }
+    s->stage = i;
+    if (!ps)
+      s->level = 0;
+    ds_log(ctx, DS_LOG_INFO, "stage %d: %s", i + 1, STAGE_NAMES[g]);
+    ds_solve_stats si;
+    rc = ds_solve_path_resume(ctx, c->model, &o, on_step, on_checkpoint, s, ps, &si);
+    s->step_off += ps ? si.steps + ps->step : si.steps;
+    ps = NULL;
+    s->stage_end[i] = ds_model_lambda(c->model);
+    st->steps += si.steps;
+    st->cuts += si.cuts;
+    st->newton_total += si.newton_total;
+    st->factorizations += si.factorizations;
+    st->lu_fallbacks += si.lu_fallbacks;
+    if (si.ncritical && !st->ncritical) {
+      st->lambda_critical = si.lambda_critical;
+      st->critical_kind = si.critical_kind;
+    }
+    st->ncritical += si.ncritical;
+    st->wall_assemble += si.wall_assemble;
+    st->wall_factor += si.wall_factor;
+    st->wall_solve += si.wall_solve;
+    st->wall_stability += si.wall_stability;
+    st->wall_total += si.wall_total;
+    st->lambda_reached = si.lambda_reached;
+  }
   return rc;
 }
 
@@ -1463,30 +1695,35 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
       goto done;
     if (!have)
       ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
-    else if (r.ps.done) {
+    else if (r.ps.done && (!c->nstage || r.stage == c->nstage - 1)) {
       ds_log(ctx, DS_LOG_WARN, "restart: the run in '%s' completed at step %d (lambda = %.9g): nothing to do",
-             outdir, r.ps.step, r.lambda);
+             outdir, r.step_off + r.ps.step, r.lambda);
       goto done;
     }
   }
-  static const char *const extra_names[2] = {"neg_eig", "critical"};
+  static const char *const extra_names[3] = {"neg_eig", "critical", "stage"};
+  const int nextra = c->nstage ? 3 : 2;
   if (have)
-    rc = ds_output_open_append(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, r.ps.step, &s.out);
+    rc = ds_output_open_append(ctx, outdir, &s.om, names, c->nmon, extra_names, nextra, s.step_off + r.ps.step,
+                               &s.out);
   else
-    rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, 2, &s.out);
+    rc = ds_output_create(ctx, outdir, &s.om, names, c->nmon, extra_names, nextra, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)
     goto done;
   if (have)
-    ds_log(ctx, DS_LOG_WARN, "restart: continuing the run in '%s' after step %d (lambda = %.9g)", outdir,
-           r.ps.step, r.lambda);
+    ds_log(ctx, DS_LOG_WARN, "restart: continuing the run in '%s' after step %d (lambda = %.9g%s)", outdir,
+           r.step_off + r.ps.step, r.lambda, r.ps.done ? ", at the end of its load stage" : "");
   ds_log(ctx, DS_LOG_INFO, "mesh %s: %d elements of order %d, %d nodes; %d global dofs (%d free), %d local per element",
          c->mesh->source, c->mesh->nelem, c->mesh->order, c->mesh->nnode, ds_model_ndof(c->model),
          ds_model_nfree(c->model), ds_model_nY(c->model));
   ds_solve_stats st;
   double t0 = wall();
-  rc = ds_solve_path_resume(ctx, c->model, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
+  if (!c->nstage)
+    rc = ds_solve_path_resume(ctx, c->model, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
+  else
+    rc = run_stages(&s, &st, have ? &r : NULL);
   ds_log(ctx, DS_LOG_WARN,
          "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
          "assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s, total %.3f s",

@@ -6,7 +6,7 @@
 #include <string.h>
 
 static const char MAGIC[16] = "deshell-restart\n";
-enum { VERSION = 1, NINT = 14, NDBL = 7 };
+enum { VERSION = 1, NINT = 16, NDBL = 7 + DS_RESTART_MAXSTAGE };
 
 static uint64_t fnv1a(const unsigned char *p, size_t n)
 {
@@ -56,8 +56,10 @@ int ds_restart_pack(ds_ctx *ctx, const ds_restart *r, void **buf, size_t *n)
   const uint32_t u[3] = {VERSION, 0x01020304u, (uint32_t)sizeof(double)};
   const int32_t iv[NINT] = {r->ps.method, r->ps.nfree, r->ps.step,  r->ps.target, r->ps.neg_prev,
                             r->ps.switched, r->ps.ncritical, r->ps.cuts, r->ps.done, r->level,
-                            r->ndof, r->nelem, r->nY, (int32_t)plen};
-  const double dv[NDBL] = {r->ps.dl, r->ps.ds, r->ps.ds1, r->ps.psi, r->ps.tl, r->lambda, r->stop_start};
+                            r->ndof, r->nelem, r->nY, (int32_t)plen, r->stage, r->step_off};
+  double dv[NDBL] = {r->ps.dl, r->ps.ds, r->ps.ds1, r->ps.psi, r->ps.tl, r->lambda, r->stop_start};
+  for (int i = 0; i < DS_RESTART_MAXSTAGE; i++)
+    dv[7 + i] = r->stage_end[i];
   put(&c, MAGIC, sizeof MAGIC);
   put(&c, u, sizeof u);
   put(&c, iv, sizeof iv);
@@ -113,6 +115,12 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   r->nY = iv[12];
   r->lambda = dv[5];
   r->stop_start = dv[6];
+  r->stage = iv[14];
+  r->step_off = iv[15];
+  for (int i = 0; i < DS_RESTART_MAXSTAGE; i++)
+    r->stage_end[i] = dv[7 + i];
+  DS_CHECK(ctx, r->stage >= 0 && r->stage < DS_RESTART_MAXSTAGE && r->step_off >= 0, DS_ERR_INPUT,
+           "%s: checkpoint stage %d, step offset %d", where, r->stage, r->step_off);
   const size_t plen = (size_t)iv[13], ny = (size_t)r->nelem * (size_t)r->nY;
   const size_t need = header_size() + plen + ((size_t)r->ps.nfree + (size_t)r->ndof + ny) * sizeof(double) +
                       sizeof(uint64_t);

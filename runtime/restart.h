@@ -5,8 +5,8 @@
  *   "deshell-restart\n"   16-byte magic
  *   u32 version (1), u32 0x01020304 (byte order), u32 sizeof(double)
  *   i32 method, nfree, step, target, neg_prev, switched, ncritical, cuts, done, level, ndof, nelem, nY,
- *       params_len
- *   f64 dl, ds, ds1, psi, tl, lambda, stop_start
+ *       params_len, stage, step_off
+ *   f64 dl, ds, ds1, psi, tl, lambda, stop_start, stage_end[4]
  *   params_len bytes of parameter text ("section.key=value\n" per effective entry, sorted)
  *   f64 tx[nfree], x[ndof], Y[nelem nY]
  *   u64 FNV-1a hash of all bytes before it
@@ -19,10 +19,16 @@
 #include "solve.h"
 #include <stddef.h>
 
+#define DS_RESTART_MAXSTAGE 4
+
 typedef struct ds_restart {
-  ds_path_state ps;     /* ps.tx [nfree]: borrowed in ds_restart_pack, owned after ds_restart_unpack */
-  int level;            /* run driver: load levels reached */
+  ds_path_state ps;     /* ps.tx [nfree]: borrowed in ds_restart_pack, owned after ds_restart_unpack;
+                           the path of the current load stage */
+  int level;            /* run driver: load levels reached (in the current stage) */
   double stop_start;    /* run driver: stop monitor at the first step */
+  int stage;            /* run driver: current load stage (0 without stages) */
+  int step_off;         /* run driver: converged steps of the earlier stages */
+  double stage_end[DS_RESTART_MAXSTAGE]; /* run driver: load factor at the end of each earlier stage */
   int ndof, nelem, nY;
   double lambda;        /* committed load factor */
   const double *x;      /* [ndof] committed global dofs (owned after unpack) */

@@ -5,6 +5,7 @@
 #   P: the plate through its pull-in limit point by arc-length (located critical point, predictor along
 #      the mode after it): killed after 8 steps, restarted, killed again 15 steps later, restarted to the end.
 #   L: the arc under load control in 40 levels: killed after 12 steps, restarted to the end.
+#   S: load stages (pre-stretch, gravity, voltage) on the coarse wrinkling membrane, killed twice.
 # Then the refusals and the no-op cases:
 #   a changed path key (solver.ds_max) is refused with exit 2 naming the key; a budget key
 #   (solver.threads) may change; a completed run is left untouched (exit 0); a damaged restart.bin is
@@ -133,6 +134,28 @@ kill_after 12 "$WORK/L" "${L[@]}"
 check_readable "$WORK/L" || fail "L: output after the kill not readable"
 "$BIN" run "${L[@]}" -q --restart "$WORK/L" --set solver.threads=1 || fail "L: restart with solver.threads = 1 failed"
 compare "$WORK/L_ref" "$WORK/L" || fail "L: restarted path differs from the uninterrupted one"
+
+# ---- S: load stages (pre-stretch, gravity, voltage) on the coarse wrinkling membrane: killed at the end
+# of the gravity stage and again in the voltage stage; the restart rebuilds the held loads of the
+# finished stages ----
+S=(cases/wrinkling.ini --set "mesh.options=set.h=0.007 set.hf=0.0035" --set load.V=4000 --set load.stage_steps=1,2,12)
+"$BIN" run "${S[@]}" -q --out "$WORK/S_ref" || fail "S: uninterrupted run failed"
+kill_after 3 "$WORK/S" "${S[@]}"
+check_readable "$WORK/S" || fail "S: output after the first kill not readable"
+"$BIN" run "${S[@]}" -q --restart "$WORK/S" > /dev/null 2>&1 &
+pid=$!
+t=0
+while [[ $(rows "$WORK/S") -lt 8 ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 120000 ]]; do
+  sleep 0.005
+  t=$((t + 5))
+done
+kill -9 $pid 2> /dev/null
+{ wait $pid; } 2> /dev/null
+rc=$?
+[[ $rc -eq 137 ]] || fail "S: the restarted run was not killed (exit $rc)"
+echo "restarted staged run killed at $(rows "$WORK/S") rows"
+"$BIN" run "${S[@]}" -q --restart "$WORK/S" || fail "S: second restart failed"
+compare "$WORK/S_ref" "$WORK/S" || fail "S: restarted staged path differs from the uninterrupted one"
 
 # ---- refusals and no-ops ----
 expect2() {

@@ -59,7 +59,8 @@ int ds_solid_create(ds_ctx *ctx, const ds_mesh *shell, const ds_solid_opts *o, d
 void ds_solid_destroy(ds_solid **s);
 
 /* Boundary conditions of the shell scene (types and meaning: see the head comment). Before setup.
- * Conflicting prescribed values on one dof are an input error naming both conditions. */
+ * Conflicting prescribed values on one dof are an input error naming both conditions; bc->name is
+ * borrowed until ds_solid_setup returns (it names the condition in those messages). */
 int ds_solid_add_bc(ds_solid *s, const ds_bc *bc);
 /* Voltage between the electrode faces at load factor 1 [V]. Before setup. */
 void ds_solid_set_voltage(ds_solid *s, double V);

@@ -120,7 +120,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
   ds_model *m = P->m;
   const ds_solver_opts *o = P->o;
   const int n = P->n, arc = con != CON_LOAD;
-  double rref = 0, prev_dmax = INFINITY, prev_dl = 0;
+  double rref = 0, prev_dmax = INFINITY, prev_dl = 0, eref = 0, prev_e = INFINITY;
   const double *x = ds_model_x(m);
   for (int it = 1; it <= o->maxit + 1; it++) {
     double t0 = now();
@@ -136,16 +136,37 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
     double xmax = 0;
     for (int d = 0; d < ds_model_ndof(m); d++)
       xmax = fmax(xmax, fabs(x[d]));
-    /* strict: residual reduced by rtol and the last increment small; or the increment is below
-     * xtol (max|x| + xscale) and the residual within sqrt(rtol) of the reference: the residual's
-     * round-off floor is eps |K| |x|, which for stiff membranes can exceed rtol rref */
-    /* under an arc-length constraint the correction may be almost all load increment: it must be
-     * small too */
+    /* the last correction small and the residual reduced by rtol, or within sqrt(rtol) of the
+     * reference: the residual's round-off floor is eps |K| |x|, which for stiff membranes can exceed
+     * rtol rref. Under an arc-length constraint the correction may be almost all load increment: it
+     * must be small too */
     const int small_dx = prev_dmax <= o->xtol * (xmax + o->xscale) &&
                          fabs(prev_dl) <= o->xtol * (fabs(ds_model_lambda(m)) + fabs(o->lambda_end));
-    const int conv_r = rn <= o->rtol * rref || rn <= o->atol;
-    const int floor_r = rn <= sqrt(o->rtol) * rref && small_dx;
-    if ((conv_r && (small_dx || rn <= o->atol)) || floor_r) {
+    /* scale-aware increment test: the energy of the last correction, |dx . K dx|, below rtol^2 of
+     * the step's energy eref (the analogue of max |dx| <= xtol (max |x| + xscale), which also has to
+     * pass, for the load part). Unlike max |dx| it weighs each dof by its stiffness, so it does not
+     * wait for the round-off of soft rotations (edge rotations of thin shells: stiffness ~ t^3). */
+    const int small_dl = fabs(prev_dl) <= o->xtol * (fabs(ds_model_lambda(m)) + fabs(o->lambda_end));
+    const int small_e = prev_e <= o->rtol * o->rtol * eref && small_dl;
+    const int conv_r = rn <= o->rtol * rref;
+    const int floor_r = rn <= sqrt(o->rtol) * rref;
+    /* the absolute residual atol [N] alone is not scale-aware: at t/R = 1e-4, 4e-14 N along the soft
+     * bending mode of an arc (stiffness ~ mu t^3 / R^2) is 1e-3 of its deflection. A residual below
+     * atol is accepted only if the energy of the next correction, |r K^-1 r| (estimated with the
+     * last factorisation: one back-substitution), is below rtol^2 eref too. */
+    int atol_ok = 0;
+    if (rn <= o->atol && it > 1 && !((conv_r || floor_r) && (small_dx || small_e))) {
+      for (int i = 0; i < n; i++)
+        P->B[i] = P->r[i] * P->scale[i];
+      rc = ds_sparse_solve(ds_model_matrix(m), P->B, P->X);
+      if (rc)
+        return rc;
+      double en = 0;
+      for (int i = 0; i < n; i++)
+        en += P->X[i] * P->scale[i] * P->r[i];
+      atol_ok = fabs(en) <= o->rtol * o->rtol * eref;
+    }
+    if (rn == 0 || ((conv_r || floor_r) && (small_dx || small_e)) || atol_ok) {
       *its = it - 1;
       *res = rn;
       return DS_OK;
@@ -232,6 +253,28 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       for (int i = 0; i < n; i++)
         P->dx[i] = a[i] + dl * b[i];
     }
+    /* energy of the correction: K dx = -(r + dl r_lambda) */
+    double e = 0;
+    for (int i = 0; i < n; i++)
+      e += P->dx[i] * (P->r[i] + (arc ? dl * P->rl[i] : 0.0));
+    e = fabs(e);
+    if (it == 1) {
+      /* reference: this correction, or that of the whole load, lambda_end^2 |r_lambda K^-1 r_lambda| */
+      double el = 0;
+      if (arc) {
+        for (int i = 0; i < n; i++)
+          el += P->X[n + i] * P->rl[i];
+      } else {
+        for (int i = 0; i < n; i++)
+          P->B[i] = P->rl[i] * P->scale[i];
+        rc = ds_sparse_solve(A, P->B, P->X);
+        if (rc)
+          return rc;
+        for (int i = 0; i < n; i++)
+          el += P->X[i] * P->scale[i] * P->rl[i];
+      }
+      eref = fmax(e, o->lambda_end * o->lambda_end * fabs(el));
+    }
     P->st->wall_solve += now() - t0;
     double dmax = 0;
     for (int i = 0; i < n; i++)
@@ -239,14 +282,15 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
     if (!isfinite(dmax) || !isfinite(dl))
       return ds_error(P->ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "Newton increment is not finite");
     if (o->verbose)
-      ds_log(P->ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e (ref %.3e)  |dx| = %.3e  dlambda = %.3e", it, rn, rref,
-             dmax, dl);
+      ds_log(P->ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e (ref %.3e)  |dx| = %.3e  dlambda = %.3e  energy %.3e (ref %.3e)",
+             it, rn, rref, dmax, dl, e, eref);
     ds_model_update(m, P->dx, dl);
     for (int i = 0; i < n; i++)
       P->DX[i] += P->dx[i];
     P->DL += dl;
     prev_dmax = dmax;
     prev_dl = dl;
+    prev_e = e;
   }
   return ds_error(P->ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "Newton did not converge in %d iterations",
                   o->maxit);

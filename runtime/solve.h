@@ -31,11 +31,17 @@
  * load-control step to lambda_end), when the callback returns DS_PATH_DONE, or, without either, as
  * a failure after max_steps steps.
  *
- * Newton convergence: ||r||_2 <= rtol rref (rref = max(||r_1||, lambda_end ||dr/dlambda||)) or
- * ||r||_2 <= atol, together with ||dx||_inf <= xtol (max |x| + xscale); or, when the residual sits
- * on its round-off floor eps |K| |x| above rtol rref, an increment below xtol (max|x| + xscale)
- * with ||r|| <= sqrt(rtol) rref. The global matrix is equilibrated (D K D, D = |diag K|^-1/2)
- * before every factorisation; a congruence, so it changes neither the solution nor the inertia.
+ * Newton convergence: ||r||_2 <= sqrt(rtol) rref (rref = max(||r_1||, lambda_end ||dr/dlambda||);
+ * the residual's round-off floor eps |K| |x| can sit above rtol rref) together with a small last
+ * correction: ||dx||_inf <= xtol (max |x| + xscale), or its energy |dx . K dx| <= rtol^2 eref
+ * (eref = max(|dx_1 . K dx_1|, lambda_end^2 |r_lambda K^-1 r_lambda|), the step's), both with
+ * |dlambda| <= xtol (|lambda| + |lambda_end|). A residual below the absolute atol [N] is accepted
+ * early only when the energy of the next correction, |r K^-1 r| (one back-substitution with the
+ * last factorisation), is below rtol^2 eref as well: newtons are not scale-aware, and along the soft
+ * bending mode of a thin shell (stiffness ~ t^3) a residual far below atol can still be a large
+ * error (t/R = 1e-4 arc: 4e-14 N was 1e-3 of the deflection). The global matrix is equilibrated
+ * (D K D, D = |diag K|^-1/2) before every factorisation; a congruence, so it changes neither the
+ * solution nor the inertia.
  *
  * Stability (inertia = 1): after every converged step the number of negative eigenvalues of the
  * condensed tangent (Sylvester: signs of the pivots of D K D = L D' L^T, ds_sparse_inertia). When
@@ -72,7 +78,7 @@ typedef struct ds_solver_opts {
   int nsteps;          /* target load levels; arc-length: lambda_end / nsteps is the first step (default 10) */
   double lambda_end;   /* final load factor (default 1) */
   double rtol;         /* relative residual tolerance (default 1e-9) */
-  double atol;         /* absolute residual tolerance (default 1e-13) [N] */
+  double atol;         /* absolute residual for early acceptance, energy-checked (default 1e-13) [N] */
   double xtol;         /* increment tolerance relative to the dof scale (default 1e-9) */
   double xscale;       /* dof scale for xtol and default rotation scale (default: set from the mesh size) */
   int maxit;           /* Newton iterations per sub-step (default 25) */

@@ -14,6 +14,7 @@ to each CSV:
   error_time.csv/png        mesh size x order k x (K, K_E): DOFs, Newton iterations, solver wall time
                             (median of 3), error against 3D; cheapest settings per error level
   thickness.csv             t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations, error
+                            (k = 2 on 31 cells, k = 3 on 62 cells)
 
 The 3D reference values are those of the material midsurface R = R_mid (ux_edge_material,
 uy_apex_material of `deshell reference sector`), which is what the shell's midsurface is; the
@@ -276,25 +277,29 @@ def main():
 
 
 def thickness_study(b, outdir, tmp):
-    """t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations per step, error vs 3D."""
+    """t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations per step, error vs 3D, for the
+    default mesh (k = 2, 31 cells) and k = 3 on 62 cells (discretisation error below the model's)."""
     rowsth = []
-    for tR in (1e-1, 1e-2, 1e-3, 1e-4):
-        t = tR * 0.02
-        V = 0.5 * t * math.sqrt(1e5 / 4e-11)
-        rr = reference(b, "coupled", V, t=t)
-        try:
-            hist, info = run(b, PS, ["geometry.t=%.17g" % t, "load.V=%.17g" % V], tmp)
-        except RuntimeError as e:
-            print("  t/R = %g: %s" % (tR, e))
-            rowsth.append([tR, V, "", "", "", "failed", "failed", rr["omega"] - 1])
-            continue
-        r = hist[-1]
-        its = [h["newton_its"] for h in hist]
-        rowsth.append([tR, V, min(its), max(its), statistics.mean(its), relerr(r["ux_edge"], rr["ux_edge_material"]),
-                       relerr(r["uy_apex"], rr["uy_apex_material"]), rr["omega"] - 1])
+    for order, nx in ((2, 31), (3, 62)):
+        for tR in (1e-1, 1e-2, 1e-3, 1e-4):
+            t = tR * 0.02
+            V = 0.5 * t * math.sqrt(1e5 / 4e-11)
+            rr = reference(b, "coupled", V, t=t)
+            try:
+                hist, info = run(b, PS, ["geometry.t=%.17g" % t, "load.V=%.17g" % V, "model.order=%d" % order,
+                                         "mesh.nx=%d" % nx], tmp)
+            except RuntimeError as e:
+                print("  t/R = %g, k = %d: %s" % (tR, order, e))
+                rowsth.append([tR, order, nx, V, "", "", "", "failed", "failed", rr["omega"] - 1])
+                continue
+            r = hist[-1]
+            its = [h["newton_its"] for h in hist]
+            rowsth.append([tR, order, nx, V, min(its), max(its), statistics.mean(its),
+                           relerr(r["ux_edge"], rr["ux_edge_material"]), relerr(r["uy_apex"], rr["uy_apex_material"]),
+                           rr["omega"] - 1])
     write_csv(os.path.join(outdir, "thickness.csv"),
-              ["t_over_R", "V", "newton_min", "newton_max", "newton_mean", "err_ux", "err_uy", "omega_minus_1_3D"],
-              rowsth)
+              ["t_over_R", "order", "nx", "V", "newton_min", "newton_max", "newton_mean", "err_ux", "err_uy",
+               "omega_minus_1_3D"], rowsth)
     for f in os.listdir(tmp) if os.path.isdir(tmp) else []:
         os.remove(os.path.join(tmp, f))
     if os.path.isdir(tmp):

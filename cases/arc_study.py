@@ -4,7 +4,8 @@
 Usage:  python3 cases/arc_study.py [--bin build/deshell] [--out study/arc] [--quick]
 
 Runs `deshell run` on cases/arc_planestrain.ini (plane strain: exact 3D from `deshell reference
-sector`) and cases/arc.ini (the paper's free curved edges: no in-code 3D reference yet), writes one
+sector`) and cases/arc.ini (the paper's free curved edges: its 3D rows come from the in-code 3D
+counterpart, model.solid = 3d, computed by cases/solid_study.py into study/solid/arc_paths.csv), writes one
 CSV per study into --out and, if matplotlib is installed (Debian: python3-matplotlib), a PNG next
 to each CSV:
   fig7_paths.csv/png        ux_edge, uy_apex over V: shell coupled/uncoupled/constant (K=2), KL, 3D
@@ -94,7 +95,9 @@ def main():
     ap.add_argument("--bin", default=os.path.join(ROOT, "build", "deshell"))
     ap.add_argument("--out", default=os.path.join(ROOT, "study", "arc"))
     ap.add_argument("--quick", action="store_true", help="fewer meshes and repeats (smoke test)")
-    ap.add_argument("--only", choices=["thickness"], help="run only this study (needs nothing else)")
+    ap.add_argument("--only", choices=["thickness", "fig7"], help="run only this study (needs nothing else)")
+    ap.add_argument("--solid", default=os.path.join(ROOT, "study", "solid", "arc_paths.csv"),
+                    help="3D rows of the free-edge arc (cases/solid_study.py), drawn in Fig. 7 if the file exists")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     tmp = os.path.join(args.out, "tmp_run")
@@ -128,6 +131,16 @@ def main():
         refs[ef] = [reference(b, ef, V) for V in Vs]
         for V, rf in zip(Vs, refs[ef]):
             rows7.append(["planestrain", "3D " + ef, V, rf["ux_edge_material"], rf["uy_apex_material"]])
+    # the in-code 3D counterpart of the free-edge arc (model.solid = 3d), computed by cases/solid_study.py
+    solid = {}
+    if os.path.exists(args.solid):
+        with open(args.solid) as f:
+            for r in csv.DictReader(f):
+                if r["model"].startswith("3d"):
+                    solid.setdefault((r["efield"], r["model"]), []).append(r)
+        for (ef, model), rs in sorted(solid.items()):
+            for r in rs:
+                rows7.append(["arc", "%s %s" % (model, ef), float(r["V"]), float(r["ux_edge"]), float(r["uy_apex"])])
     write_csv(os.path.join(args.out, "fig7_paths.csv"), ["case", "model", "V", "ux_edge", "uy_apex"], rows7)
     if plt:
         fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
@@ -140,16 +153,25 @@ def main():
             for i, key in enumerate(("ux_edge_material", "uy_apex_material")):
                 ax[i].plot([V / 1e3 for V in Vs], [1e3 * r[key] for r in refs[ef]], mk, mfc="none",
                            label="3D %s (plane strain)" % ef)
+        for (ef, model), rs in sorted(solid.items()):
+            mk = {"coupled": "o", "uncoupled": "s", "constant": "^"}.get(ef, "x")
+            for i, key in enumerate(("ux_edge", "uy_apex")):
+                ax[i].plot([float(r["V"]) / 1e3 for r in rs], [1e3 * float(r[key]) for r in rs], mk, ms=7,
+                           label="%s %s (arc, free edges)" % (model.replace("3d", "3D"), ef))
         for i, key in enumerate(("ux_edge [mm]", "uy_apex [mm]")):
             ax[i].set_xlabel("V [kV]")
             ax[i].set_ylabel(key)
             ax[i].grid(True, alpha=0.3)
         ax[1].legend(fontsize=6)
-        fig.suptitle("Arc, Fig. 7 analogue (dashed: paper supports, free edges - no in-code 3D reference yet)",
+        fig.suptitle("Arc, Fig. 7 analogue (solid lines: plane strain with its exact 3D; dashed: the paper's "
+                     "supports, free edges, with the in-code 3D counterpart%s)" % ("" if solid else " - not found"),
                      fontsize=9)
         fig.tight_layout()
         fig.savefig(os.path.join(args.out, "fig7_paths.png"), dpi=130)
         plt.close(fig)
+
+    if args.only == "fig7":
+        return 0
 
     # ---- Fig. 8: error over V for K, K_E ------------------------------------------------------
     combos = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (4, 1), (4, 3)] if not args.quick else [(1, 1), (2, 1), (3, 2)]

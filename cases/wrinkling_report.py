@@ -70,6 +70,13 @@ class Run:
     def uz(self, step):
         return self.h5["step%d/displacement" % step][...][:, 2]
 
+    def last_saved(self):
+        """the last saved voltage-stage step and its voltage"""
+        for r in reversed(self.volt):
+            if int(r["step"]) in self.saved:
+                return int(r["step"]), float(r["V"])
+        return None, None
+
     def step_at(self, V):
         """the saved voltage-stage step at voltage V (1 V), or None"""
         for r in self.volt:
@@ -115,16 +122,22 @@ def main():
         fig, ax = plt.subplots(figsize=(6.5, 4.2))
         with open(os.path.join(a.png, "profiles.csv"), "w") as fo:
             fo.write("membrane,V,y_mm,uz_mm\n")
+            levels = []
             for kV in (2, 4, 6, 8, 10):
                 st = rp.step_at(1000.0 * kV)
                 if st is None:
-                    print("%s: no converged step at %d kV" % (rp.name, kV))
-                    continue
+                    st, V = rp.last_saved()
+                    print("%s: no converged step at %d kV; the last converged one is at %.0f V" % (rp.name, kV, V))
+                    if st is not None and V > 1000.0 * (kV - 2):
+                        levels.append((st, V, "%.0f V (last converged; %d kV not reached)" % (V, kV)))
+                    break
+                levels.append((st, 1000.0 * kV, "%d kV" % kV))
+            for st, V, lab in levels:
                 w = rp.uz(st)[rp.line]
                 y = rp.X[rp.line, 1]
-                ax.plot(y * 1e3, w * 1e3, label="%d kV" % kV)
+                ax.plot(y * 1e3, w * 1e3, label=lab)
                 for q, v in zip(y, w):
-                    fo.write("%s,%d,%.6g,%.9g\n" % (rp.name, 1000 * kV, q * 1e3, v * 1e3))
+                    fo.write("%s,%.6g,%.6g,%.9g\n" % (rp.name, V, q * 1e3, v * 1e3))
         ax.set_xlabel("y [mm] (x = 0)")
         ax.set_ylabel("u_z [mm]")
         ax.set_title("%s: out-of-plane displacement on the symmetry line (Fig. 11)" % rp.name)
@@ -134,8 +147,15 @@ def main():
     # pattern (Fig. 12)
     rq = next((r for r in runs if r.name == a.pattern), None)
     if rq is not None:
-        pick = [(kV, rq.step_at(1000.0 * kV)) for kV in (4, 10)]
-        pick = [(kV, st) for kV, st in pick if st is not None]
+        pick = []
+        for kV in (4, 10):
+            st = rq.step_at(1000.0 * kV)
+            if st is not None:
+                pick.append(("%d kV" % kV, st))
+            else:
+                st, V = rq.last_saved()
+                if st is not None and V > 1000.0 * kV / 2:
+                    pick.append(("%.0f V (last converged; %d kV not reached)" % (V, kV), st))
         if pick:
             fig, axs = plt.subplots(len(pick), 1, figsize=(7, 3.2 * len(pick)), squeeze=False)
             X, T = rq.X, rq.tri
@@ -143,13 +163,13 @@ def main():
             yy = np.concatenate([X[:, 1], X[:, 1]])
             TT = np.vstack([T, T[:, ::-1] + len(X)])
             tr = mtri.Triangulation(xx * 1e3, yy * 1e3, TT)
-            for (kV, st), ax in zip(pick, axs[:, 0]):
+            for (lab, st), ax in zip(pick, axs[:, 0]):
                 w = rq.uz(st)
                 ww = np.concatenate([w, w]) * 1e3
                 lim = np.max(np.abs(ww))
                 pc = ax.tripcolor(tr, ww, shading="gouraud", cmap="RdBu_r", vmin=-lim, vmax=lim)
                 ax.set_aspect("equal")
-                ax.set_title("%s at %d kV: u_z [mm]" % (rq.name, kV))
+                ax.set_title("%s at %s: u_z [mm]" % (rq.name, lab))
                 ax.set_xlabel("x [mm]")
                 ax.set_ylabel("y [mm]")
                 fig.colorbar(pc, ax=ax)

@@ -155,7 +155,11 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
      * atol is accepted only if the energy of the next correction, |r K^-1 r| (estimated with the
      * last factorisation: one back-substitution), is below rtol^2 eref too. */
     int atol_ok = 0;
-    if (rn <= o->atol && it > 1 && !((conv_r || floor_r) && (small_dx || small_e))) {
+    if (rn <= o->atol && rref <= o->atol) {
+      /* nothing drives this step (first residual and load derivative below atol, e.g. a stage that
+       * only holds its loads while the locals settle): there is no energy to refer to */
+      atol_ok = 1;
+    } else if (rn <= o->atol && it > 1 && !((conv_r || floor_r) && (small_dx || small_e))) {
       for (int i = 0; i < n; i++)
         P->B[i] = P->r[i] * P->scale[i];
       rc = ds_sparse_solve(ds_model_matrix(m), P->B, P->X);

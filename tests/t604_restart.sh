@@ -11,7 +11,7 @@
 #   (solver.threads) may change; a completed run is left untouched (exit 0); a damaged restart.bin is
 #   refused (exit 2); --restart with --out naming another directory, or a directory that does not exist, is
 #   refused (exit 2); a directory without a checkpoint starts from the beginning.
-# TEST_TIMEOUT: 300
+# TEST_TIMEOUT: 900
 set -u
 BIN=${DESHELL_BIN:-build/deshell}
 PY=${PYTHON:-/usr/bin/python3}

@@ -28,6 +28,9 @@
  *           factorisation (incl. the one symbolic analysis), triangular solves, stability (the
  *           inertia after each step), rest (recovery, commits)
  *   output  ds_case_run minus its solve: output files, monitors, history rows
+ * Last, side by side: the fastest shell setting and the 3D counterpart (model.solid = 3d) on a few
+ * meshes, each a whole run with output, process CPU time, interleaved; the ratio of the cheapest 3D run
+ * reaching 1e-3 in the opening angle to the shell's (issue 7 part 5).
  */
 #include "benchutil.h"
 #include "case.h"
@@ -185,6 +188,55 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
   *setup = bench_median(ts, reps);
   *run = bench_median(tr, reps);
   *total = bench_median(tt, reps);
+}
+
+/* One whole run (ds_case_load + ds_case_run with output into a scratch directory), the shell or its 3D
+ * counterpart (model.solid = 3d in sets): process CPU and wall time, the monitors of the last history
+ * row, the errors against the 3D sector. Returns 0 or the run's status. */
+static int run_side(ds_ctx *ctx, const char *path, int n, const char **sets, double omega3, double ux3, double uy3,
+                    double *cpu, double *wall, double *err_angle, double *err_disp)
+{
+  char out[256];
+  snprintf(out, sizeof out, "/tmp/deshell_sector_side_%d", (int)getpid());
+  ds_case *c = NULL;
+  const double c0 = bench_cpu_process(), t0 = bench_wall();
+  int rc = ds_case_load(ctx, path, n, sets, &c);
+  if (!rc)
+    rc = ds_case_run(ctx, c, out, 0);
+  ds_case_destroy(&c);
+  *cpu = bench_cpu_process() - c0;
+  *wall = bench_wall() - t0;
+  double ux = NAN, uy = NAN;
+  char p[512], line[8192], head[8192] = "", last[8192] = "";
+  snprintf(p, sizeof p, "%s/history.csv", out);
+  FILE *f = rc ? NULL : fopen(p, "r");
+  if (f) {
+    if (fgets(head, sizeof head, f))
+      while (fgets(line, sizeof line, f))
+        memcpy(last, line, sizeof line);
+    fclose(f);
+    int col = 0;
+    char *sh = NULL, *sl = NULL;
+    for (char *h = strtok_r(head, ",\n", &sh), *v = strtok_r(last, ",\n", &sl); h && v;
+         h = strtok_r(NULL, ",\n", &sh), v = strtok_r(NULL, ",\n", &sl), col++) {
+      if (!strcmp(h, "ux_edge"))
+        ux = atof(v);
+      if (!strcmp(h, "uy_apex"))
+        uy = atof(v);
+    }
+  }
+  const char *files[4] = {"history.csv", "solution.h5", "solution.xdmf", "restart.bin"};
+  for (int i = 0; i < 4; i++) {
+    snprintf(p, sizeof p, "%s/%s", out, files[i]);
+    remove(p);
+  }
+  remove(out);
+  if (!rc && !(isfinite(ux) && isfinite(uy)))
+    rc = DS_ERR_IO;
+  const double w = omega_of(ux, uy);
+  *err_angle = fabs((w - 1) - (omega3 - 1)) / fabs(omega3 - 1);
+  *err_disp = fmax(fabs(ux - ux3) / fabs(ux3), fabs(uy - uy3) / fabs(uy3));
+  return rc;
 }
 
 int main(int argc, char **argv)
@@ -400,6 +452,67 @@ int main(int argc, char **argv)
          "solve; no-out = setup + solve without output (min: the fastest of the %d); total = load + run + destroy, in "
          "process: a `deshell run` process adds its start-up, mostly loading libgmsh)\n",
          reps, reps);
+
+  /* side by side with the 3D counterpart (model.solid = 3d: Taylor-Hood tetrahedra through the
+   * thickness, UMFPACK Newton), both as whole runs with output, process CPU time, interleaved */
+  {
+    char bbuf[12][64];
+    const char *bsets[12];
+    const int bn = make_sets(&best, bbuf, bsets);
+    static const int solid_mesh[][3] = {{4, 1, 1}, {8, 1, 1}, {8, 2, 1}, {16, 2, 1}, {16, 2, 4}, {32, 2, 1}};
+    const int nsolid = quick ? 3 : (int)(sizeof solid_mesh / sizeof solid_mesh[0]);
+    const int sreps = reps < 3 ? reps : 3;
+    printf("\nside by side, whole run with output (process CPU, median of %d, interleaved with the shell's):\n",
+           sreps);
+    printf("%-44s %9s %9s %10s %10s\n", "setting", "err angle", "err disp", "CPU [s]", "wall [s]");
+    double shell_cpu[MAXREP], shell_wall[MAXREP], best3d = INFINITY, shell_err = NAN;
+    int nshell = 0;
+    for (int i = 0; i < nsolid; i++) {
+      char sbuf[6][64];
+      const char *ssets[6];
+      snprintf(sbuf[0], 64, "model.solid=3d");
+      snprintf(sbuf[1], 64, "mesh.nx=%d", solid_mesh[i][0]);
+      snprintf(sbuf[2], 64, "model.layers=%d", solid_mesh[i][1]);
+      snprintf(sbuf[3], 64, "solver.steps=%d", solid_mesh[i][2]);
+      snprintf(sbuf[4], 64, "solver.threads=1");
+      snprintf(sbuf[5], 64, "output.every=0");
+      for (int j = 0; j < 6; j++)
+        ssets[j] = sbuf[j];
+      double cpu[MAXREP], wl[MAXREP], ea = NAN, ed = NAN;
+      int ok = 1;
+      for (int r = 0; r < sreps && ok; r++) {
+        ok = run_side(ctx, path, 6, ssets, omega3, ux3, uy3, &cpu[r], &wl[r], &ea, &ed) == 0;
+        double sc, sw, sa, sd;
+        if (nshell < MAXREP && run_side(ctx, path, bn, bsets, omega3, ux3, uy3, &sc, &sw, &sa, &sd) == 0) {
+          shell_cpu[nshell] = sc;
+          shell_wall[nshell++] = sw;
+          shell_err = sa;
+        }
+      }
+      char lab[64];
+      snprintf(lab, sizeof lab, "3D %d cells x %d layers, %d step%s", solid_mesh[i][0], solid_mesh[i][1],
+               solid_mesh[i][2], solid_mesh[i][2] > 1 ? "s" : "");
+      if (!ok) {
+        printf("%-44s %9s\n", lab, "failed");
+        ds_ctx_clear(ctx);
+        continue;
+      }
+      const double mc = bench_median(cpu, sreps);
+      printf("%-44s %9.2e %9.2e %10.4f %10.4f\n", lab, ea, ed, mc, bench_median(wl, sreps));
+      if (ea <= 1e-3 && mc < best3d)
+        best3d = mc;
+    }
+    if (nshell) {
+      const double sc = bench_median(shell_cpu, nshell);
+      printf("%-44s %9.2e %9s %10.4f %10.4f\n", "shell (fastest setting above)", shell_err, "", sc,
+             bench_median(shell_wall, nshell));
+      if (isfinite(best3d))
+        printf("to 1e-3 in the opening angle: the cheapest 3D run takes %.3g s CPU, the shell %.3g s: %.0fx\n",
+               best3d, sc, best3d / sc);
+      else
+        printf("no 3D run reached 1e-3 in the opening angle\n");
+    }
+  }
   ds_ctx_destroy(&ctx);
   return 0;
 }

@@ -11,29 +11,6 @@
 #include "testcase.h"
 #include "testutil.h"
 
-static int sector(int efield, double *ux, double *uy)
-{
-  ds_ctx *ctx;
-  if (ds_ctx_create(&ctx))
-    return -1;
-  ds_sector_in in;
-  memset(&in, 0, sizeof in);
-  double prm[1] = {1e5};
-  int rc = ds_reference_material_init(ctx, &in.mat, "neohooke", prm, 4e-11);
-  in.R = 0.02;
-  in.t = 1e-3;
-  in.a_half = 0.01;
-  in.V = 25000;
-  in.efield = efield;
-  ds_sector_out o;
-  if (!rc)
-    rc = ds_reference_sector(ctx, &in, &o);
-  *ux = o.ux_edge_material;
-  *uy = o.uy_apex_material;
-  ds_ctx_destroy(&ctx);
-  return rc;
-}
-
 int main(void)
 {
   struct { const char *sets[3]; int nset, ref; double tol; int expect_off; const char *label; } cases[] = {
@@ -44,7 +21,7 @@ int main(void)
   };
   for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
     double rux = NAN, ruy = NAN;
-    TCHECK(sector(cases[i].ref, &rux, &ruy) == 0, "reference");
+    TCHECK(tc_arc_sector(cases[i].ref, 1e-3, 25000, &rux, &ruy) == 0, "reference");
     tc_hist h;
     char msg[1024], out[256];
     snprintf(out, sizeof out, "/tmp/deshell_t513_%d_%zu", (int)getpid(), i);

@@ -19,35 +19,12 @@
 #include "testcase.h"
 #include "testutil.h"
 
-static int sector(double t, double V, double *ux, double *uy)
-{
-  ds_ctx *ctx;
-  if (ds_ctx_create(&ctx))
-    return -1;
-  ds_sector_in in;
-  memset(&in, 0, sizeof in);
-  double prm[1] = {1e5};
-  int rc = ds_reference_material_init(ctx, &in.mat, "neohooke", prm, 4e-11);
-  in.R = 0.02;
-  in.t = t;
-  in.a_half = 0.01;
-  in.V = V;
-  in.efield = DS_REF_COUPLED;
-  ds_sector_out o;
-  if (!rc)
-    rc = ds_reference_sector(ctx, &in, &o);
-  *ux = o.ux_edge_material;
-  *uy = o.uy_apex_material;
-  ds_ctx_destroy(&ctx);
-  return rc;
-}
-
 /* run the arc at t/R; errors against 3D and the largest number of Newton iterations of a step */
 static int arc(double tR, double *eux, double *euy, int *maxits)
 {
   const double t = tR * 0.02, V = 0.5 * t * sqrt(1e5 / 4e-11);
   double rux = NAN, ruy = NAN;
-  TCHECK(sector(t, V, &rux, &ruy) == 0, "reference at t/R = %g", tR);
+  TCHECK(tc_arc_sector(DS_REF_COUPLED, t, V, &rux, &ruy) == 0, "reference at t/R = %g", tR);
   char st[64], sv[64], out[256], msg[1024];
   snprintf(st, sizeof st, "geometry.t=%.17g", t);
   snprintf(sv, sizeof sv, "load.V=%.17g", V);

@@ -43,13 +43,18 @@ print("readable: %d rows, %d step groups" % (len(rows) - 1, sum(k.startswith("st
 EOF
 }
 
-# run in the background, SIGKILL it once history.csv has at least N rows; fails if it ended by itself
+# kill_after N OUT [--restart OUT] ARGS...: deshell run ARGS in the background (a new run writing OUT,
+# or a restart of it), SIGKILL it once OUT/history.csv has at least N rows; fails if it ended by itself
 kill_after() {
   local n=$1 out=$2
   shift 2
-  "$BIN" run "$@" -q --out "$out" &
+  if [[ $1 == --restart ]]; then
+    "$BIN" run "${@:3}" -q --restart "$out" > /dev/null 2>&1 &
+  else
+    "$BIN" run "$@" -q --out "$out" &
+  fi
   local pid=$! t=0
-  while [[ $(rows "$out") -lt $n ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 60000 ]]; do
+  while [[ $(rows "$out") -lt $n ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 120000 ]]; do
     sleep 0.005
     t=$((t + 5))
   done
@@ -109,19 +114,7 @@ P=(cases/plate_pullin.ini)
 kill_after 8 "$WORK/P" "${P[@]}"
 check_readable "$WORK/P" || fail "P: output after the first kill not readable"
 [[ -f $WORK/P/restart.bin ]] || fail "P: no restart.bin after the kill"
-"$BIN" run "${P[@]}" -q --restart "$WORK/P" > /dev/null 2>&1 &
-pid=$!
-n0=$(rows "$WORK/P")
-t=0
-while [[ $(rows "$WORK/P") -lt $((n0 + 15)) ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 60000 ]]; do
-  sleep 0.005
-  t=$((t + 5))
-done
-kill -9 $pid 2> /dev/null
-{ wait $pid; } 2> /dev/null
-rc=$?
-[[ $rc -eq 137 ]] || fail "P: the restarted run was not killed (exit $rc)"
-echo "restarted run killed at $(rows "$WORK/P") rows"
+kill_after $(($(rows "$WORK/P") + 15)) "$WORK/P" --restart "$WORK/P" "${P[@]}"
 check_readable "$WORK/P" || fail "P: output after the second kill not readable"
 "$BIN" run "${P[@]}" -q --restart "$WORK/P" || fail "P: second restart failed"
 compare "$WORK/P_ref" "$WORK/P" || fail "P: restarted path differs from the uninterrupted one"
@@ -142,18 +135,7 @@ S=(cases/wrinkling.ini --set "mesh.options=set.h=0.007 set.hf=0.0035" --set load
 "$BIN" run "${S[@]}" -q --out "$WORK/S_ref" || fail "S: uninterrupted run failed"
 kill_after 3 "$WORK/S" "${S[@]}"
 check_readable "$WORK/S" || fail "S: output after the first kill not readable"
-"$BIN" run "${S[@]}" -q --restart "$WORK/S" > /dev/null 2>&1 &
-pid=$!
-t=0
-while [[ $(rows "$WORK/S") -lt 8 ]] && kill -0 $pid 2> /dev/null && [[ $t -lt 120000 ]]; do
-  sleep 0.005
-  t=$((t + 5))
-done
-kill -9 $pid 2> /dev/null
-{ wait $pid; } 2> /dev/null
-rc=$?
-[[ $rc -eq 137 ]] || fail "S: the restarted run was not killed (exit $rc)"
-echo "restarted staged run killed at $(rows "$WORK/S") rows"
+kill_after 8 "$WORK/S" --restart "$WORK/S" "${S[@]}"
 "$BIN" run "${S[@]}" -q --restart "$WORK/S" || fail "S: second restart failed"
 compare "$WORK/S_ref" "$WORK/S" || fail "S: restarted staged path differs from the uninterrupted one"
 

@@ -16,29 +16,6 @@
 #include "testcase.h"
 #include "testutil.h"
 
-static int sector(int efield, double *ux, double *uy)
-{
-  ds_ctx *ctx;
-  if (ds_ctx_create(&ctx))
-    return -1;
-  ds_sector_in in;
-  memset(&in, 0, sizeof in);
-  double prm[1] = {1e5};
-  int rc = ds_reference_material_init(ctx, &in.mat, "neohooke", prm, 4e-11);
-  in.R = 0.02;
-  in.t = 1e-3;
-  in.a_half = 0.01;
-  in.V = 25000;
-  in.efield = efield;
-  ds_sector_out o;
-  if (!rc)
-    rc = ds_reference_sector(ctx, &in, &o);
-  *ux = o.ux_edge_material;
-  *uy = o.uy_apex_material;
-  ds_ctx_destroy(&ctx);
-  return rc;
-}
-
 int main(void)
 {
   const char *vname[3] = {"coupled", "uncoupled", "constant"};
@@ -46,7 +23,7 @@ int main(void)
   const int nx[2] = {8, 16}, nl[2] = {1, 2};
   for (int v = 0; v < 3; v++) {
     double rux = NAN, ruy = NAN, err[2][2] = {{NAN, NAN}, {NAN, NAN}};
-    TCHECK(sector(vref[v], &rux, &ruy) == 0, "reference sector %s", vname[v]);
+    TCHECK(tc_arc_sector(vref[v], 1e-3, 25000, &rux, &ruy) == 0, "reference sector %s", vname[v]);
     for (int l = 0; l < 2; l++) {
       char s0[64], s1[64], s2[64], out[256], msg[2048];
       snprintf(s0, sizeof s0, "model.efield=%s", vname[v]);

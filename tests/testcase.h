@@ -1,6 +1,7 @@
 /* tests/testcase.h: run a scene file through the library (as `deshell run` does) and read its history. */
 #pragma once
 #include "case.h"
+#include "reference.h"
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -89,5 +90,31 @@ static inline int tc_run(const char *path, int nset, const char *const *sets, co
   snprintf(hp, sizeof hp, "%s/history.csv", outdir);
   if (h && tc_read(hp, h) != 0 && rc == 0)
     rc = -3;
+  return rc;
+}
+
+/* The exact 3D sector of the arc scenes (cases/arc*.ini: R = 0.02, a = 0.01, neo-Hooke mu = 1e5,
+ * eps = 4e-11) at thickness t and voltage V with field variant efield (DS_REF_*): the displacements
+ * of the material midsurface, which is what the shell's midsurface is. Returns 0 or the error. */
+static inline int tc_arc_sector(int efield, double t, double V, double *ux, double *uy)
+{
+  ds_ctx *ctx;
+  if (ds_ctx_create(&ctx))
+    return -1;
+  ds_sector_in in;
+  memset(&in, 0, sizeof in);
+  double prm[1] = {1e5};
+  int rc = ds_reference_material_init(ctx, &in.mat, "neohooke", prm, 4e-11);
+  in.R = 0.02;
+  in.t = t;
+  in.a_half = 0.01;
+  in.V = V;
+  in.efield = efield;
+  ds_sector_out o;
+  if (!rc)
+    rc = ds_reference_sector(ctx, &in, &o);
+  *ux = rc ? NAN : o.ux_edge_material;
+  *uy = rc ? NAN : o.uy_apex_material;
+  ds_ctx_destroy(&ctx);
   return rc;
 }

@@ -27,6 +27,7 @@ import csv
 import math
 import os
 import re
+import shutil
 import statistics
 import subprocess
 import sys
@@ -101,6 +102,13 @@ def main():
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
     tmp = os.path.join(args.out, "tmp_run")
+    try:
+        return studies(args, tmp)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def studies(args, tmp):
     try:
         import matplotlib
         matplotlib.use("Agg")
@@ -322,10 +330,6 @@ def thickness_study(b, outdir, tmp):
     write_csv(os.path.join(outdir, "thickness.csv"),
               ["t_over_R", "order", "nx", "V", "newton_min", "newton_max", "newton_mean", "err_ux", "err_uy",
                "omega_minus_1_3D"], rowsth)
-    for f in os.listdir(tmp) if os.path.isdir(tmp) else []:
-        os.remove(os.path.join(tmp, f))
-    if os.path.isdir(tmp):
-        os.rmdir(tmp)
 
 
 if __name__ == "__main__":

@@ -510,6 +510,9 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
     rc = DS_ERR_MEMORY;
   if (rc)
     goto done;
+  /* the direction is defined (zero) before the first arc-length step sets it: load-control paths
+   * checkpoint it too */
+  memset(P.tx, 0, sizeof(double) * (size_t)n);
   {
     ds_model_free_kinds(m, isrot);
     const double Lr = o->rot_scale > 0 ? o->rot_scale : (o->xscale > 0 ? o->xscale : 1.0);

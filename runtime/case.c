@@ -107,7 +107,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.steps", DS_KEY_INT, "load levels (default 10)"},
     {"solver.lambda", DS_KEY_DOUBLE, "final load factor (default 1)"},
     {"solver.rtol", DS_KEY_DOUBLE, "relative residual tolerance (default 1e-9)"},
-    {"solver.atol", DS_KEY_DOUBLE, "absolute residual tolerance [N] (default 1e-13)"},
+    {"solver.atol", DS_KEY_DOUBLE, "absolute residual [N] below which a step is accepted early if the energy of the "
+                                 "next correction is below rtol^2 of the step's too, or nothing drives the step (default 1e-13)"},
     {"solver.xtol", DS_KEY_DOUBLE, "relative increment tolerance (default 1e-9)"},
     {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
     {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},

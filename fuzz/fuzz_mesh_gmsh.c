@@ -9,7 +9,9 @@
  * as crashes, without coverage feedback from its code.
  * Build: cmake -B build-fuzz -DDESHELL_FUZZ=ON -DCMAKE_C_COMPILER=clang; run: build-fuzz/fuzz_mesh_gmsh fuzz/corpus/msh
  */
+#define FUZZ_TARGET "fuzz_mesh_gmsh"
 #include "ctx.h"
+#include "fuzzutil.h"
 #include "mesh.h"
 
 #include <math.h>
@@ -19,25 +21,9 @@
 #include <string.h>
 #include <unistd.h>
 
-static char msh_path[64];
-
-static void fail(const char *what)
-{
-  fprintf(stderr, "fuzz_mesh_gmsh: %s\n", what);
-  abort();
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-  if (!msh_path[0])
-    snprintf(msh_path, sizeof msh_path, "/tmp/fuzz_mesh_%d.msh", (int)getpid());
-  FILE *f = fopen(msh_path, "wb");
-  if (!f)
-    fail("cannot write the temporary .msh file");
-  if (size && fwrite(data, 1, size, f) != size)
-    fail("short write");
-  if (fclose(f) != 0)
-    fail("fclose");
+  const char *msh_path = fuzz_write_temp(".msh", data, size);
   ds_ctx *ctx = NULL;
   if (ds_ctx_create(&ctx) != DS_OK)
     fail("ds_ctx_create");

@@ -6,7 +6,9 @@
  * with a message (never a crash, a sanitizer report or a leak); the store's allocations must all be freed.
  * Build: cmake -B build-fuzz -DDESHELL_FUZZ=ON -DCMAKE_C_COMPILER=clang; run: build-fuzz/fuzz_params fuzz/corpus/params
  */
+#define FUZZ_TARGET "fuzz_params"
 #include "ctx.h"
+#include "fuzzutil.h"
 #include "params.h"
 
 #include <math.h>
@@ -16,28 +18,11 @@
 #include <string.h>
 #include <unistd.h>
 
-static char ini_path[64];
-
-static void fail(const char *what)
-{
-  fprintf(stderr, "fuzz_params: %s\n", what);
-  abort();
-}
-
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-  if (!ini_path[0]) {
-    snprintf(ini_path, sizeof ini_path, "/tmp/fuzz_params_%d.ini", (int)getpid());
-  }
   const uint8_t *nul = memchr(data, 0, size);
-  size_t ini_n = nul ? (size_t)(nul - data) : size;
-  FILE *f = fopen(ini_path, "wb");
-  if (!f)
-    fail("cannot write the temporary INI file");
-  if (ini_n && fwrite(data, 1, ini_n, f) != ini_n)
-    fail("short write");
-  if (fclose(f) != 0)
-    fail("fclose");
+  const size_t ini_n = nul ? (size_t)(nul - data) : size;
+  const char *ini_path = fuzz_write_temp(".ini", data, ini_n);
 
   ds_ctx *ctx = NULL;
   if (ds_ctx_create(&ctx) != DS_OK)

@@ -36,6 +36,7 @@
 #include "case.h"
 #include "mesh.h"
 #include "model.h"
+#include "output.h"
 #include "reference.h"
 #include "solve.h"
 #include <math.h>
@@ -178,13 +179,7 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
     tr[i] = t2 - t1;
     tt[i] = t3 - t0;
   }
-  const char *files[3] = {"history.csv", "solution.h5", "solution.xdmf"};
-  for (int i = 0; i < 3; i++) {
-    char p[512];
-    snprintf(p, sizeof p, "%s/%s", out, files[i]);
-    remove(p);
-  }
-  remove(out);
+  ds_output_remove(out);
   *setup = bench_median(ts, reps);
   *run = bench_median(tr, reps);
   *total = bench_median(tt, reps);
@@ -225,12 +220,7 @@ static int run_side(ds_ctx *ctx, const char *path, int n, const char **sets, dou
         uy = atof(v);
     }
   }
-  const char *files[4] = {"history.csv", "solution.h5", "solution.xdmf", "restart.bin"};
-  for (int i = 0; i < 4; i++) {
-    snprintf(p, sizeof p, "%s/%s", out, files[i]);
-    remove(p);
-  }
-  remove(out);
+  ds_output_remove(out);
   if (!rc && !(isfinite(ux) && isfinite(uy)))
     rc = DS_ERR_IO;
   const double w = omega_of(ux, uy);

@@ -1033,6 +1033,17 @@ int ds_output_close(ds_output **out)
   return rc;
 }
 
+void ds_output_remove(const char *dir)
+{
+  static const char *const names[] = {CSV_NAME, H5_NAME, XDMF_NAME, XDMF_TMP_NAME, RESTART_NAME, RESTART_TMP_NAME};
+  char path[4096];
+  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
+    snprintf(path, sizeof path, "%s/%s", dir, names[i]);
+    remove(path);
+  }
+  rmdir(dir);
+}
+
 /* ---- restart -------------------------------------------------------------------------------- */
 
 int ds_output_checkpoint(ds_output *o, const void *data, size_t n)

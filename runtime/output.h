@@ -168,5 +168,10 @@ int ds_output_checkpoint(ds_output *out, const void *data, size_t n);
  * DS_ERR_MEMORY. */
 int ds_output_read_checkpoint(ds_ctx *ctx, const char *dir, void **data, size_t *n);
 
+/* Remove the files a run writes in dir (history.csv, solution.h5, solution.xdmf, restart.bin and their
+ * temporaries), then dir itself if that leaves it empty; what is not there is skipped (scratch runs of
+ * tests and benchmarks). */
+void ds_output_remove(const char *dir);
+
 /* Directory of the writer (borrowed, valid until close). */
 const char *ds_output_dir(const ds_output *out);

@@ -144,16 +144,7 @@ static int exists(const char *dir, const char *name)
   return stat(p, &st) == 0;
 }
 
-static void remove_run(const char *dir)
-{
-  static const char *const names[] = {"history.csv", "solution.h5", "solution.xdmf", "solution.xdmf.tmp"};
-  char p[512];
-  for (size_t i = 0; i < sizeof names / sizeof names[0]; i++) {
-    join(p, sizeof p, dir, names[i]);
-    unlink(p);
-  }
-  rmdir(dir);
-}
+static void remove_run(const char *dir) { ds_output_remove(dir); }
 
 /* ---- history.csv ----------------------------------------------------------------------------- */
 

@@ -1,6 +1,7 @@
 /* tests/testcase.h: run a scene file through the library (as `deshell run` does) and read its history. */
 #pragma once
 #include "case.h"
+#include "output.h"
 #include "reference.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -59,16 +60,7 @@ static inline int tc_read(const char *path, tc_hist *h)
 }
 
 /* Remove a run's output folder (history.csv, solution.h5, solution.xdmf and the folder). */
-static inline void tc_rmdir(const char *dir)
-{
-  const char *files[3] = {"history.csv", "solution.h5", "solution.xdmf"};
-  char path[4096];
-  for (int i = 0; i < 3; i++) {
-    snprintf(path, sizeof path, "%s/%s", dir, files[i]);
-    remove(path);
-  }
-  remove(dir);
-}
+static inline void tc_rmdir(const char *dir) { ds_output_remove(dir); }
 
 /* Run `path` with assignments sets[nset] into outdir; returns the run status and fills h. */
 static inline int tc_run(const char *path, int nset, const char *const *sets, const char *outdir, tc_hist *h,

@@ -1505,6 +1505,22 @@ done:;
   return rc;
 }
 
+/* The path options of load stage i (the case's without stages): stage i ramps its group from 0 to 1 in
+ * stage_steps[i] levels; the pre-stretch stage is one load-control step with nothing to locate. */
+static ds_solver_opts stage_opts(const ds_case *c, int i)
+{
+  ds_solver_opts o = c->sopt;
+  if (!c->nstage)
+    return o;
+  o.nsteps = c->stage_steps[i];
+  o.lambda_end = 1.0;
+  if (c->stage_group[i] == STAGE_PRESTRETCH) {
+    o.method = DS_PATH_LOAD;
+    o.locate = 0;
+  }
+  return o;
+}
+
 /* Checkpoint after a converged step (ds_checkpoint_fn): the path state, the committed model state and
  * the driver's own state, as restart.bin in the output directory. */
 static int on_checkpoint(void *user, ds_model *m, const ds_path_state *ps)
@@ -1551,8 +1567,7 @@ static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *
   if (rc == DS_OK && r->stage >= (c->nstage ? c->nstage : 1))
     rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint in load stage %d of a case with %d", where, r->stage + 1,
                   c->nstage ? c->nstage : 1);
-  const int method = rc == DS_OK && c->nstage && c->stage_group[r->stage] == STAGE_PRESTRETCH ? DS_PATH_LOAD
-                                                                                              : c->sopt.method;
+  const int method = rc == DS_OK ? stage_opts(c, r->stage).method : c->sopt.method;
   if (rc == DS_OK && (r->ndof != ds_model_ndof(m) || r->nelem != ds_model_nelem(m) || r->nY != ds_model_nY(m) ||
                       r->ps.nfree != ds_model_nfree(m) || r->ps.method != method))
     rc = DS_ERROR(ctx, DS_ERR_INPUT,
@@ -1621,13 +1636,7 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
     const int g = c->stage_group[i];
     if (i > 0 && !ps)
       DS_CALL(ctx, start_stage(c, i));
-    ds_solver_opts o = c->sopt;
-    o.nsteps = c->stage_steps[i];
-    o.lambda_end = 1.0;
-    if (g == STAGE_PRESTRETCH) {
-      o.method = DS_PATH_LOAD;
-      o.locate = 0;
-    }
+    const ds_solver_opts o = stage_opts(c, i);
     s->stage = i;
     if (!ps)
       s->level = 0;

@@ -15,7 +15,7 @@ to each CSV:
   error_time.csv/png        mesh size x order k x (K, K_E): DOFs, Newton iterations, solver wall time
                             (median of 3), error against 3D; cheapest settings per error level
   thickness.csv             t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations, error
-                            (k = 2 on 31 cells, k = 3 on 62 cells)
+                            (k = 2 on 31 and 62 cells, k = 3 on 62 cells)
 
 The 3D reference values are those of the material midsurface R = R_mid (ux_edge_material,
 uy_apex_material of `deshell reference sector`), which is what the shell's midsurface is; the
@@ -307,29 +307,36 @@ def studies(args, tmp):
 
 
 def thickness_study(b, outdir, tmp):
-    """t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations per step, error vs 3D, for the
-    default mesh (k = 2, 31 cells) and k = 3 on 62 cells (discretisation error below the model's)."""
+    """t/R from 1e-1 to 1e-4 at normalised field 0.5: Newton iterations per step, error vs 3D and the
+    inertia of the tangent, for k = 2 on the default 31 cells and on 62, and k = 3 on 62 cells
+    (discretisation error below the model's). A run that stops records the load factor it reached
+    (a fold of the discrete path: the plane-strain state of the thin arc is crossed by bifurcations,
+    which the mesh's imperfections turn into limit points; see the README)."""
     rowsth = []
-    for order, nx in ((2, 31), (3, 62)):
+    for order, nx in ((2, 31), (2, 62), (3, 62)):
         for tR in (1e-1, 1e-2, 1e-3, 1e-4):
             t = tR * 0.02
             V = 0.5 * t * math.sqrt(1e5 / 4e-11)
             rr = reference(b, "coupled", V, t=t)
+            sets = ["geometry.t=%.17g" % t, "load.V=%.17g" % V, "model.order=%d" % order, "mesh.nx=%d" % nx]
             try:
-                hist, info = run(b, PS, ["geometry.t=%.17g" % t, "load.V=%.17g" % V, "model.order=%d" % order,
-                                         "mesh.nx=%d" % nx], tmp)
+                hist, info = run(b, PS, sets, tmp)
+                status = "completed"
             except RuntimeError as e:
-                print("  t/R = %g, k = %d: %s" % (tR, order, e))
-                rowsth.append([tR, order, nx, V, "", "", "", "failed", "failed", rr["omega"] - 1])
-                continue
+                print("  t/R = %g, k = %d, %d cells: %s" % (tR, order, nx, e))
+                with open(os.path.join(tmp, "history.csv")) as f:
+                    hist = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+                status = "stopped"
             r = hist[-1]
             its = [h["newton_its"] for h in hist]
-            rowsth.append([tR, order, nx, V, min(its), max(its), statistics.mean(its),
-                           relerr(r["ux_edge"], rr["ux_edge_material"]), relerr(r["uy_apex"], rr["uy_apex_material"]),
-                           rr["omega"] - 1])
+            ok = status == "completed"
+            rowsth.append([tR, order, nx, V, status, r["lambda"], min(its), max(its), statistics.mean(its),
+                           max(h["neg_eig"] for h in hist),
+                           relerr(r["ux_edge"], rr["ux_edge_material"]) if ok else "",
+                           relerr(r["uy_apex"], rr["uy_apex_material"]) if ok else "", rr["omega"] - 1])
     write_csv(os.path.join(outdir, "thickness.csv"),
-              ["t_over_R", "order", "nx", "V", "newton_min", "newton_max", "newton_mean", "err_ux", "err_uy",
-               "omega_minus_1_3D"], rowsth)
+              ["t_over_R", "order", "nx", "V", "status", "lambda_reached", "newton_min", "newton_max", "newton_mean",
+               "neg_eig_max", "err_ux", "err_uy", "omega_minus_1_3D"], rowsth)
 
 
 if __name__ == "__main__":

@@ -569,6 +569,39 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
   return DS_OK;
 }
 
+int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, const double *nbar_new, double *df,
+                              double *wts, double *P)
+{
+  const int k = S->k;
+  for (int e = 0; e < 3; e++) {
+    double te[2];
+    ds_fe_ref_edge_tangent(e, te);
+    const int side = in->o[e] > 0 ? 0 : 1;
+    for (int g = 0; g < S->ng; g++) {
+      double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
+      frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
+      frame(S->te[e], g, in->X, in->U, x1, x2, NULL, NULL, NULL);
+      if (conormal_param(A1, A2, te, m, mc, &dsl))
+        return DS_DOMAIN;
+      /* the share s_T (theta_T - pi/2) - (theta0_T - pi/2) is d f / d snn at snn = 1, alpha = 0 */
+      double share[2];
+      for (int v = 0; v < 2; v++) {
+        const double *nb = (v ? nbar_new : in->nbar) + (e * S->ng + g) * 3;
+        double geo[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
+        double ein[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], 1.0, 0.0};
+        double eo[1 + 8 + 36];
+        if (S->kedge->fn(NULL, 1, geo, ein, eo))
+          return DS_DOMAIN;
+        share[v] = eo[1 + 6];
+      }
+      df[e * S->ng + g] = share[1] - share[0];
+      wts[e * S->ng + g] = S->ew[g] * dsl;
+      memcpy(P + (e * S->ng + g) * k, S->palpha + (side * S->ng + g) * k, sizeof(double) * (size_t)k);
+    }
+  }
+  return DS_OK;
+}
+
 /* Rows of the batched u-u product for one point whose kernel inputs are nv vectors
  * x_v = sum_a Bv[v][a] x_a (3 components each) with the dense Hessian Hd [3nv][3nv] (row-major),
  * contributing B^T H B, B = Bv (x) I_3. If the Hessian block of the inputs v >= nr with themselves

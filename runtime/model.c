@@ -5,7 +5,9 @@
  * (point g of the global edge is point g of an element whose local edge runs along it, point
  * ng-1-g otherwise: the Gauss points are symmetric). Reference values nbar0 give theta0; after
  * each converged step nbar is refreshed: the normalised sum of the adjacent elements' deformed
- * normals, except on clamped edges (frozen nbar0) and symmetry edges (co-normal component removed).
+ * normals, except on clamped edges (frozen nbar0) and symmetry edges (co-normal component removed),
+ * and the edge rotations alpha follow the refresh (follow_refresh), which would otherwise leave the
+ * committed state out of equilibrium by the angle the averaged normals turned in the step.
  */
 #include "model.h"
 #include "pressure.h"
@@ -843,15 +845,112 @@ void ds_model_update(ds_model *m, const double *dx, double dlam)
   ds_model_set_lambda(m, m->lambda + dlam);
 }
 
-int ds_model_commit(ds_model *m)
+/* The hybrid edge rotations that keep the current state in equilibrium across a refresh of the
+ * averaged normals from m->nbar to nb. The refresh turns nbar by some angle on each edge, which
+ * changes the two edge shares s_T (theta_T - pi/2) by about -+ that angle (their sum, the kink, stays)
+ * and so breaks the sigma equations of both sides; the rotation alpha enters them as alpha o_T, so
+ * shifting alpha by the weighted least-squares fit (both sides, the elements' own edge quadrature)
+ * of -o_T times the change restores them, exactly where the shares change by opposite amounts.
+ * Without it every step began with a residual of a few percent of the step's (the refresh of the
+ * last step), and a state reached by a long step (location, branch switch) could not be left. */
+static int follow_refresh(ds_model *m, const double *nb)
 {
-  DS_CALL(m->ctx, average_normals(m, m->x, m->nbar, 1));
+  const int ng = m->ng, k = m->k, n3 = 3 * ng;
+  double *acc = ds_calloc(m->ctx, (size_t)m->nedge * (size_t)(k * k + k), sizeof(double));
+  double *buf = ds_malloc(m->ctx, (size_t)n3 * (2 + k) + (size_t)n3 * 3, sizeof(double));
+  if (!acc || !buf) {
+    ds_free(m->ctx, acc);
+    ds_free(m->ctx, buf);
+    return DS_ERR_MEMORY;
+  }
+  double *df = buf, *wts = buf + n3, *P = buf + 2 * n3, *nbn = buf + (size_t)n3 * (2 + k);
+  int rc = DS_OK;
+  for (int e = 0; e < m->nelem && rc == DS_OK; e++) {
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    gather_nbar(m, e, nb, nbn);
+    if (ds_elem_edge_share_change(m->S, &in, nbn, df, wts, P)) {
+      rc = ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
+                    "element %d: edge angle undefined after the refresh of the averaged normals", e);
+      break;
+    }
+    for (int le = 0; le < 3; le++) {
+      const int E = m->mesh->elem_edge[e][le], o = m->mesh->elem_sign[e][le];
+      double *M = acc + (size_t)E * (k * k + k), *b = M + k * k;
+      for (int g = 0; g < ng; g++) {
+        const double W = wts[le * ng + g], *pg = P + (le * ng + g) * k;
+        for (int i = 0; i < k; i++) {
+          b[i] -= W * o * df[le * ng + g] * pg[i];
+          for (int j = 0; j < k; j++)
+            M[i * k + j] += W * pg[i] * pg[j];
+        }
+      }
+    }
+  }
+  for (int E = 0; E < m->nedge && rc == DS_OK; E++) {
+    if (m->dfree[alpha_dof(m, E, 0)] < 0)
+      continue; /* alpha held (clamped, symmetry): the refresh there keeps the angles */
+    double *M = acc + (size_t)E * (k * k + k), *b = M + k * k;
+    /* M is symmetric positive definite (Legendre values at k + 1 Gauss points): Cholesky in place */
+    for (int j = 0; j < k; j++) {
+      double d = M[j * k + j];
+      for (int l = 0; l < j; l++)
+        d -= M[j * k + l] * M[j * k + l];
+      if (!(d > 0)) {
+        rc = ds_error(m->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "edge %d: singular rotation fit", E);
+        break;
+      }
+      M[j * k + j] = sqrt(d);
+      for (int i = j + 1; i < k; i++) {
+        double v = M[i * k + j];
+        for (int l = 0; l < j; l++)
+          v -= M[i * k + l] * M[j * k + l];
+        M[i * k + j] = v / M[j * k + j];
+      }
+    }
+    if (rc)
+      break;
+    for (int i = 0; i < k; i++) {
+      for (int l = 0; l < i; l++)
+        b[i] -= M[i * k + l] * b[l];
+      b[i] /= M[i * k + i];
+    }
+    for (int i = k - 1; i >= 0; i--) {
+      for (int l = i + 1; l < k; l++)
+        b[i] -= M[l * k + i] * b[l];
+      b[i] /= M[i * k + i];
+    }
+    for (int i = 0; i < k; i++)
+      m->x[alpha_dof(m, E, i)] += b[i];
+  }
+  ds_free(m->ctx, acc);
+  ds_free(m->ctx, buf);
+  return rc;
+}
+
+/* Commit the current state; follow: shift the edge rotations with the refresh of the averaged
+ * normals (a converged step), or not (a state set from outside, whose rotations already belong to
+ * the normals averaged at it). */
+static int commit(ds_model *m, int follow)
+{
+  double *nb = ds_malloc(m->ctx, (size_t)m->nedge * m->ng * 3, sizeof(double));
+  if (!nb)
+    return DS_ERR_MEMORY;
+  int rc = average_normals(m, m->x, nb, 1);
+  if (rc == DS_OK && follow)
+    rc = follow_refresh(m, nb);
+  if (rc == DS_OK)
+    memcpy(m->nbar, nb, sizeof(double) * m->nedge * m->ng * 3);
+  ds_free(m->ctx, nb);
+  if (rc)
+    return rc;
   memcpy(m->nbar0, m->nbar, sizeof(double) * m->nedge * m->ng * 3);
   memcpy(m->x0, m->x, sizeof(double) * m->ndof);
   memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
   m->lambda0 = m->lambda;
   return DS_OK;
 }
+
+int ds_model_commit(ds_model *m) { return commit(m, 1); }
 
 int ds_model_set_state(ds_model *m, const double *x, const double *Y, double lambda)
 {
@@ -865,7 +964,7 @@ int ds_model_set_state(ds_model *m, const double *x, const double *Y, double lam
   memcpy(m->x, x, sizeof(double) * nx);
   memcpy(m->Y, Y, sizeof(double) * ny);
   m->lambda = lambda;
-  return ds_model_commit(m);
+  return commit(m, 0);
 }
 
 void ds_model_restore(ds_model *m)

@@ -121,8 +121,10 @@ double ds_model_local_increment(const ds_model *m);
  * assembly): x += dx, Y += dY(dx, dlam), lambda += dlam. */
 void ds_model_update(ds_model *m, const double *dx, double dlam);
 
-/* Converged step: refresh the averaged edge normals from the current state and remember the
- * state for ds_model_restore. Returns DS_OK or DS_DOMAIN (degenerate normals). */
+/* Converged step: refresh the averaged edge normals from the current state, shift the hybrid edge
+ * rotations with the refresh so the state stays in equilibrium (the residual after a refresh falls
+ * from a few percent of the step's to ~1e-5 of it), and remember the state for ds_model_restore.
+ * Returns DS_OK or DS_DOMAIN (degenerate normals). */
 int ds_model_commit(ds_model *m);
 /* Uncondensed blocks of element e at the current state (for checks of the condensation):
  * KUU[nU*nU], KUY[nU*nY], KYY[nY*nY], rU[nU], rY[nY] (model-owned scratch, valid until the next
@@ -139,7 +141,8 @@ void ds_model_free_kinds(const ds_model *m, int *isrot);
 void ds_model_free_to_nodes(const ds_model *m, const double *vfree, double *u);
 
 /* Set the current state (global dofs x [ndof], element locals Y [nelem][nY], load factor) and commit
- * it, as ds_model_commit after a converged step would have (restart). Returns DS_OK, DS_ERR_INPUT
+ * it, as ds_model_commit after a converged step would have (restart): the normals are averaged at x,
+ * whose rotations already belong to them (not shifted again). Returns DS_OK, DS_ERR_INPUT
  * for non-finite values, or DS_DOMAIN (degenerate normals). */
 int ds_model_set_state(ds_model *m, const double *x, const double *Y, double lambda);
 /* Return to the last committed state. */

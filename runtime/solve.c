@@ -392,7 +392,7 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
 {
   const double lam_c = ds_model_lambda(P->m) - P->DL;
   double lo = 0, hi = len, lam_lo = lam_c, lam_hi = ds_model_lambda(P->m);
-  int hi_current = 1, its;
+  int hi_current = 1, stopped = 0, its;
   double res;
   *nbis = 0;
   *resolved = 0;
@@ -406,9 +406,14 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
     if (rc < 0 && rc != DS_ERR_INPUT)
       return rc;
     if (rc) {
+      /* a trial inside the bracket failed (near a critical point of several near-zero modes):
+       * report the bracket, but go on from the whole step, as if not located; ending the step at
+       * the narrowed bracket left the path hugging the critical point in tiny steps, where the
+       * next modes cross one at a time (each located again) and the path can leave its branch */
       ds_log(P->ctx, DS_LOG_WARN, "  critical point location stopped: %s", ds_ctx_message(P->ctx));
       ds_ctx_clear(P->ctx);
       hi_current = 0;
+      stopped = 1;
       break;
     }
     int nm = 0;
@@ -427,7 +432,7 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
   }
   *resolved = !(fabs(lam_hi - lam_lo) > P->o->locate_tol * fmax(fabs(lam_hi), fabs(lam_lo)) || hi - lo > 1e-3 * len);
   if (!hi_current) {
-    int rc = step_from_committed(P, con, hi, &its, &res);
+    int rc = step_from_committed(P, con, stopped ? len : hi, &its, &res);
     if (rc)
       return rc;
     DS_CALL(P->ctx, stability(P, neg));
@@ -443,6 +448,16 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
          *kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", 0.5 * (lam_lo + lam_hi), lam_lo, lam_hi, *nbis,
          *resolved ? "" : ", NOT resolved: mode and type uncertain", neg0, *neg, *eig, c);
   return DS_OK;
+}
+
+/* Hand the path's state after `step` converged steps (done: the path is complete) to the checkpoint
+ * callback with the model's committed state. */
+static int checkpoint(path *P, ds_checkpoint_fn ck, void *user, int step, int target, int neg_prev, int switched,
+                      int done, double dl, double ds, double ds1)
+{
+  ds_path_state ps = {P->o->method, P->n, step, target, neg_prev, switched, P->st->ncritical, P->st->cuts, done,
+                      dl, ds, ds1, P->psi, P->tl, P->tx};
+  return ck(user, P->m, &ps);
 }
 
 /* direction of the next predictor: the last increment, unit in the constraint norm */
@@ -506,7 +521,8 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
   P.B = ds_malloc(ctx, 2 * (size_t)n, sizeof(double));
   P.X = ds_malloc(ctx, 2 * (size_t)n, sizeof(double));
   int *isrot = ds_malloc(ctx, (size_t)n, sizeof(int));
-  if (!P.B || !P.X || !isrot)
+  double *tf = ds_malloc(ctx, (size_t)n, sizeof(double)); /* the path's direction before a branch switch */
+  if (!P.B || !P.X || !isrot || !tf)
     rc = DS_ERR_MEMORY;
   if (rc)
     goto done;
@@ -548,8 +564,7 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
     const double lam_c = ds_model_lambda(m);
     double t0 = now();
     if (ck && step > ck_step) {
-      ds_path_state ps = {o->method, n, step, target, neg_prev, switched, st->ncritical, st->cuts, 0, dl, ds, ds1, P.psi, P.tl, P.tx};
-      if ((rc = ck(user, m, &ps)))
+      if ((rc = checkpoint(&P, ck, user, step, target, neg_prev, switched, 0, dl, ds, ds1)))
         break;
       ck_step = step;
     }
@@ -666,6 +681,8 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
         ds_log(ctx, DS_LOG_WARN, "branch switching along a mode of an unresolved critical point");
       switched = 1;
       double tau = o->branch_tau > 0 ? o->branch_tau : ds;
+      const double tlf = P.tl;
+      memcpy(tf, P.tx, sizeof(double) * (size_t)n);
       for (int i = 0; i < n; i++)
         P.tx[i] = o->branch * P.mode[i];
       P.tl = 0;
@@ -692,6 +709,13 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
       if (stop)
         break;
       neg_prev = neg;
+      /* the next step goes on along the switch increment without its component along the path it
+       * left: the secant alone still points partly along the primary path, and under either
+       * constraint the corrector can land back on it (as on the clamped hemisphere) */
+      const double c = wdot(&P, P.DX, tf) + P.psi * P.psi * P.DL * tlf;
+      for (int i = 0; i < n; i++)
+        P.DX[i] -= c * tf[i];
+      P.DL -= c * tlf;
       set_direction(&P);
     }
     /* step adaptation */
@@ -703,17 +727,17 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
     } else if (!arc && its <= 4 && dl < dnom)
       dl = fmin(dnom, 2.0 * dl);
     if (arc && step >= o->max_steps) {
+      /* the last step is kept for a restart with a larger budget */
+      if (ck && step > ck_step && (rc = checkpoint(&P, ck, user, step, target, neg_prev, switched, 0, dl, ds, ds1)))
+        break;
       rc = ds_error(ctx, DS_STEP_TOO_SMALL, __FILE__, __LINE__, __func__,
                     "arc-length path did not reach lambda = %g nor its stop condition in %d steps (lambda = %.6g)",
                     o->lambda_end, o->max_steps, ds_model_lambda(m));
       break;
     }
   }
-  if (rc == DS_OK && ck) {
-    /* the completed path: a restart of it has nothing left to do */
-    ds_path_state ps = {o->method, n, step, target, neg_prev, switched, st->ncritical, st->cuts, 1, dl, ds, ds1, P.psi, P.tl, P.tx};
-    rc = ck(user, m, &ps);
-  }
+  if (rc == DS_OK && ck) /* the completed path: a restart of it has nothing left to do */
+    rc = checkpoint(&P, ck, user, step, target, neg_prev, switched, 1, dl, ds, ds1);
 done:
   st->lambda_reached = ds_model_lambda(m);
   st->wall_total = now() - t_start;
@@ -722,5 +746,6 @@ done:
   ds_free(ctx, P.B);
   ds_free(ctx, P.X);
   ds_free(ctx, isrot);
+  ds_free(ctx, tf);
   return rc;
 }

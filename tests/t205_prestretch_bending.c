@@ -23,6 +23,8 @@
  *     positive form (D - D1122 N with N the det form is positive definite). For lp = (3, 0.6):
  *     nu_b = 1.0508 for VHB 4910 (D has the eigenvalue -2.3369e-8 N m at t0 = 1 mm), 0.843 for VHB
  *     4905, 0.787 for VHB 9473, -3.04 for neo-Hooke; |nu_b| < 1 exactly for 0.2815 < mu2/mu1 < 2.6256.
+ *     With the coupled field (K_E = 1) at the frame-held flat state VHB 4910 has nu_b = 1.0423 at 875 V
+ *     and 1.0398 at 1 kV (the staged run's 6 and 0 negative eigenvalues; README "Wrinkling").
  * (2) Discrete. The HHJ element pairs the moments with an independent, element-local curvature kappa
  *     (FORMULATION §6), which the hybrid rotations alpha can drive into non-Hessian (saddle) fields:
  *     the discrete energy is bounded below only if D is positive definite, not just on rank-one kappa.
@@ -41,7 +43,7 @@ typedef struct { const char *name; double t0, mu1, mu2; } membrane;
 static const membrane TW_MEMBRANES[3] = {{"VHB9473", 0.25e-3, 9000, 17810},
                                         {"VHB4905", 0.50e-3, 8960, 19050},
                                         {"VHB4910", 1.00e-3, 6830, 19270}};
-static const double tw_lp1 = 3, tw_lp2 = 0.6;
+static const double tw_lp1 = 3, tw_lp2 = 0.6, tw_eps = 4.16e-11;
 
 /* closed-form bending Hessian (D11, D1122, Dtw, D22) of the flat pre-stretched state */
 static void D_exact(double t0, double mu1, double mu2, double l1, double l2, double D[4])
@@ -56,10 +58,11 @@ static void D_exact(double t0, double mu1, double mu2, double l1, double l2, dou
 
 /* D from the shell density: thickness unknowns solved at E = kappa = 0, then condensed. D[3][3] in
  * (kappa_11, kappa_12, kappa_22). Returns 0 or nonzero on failure. */
-static int D_kernel(ds_ctx *ctx, double t0, double mu1, double mu2, double l1, double l2, double D[3][3])
+static int D_kernel(ds_ctx *ctx, double t0, double mu1, double mu2, double l1, double l2, double V, double D[3][3])
 {
-  const double prm[2] = {mu1, mu2};
-  ds_thick_opts o = {DS_MODEL_SHELL, "mooneyrivlin", 2, 1, DS_EFIELD_NONE, DS_KIN_EXACT, 0, 1, 1, t0, prm, 2};
+  const double prm[3] = {mu1, mu2, tw_eps};
+  ds_thick_opts o = {DS_MODEL_SHELL, "mooneyrivlin", 2, 1, V != 0 ? DS_EFIELD_COUPLED : DS_EFIELD_NONE, DS_KIN_EXACT, 0, 1, 1,
+                     t0, prm, V != 0 ? 3 : 2};
   ds_thick *th;
   if (ds_thick_create(ctx, &o, &th))
     return 1;
@@ -69,7 +72,7 @@ static int D_kernel(ds_ctx *ctx, double t0, double mu1, double mu2, double l1, d
   ds_thick_initial(th, pre, y);
   int rc = 0;
   for (int it = 0; it < 6 && !rc; it++) { /* Newton on the thickness unknowns (lam_i, p_i) */
-    rc = ds_thick_eval(th, a, b, pre, 0.0, y, &w, g, H, NULL);
+    rc = ds_thick_eval(th, a, b, pre, V, y, &w, g, H, NULL);
     double A[64], r[8], dy[8];
     for (int i = 0; i < nl; i++) {
       r[i] = -g[6 + i];
@@ -82,7 +85,7 @@ static int D_kernel(ds_ctx *ctx, double t0, double mu1, double mu2, double l1, d
       y[6 + i] += dy[i];
   }
   if (!rc)
-    rc = ds_thick_eval(th, a, b, pre, 0.0, y, &w, g, H, NULL);
+    rc = ds_thick_eval(th, a, b, pre, V, y, &w, g, H, NULL);
   for (int i = 0; i < nl && !rc; i++)
     if (fabs(g[6 + i]) > 1e-9 * (fabs(y[6 + i]) + 1) * t0 * (mu1 + mu2))
       rc = 2;
@@ -141,7 +144,7 @@ int main(void)
   for (int im = 0; im < 5; im++) {
     const mat *M = &ms[im];
     double D[3][3], De[4];
-    int rc = D_kernel(ctx, M->t0, M->mu1, M->mu2, M->l1, M->l2, D);
+    int rc = D_kernel(ctx, M->t0, M->mu1, M->mu2, M->l1, M->l2, 0.0, D);
     TCHECK(rc == 0, "%s: thickness solve / condensation failed (%d): %s", M->name, rc, ds_ctx_message(ctx));
     if (rc)
       continue;
@@ -184,6 +187,17 @@ int main(void)
   const double rlo = (-qb - sqrt(qb * qb - 4 * qa * qc)) / (2 * qa), rhi = (-qb + sqrt(qb * qb - 4 * qa * qc)) / (2 * qa);
   printf("D definite for %.4f < mu2/mu1 < %.4f (pre-stretch %g, %g)\n", rlo, rhi, l1, l2);
   TCHECK(fabs(rlo - 0.2815) < 1e-4 && fabs(rhi - 2.6256) < 1e-4, "bounds %.5f %.5f", rlo, rhi);
+  /* the voltage (coupled field, K_E = 1, frame-held flat state) lowers nu_b of VHB 4910 */
+  const double Vs[3] = {0, 875, 1000}, nubV[3] = {1.0508, 1.0423, 1.0398};
+  for (int i = 0; i < 3; i++) {
+    double D[3][3];
+    const membrane *M = &TW_MEMBRANES[2];
+    int rc = D_kernel(ctx, M->t0, M->mu1, M->mu2, l1, l2, Vs[i], D);
+    TCHECK(rc == 0, "VHB4910 at %g V: thickness solve failed (%d): %s", Vs[i], rc, ds_ctx_message(ctx));
+    const double nub = rc ? NAN : D[0][2] / sqrt(D[0][0] * D[2][2]);
+    printf("VHB4910 at %6.0f V: nu_b = %.5f\n", Vs[i], nub);
+    TCHECK(fabs(nub - nubV[i]) <= 1e-4, "VHB4910 at %g V: nu_b = %.5f, expected %.4f", Vs[i], nub, nubV[i]);
+  }
   ds_ctx_destroy(&ctx);
 
   /* (2) discrete: the patch's negative eigenvalues follow the definiteness of D */

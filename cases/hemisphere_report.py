@@ -4,7 +4,7 @@ wrinkle count, load paths, radial-displacement profiles and pictures of the patt
 
 Usage: python3 cases/hemisphere_report.py OUTDIR [--png DIR] [--t 0.0005 --mu 15000 --eps 4.144e-11]
 Reads OUTDIR/history.csv and OUTDIR/solution.h5 (h5py, matplotlib: Debian python3-h5py,
-python3-matplotlib). Prints a summary and writes load_path.png, profiles.png, pattern.png and
+python3-matplotlib). Prints a summary and writes load_path.png, wrinkle_amplitude.png, profiles.png, pattern.png and
 profiles.csv into --png (default OUTDIR).
 The wrinkles are counted on the critical mode: sign changes / 2 of its radial component (2-degree
 azimuth bins, mean removed) along the circle of polar angle where it varies most (60..88 deg).
@@ -52,6 +52,7 @@ def main():
     print("steps: %d, Newton iterations: %d, wall %.1f s" % (
         len(rows), sum(int(float(r["newton_its"])) for r in rows), sum(float(r["wall_s"]) for r in rows)))
     wr = None
+    best = None
     if crit:
         c = crit[0]
         V = float(c["V"])
@@ -95,21 +96,55 @@ def main():
     ax.set_title("clamped hemisphere: load paths (dashed: located critical points)")
     fig.tight_layout()
     fig.savefig(os.path.join(png, "load_path.png"), dpi=120)
-    # radial profiles along the ring at several voltages
-    sel, az = ring(X, 75.0, 3.0)
+    # wrinkles along the ring (the critical mode's, else 84 degrees) at several voltages: the
+    # non-axisymmetric part of u_r (u_r minus its quadratic fit in the polar angle over the band,
+    # which removes the strong polar variation next to the clamp), binned by 2 degrees of azimuth
+    pol0 = best[0] if crit and "critical_mode" in f["step%d" % int(crit[0]["step"])] and best is not None else 84.0
+    sel, az = ring(X, pol0, 2.0)
+    rr = np.linalg.norm(X[sel], axis=1)
+    pols = np.degrees(np.arccos(np.clip(X[sel, 2] / rr, -1, 1)))
+    A = np.vstack([np.ones_like(pols), pols - pol0, (pols - pol0) ** 2]).T
+    bins = np.clip((az[sel] / 2.0).astype(int), 0, 44)
+    centres = 2.0 * np.arange(45) + 1.0
+
+    def wrinkles(u):
+        ur = radial(X[sel], u[sel])
+        coef, *_ = np.linalg.lstsq(A, ur, rcond=None)
+        d = ur - A @ coef
+        return np.array([d[bins == b].mean() if np.any(bins == b) else np.nan for b in range(45)]), coef[0]
+
+    amp = []
+    for st in steps:
+        prof, _ = wrinkles(f["step%d/displacement" % st][...])
+        amp.append(np.nanmax(prof) - np.nanmin(prof))
+    Vs = np.array([float(rows[st - 1]["V"]) for st in steps])
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(np.array(amp) * 1e3, Vs, ".-")
+    for c in crit:
+        ax.axhline(float(c["V"]), color="k", lw=0.5, ls="--")
+    ax.set_xlabel("wrinkle height (peak to peak of non-axisymmetric u_r) [mm] at polar angle %.0f deg" % pol0)
+    ax.set_ylabel("V [V]")
+    ax.set_title("clamped hemisphere: wrinkle growth along the path")
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "wrinkle_amplitude.png"), dpi=120)
     fig, ax = plt.subplots(figsize=(6, 4))
     pick = steps[:: max(1, len(steps) // 6)] + [steps[-1]]
     with open(os.path.join(png, "profiles.csv"), "w") as fo:
-        fo.write("step,V,azimuth_deg,ur\n")
+        fo.write("step,V,polar_deg,azimuth_deg,ur_axisymmetric,ur_wrinkle\n")
         for st in sorted(set(pick)):
-            u = f["step%d/displacement" % st][...]
-            ur = radial(X[sel], u[sel])
+            prof, base = wrinkles(f["step%d/displacement" % st][...])
             Vst = float(rows[st - 1]["V"]) if st - 1 < len(rows) else float("nan")
-            ax.plot(az[sel], ur * 1e3, label="V = %.0f" % Vst)
-            for q, w in zip(az[sel], ur):
-                fo.write("%d,%.6g,%.6g,%.9g\n" % (st, Vst, q, w))
-    ax.set_xlabel("azimuth [deg] (polar angle 75 deg)")
-    ax.set_ylabel("radial displacement [mm]")
+            ax.plot(centres, prof * 1e3, ".-", label="V = %.0f (mean u_r %.2f mm)" % (Vst, base * 1e3))
+            for q, w in zip(centres, prof):
+                fo.write("%d,%.6g,%.6g,%.6g,%.9g,%.9g\n" % (st, Vst, pol0, q, base, w))
+    last, _ = wrinkles(f["step%d/displacement" % steps[-1]][...])
+    ok = ~np.isnan(last)
+    sg = np.sign(last[ok])
+    print("last step (V = %.1f V): wrinkle height %.3g mm at polar angle %.0f deg, %.1f waves per quarter; "
+          "largest wrinkle height on the path %.3g mm" % (Vs[-1], (np.nanmax(last) - np.nanmin(last)) * 1e3, pol0,
+                                                          np.sum(sg[1:] * sg[:-1] < 0) / 2.0, max(amp) * 1e3))
+    ax.set_xlabel("azimuth [deg] (polar angle %.0f deg)" % pol0)
+    ax.set_ylabel("non-axisymmetric radial displacement [mm]")
     ax.legend(fontsize=7)
     fig.tight_layout()
     fig.savefig(os.path.join(png, "profiles.png"), dpi=120)

@@ -129,7 +129,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.branch_tau", DS_KEY_DOUBLE, "branch perturbation length tau [m] (default: the current arc length)"},
     {"solver.stop_monitor", DS_KEY_STRING, "monitor whose crossing of stop_value completes the path"},
     {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
-    {"solver.stop_critical", DS_KEY_BOOL, "the first located critical point completes the path (default off)"},
+    {"solver.stop_critical", DS_KEY_INT, "N: the N-th located critical point of the path (of the load stage) completes "
+                                         "it (on = 1; default off = 0)"},
     {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
                                    "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
@@ -180,7 +181,7 @@ struct ds_case {
   int every;
   int checkpoint;      /* write restart.bin after every step */
   int stop_mon;        /* monitor index of the stop condition, -1 if none */
-  int stop_critical;   /* the first located critical point completes the path */
+  int stop_critical;   /* the stop_critical-th located critical point completes the path (0: off) */
   double stop_value;
   double t;
   /* load stages (load.stages); nstage = 0: all loads in one path */
@@ -1119,7 +1120,16 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       CALL(ds_params_get_double(ctx, p, "solver.stop_value", 0.0, -INFINITY, INFINITY, 0, &c->stop_value));
     }
   }
-  CALL(ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical));
+  /* a count, or on/off (the first) */
+  if (ds_params_get_int(ctx, p, "solver.stop_critical", 0, 0, 1000000, DS_PARAM_DEFAULT, &c->stop_critical)) {
+    ds_ctx_clear(ctx);
+    if (ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical)) {
+      ds_ctx_clear(ctx);
+      rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT,
+                           "not a count of critical points (0, 1, 2, ...) nor on/off");
+      goto fail;
+    }
+  }
   if (c->stop_critical && !(c->sopt.inertia && c->sopt.locate)) {
     rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT, "needs solver.inertia and solver.locate on");
     goto fail;
@@ -1398,7 +1408,8 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
       s->stop_start = v;
     done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
   }
-  const int crit_done = c->stop_critical && (info->critical == DS_CRIT_LIMIT || info->critical == DS_CRIT_BIFURCATION);
+  const int crit_done = c->stop_critical && (info->critical == DS_CRIT_LIMIT || info->critical == DS_CRIT_BIFURCATION) &&
+                        info->ncritical >= c->stop_critical;
   done = done || crit_done;
   const int nsteps = c->nstage ? c->stage_steps[s->stage] : c->sopt.nsteps;
   const double lend = c->nstage ? 1.0 : c->sopt.lambda_end;
@@ -1421,7 +1432,7 @@ static int on_step(void *user, ds_model *m, const ds_step_info *info)
     return rc;
   s->stop = done;
   if (crit_done)
-    ds_log(c->ctx, DS_LOG_WARN, "stop at the first critical point (solver.stop_critical), lambda = %.9g",
+    ds_log(c->ctx, DS_LOG_WARN, "stop at critical point %d (solver.stop_critical), lambda = %.9g", info->ncritical,
            info->lambda);
   else if (done)
     ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",

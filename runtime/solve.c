@@ -646,7 +646,7 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
       }
     }
     ds_step_info info = {0, 0.0, P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
-                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len};
+                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len, st->ncritical};
     int stop;
     rc = accept_step(&P, cb, user, &step, &info, &stop);
     if (stop)
@@ -704,7 +704,8 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
       if (o->inertia && (rc = stability(&P, &neg)))
         break;
       ds_log(ctx, DS_LOG_WARN, "branch switched: lambda = %.9g, %d negative eigenvalues", ds_model_lambda(m), neg);
-      ds_step_info bi = {0, 0.0, P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau};
+      ds_step_info bi = {0, 0.0, P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau,
+                         st->ncritical};
       rc = accept_step(&P, cb, user, &step, &bi, &stop);
       if (stop)
         break;

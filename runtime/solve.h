@@ -117,6 +117,7 @@ typedef struct ds_step_info {
   const double *mode;  /* critical mode [nfree] (unit W-norm) when critical is LIMIT/BIFURCATION, else NULL */
   double mode_eig;     /* its eigenvalue of the equilibrated tangent */
   double ds;           /* arc length of the step (0 under load control) */
+  int ncritical;       /* critical points located on this path so far (this step's included) */
 } ds_step_info;
 
 /* Called after every converged sub-step (after ds_model_commit). Return nonzero to stop

@@ -570,7 +570,7 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
 }
 
 int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, const double *nbar_new, double *df,
-                              double *wts, double *P)
+                              double *da, double *wts, double *P)
 {
   const int k = S->k;
   for (int e = 0; e < 3; e++) {
@@ -583,7 +583,9 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
       frame(S->te[e], g, in->X, in->U, x1, x2, NULL, NULL, NULL);
       if (conormal_param(A1, A2, te, m, mc, &dsl))
         return DS_DOMAIN;
-      /* the share s_T (theta_T - pi/2) - (theta0_T - pi/2) is d f / d snn at snn = 1, alpha = 0 */
+      /* the share s_T (theta_T - pi/2) - (theta0_T - pi/2) is d f / d snn at snn = 1, alpha = 0, and
+       * its coefficient of alpha d2 f / d snn d alpha (s_T o_T with the weighted edge measure, o_T
+       * with the plain one) */
       double share[2];
       for (int v = 0; v < 2; v++) {
         const double *nb = (v ? nbar_new : in->nbar) + (e * S->ng + g) * 3;
@@ -593,6 +595,8 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
         if (S->kedge->fn(NULL, 1, geo, ein, eo))
           return DS_DOMAIN;
         share[v] = eo[1 + 6];
+        if (v)
+          da[e * S->ng + g] = eo[1 + 8 + dsk_sym_index(8, 6, 7)];
       }
       df[e * S->ng + g] = share[1] - share[0];
       wts[e * S->ng + g] = S->ew[g] * dsl;

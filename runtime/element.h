@@ -96,11 +96,12 @@ int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *
 
 /* What a refresh of the averaged normals from in->nbar to nbar_new [3][ng][3] does to the edge terms
  * at the current state (in->U), so that the hybrid rotations can follow it: at the edge points of the
- * three local edges, df[3][ng] = the change of the edge share s_T (theta_T - pi/2), wts[3][ng] the
- * edge quadrature weights and P[3][ng][k] the rotation basis values (global edge parameter), the
- * sign o_T being in->o. Returns DS_OK or DS_DOMAIN. */
+ * three local edges, df[3][ng] = the change of the edge share s_T (theta_T - pi/2), da[3][ng] the
+ * share's coefficient of the rotation alpha (s_T o_T or o_T, by the edge measure), wts[3][ng] the
+ * edge quadrature weights and P[3][ng][k] the rotation basis values (global edge parameter).
+ * Returns DS_OK or DS_DOMAIN. */
 int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, const double *nbar_new, double *df,
-                              double *wts, double *P);
+                              double *da, double *wts, double *P);
 
 /* Edge tangent-plane data at the edge points of the reference element, for symmetry updates:
  * unit outward reference co-normal mu_hat (physical vector) mu[3][ng][3]. */

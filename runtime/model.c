@@ -847,41 +847,43 @@ void ds_model_update(ds_model *m, const double *dx, double dlam)
 
 /* The hybrid edge rotations that keep the current state in equilibrium across a refresh of the
  * averaged normals from m->nbar to nb. The refresh turns nbar by some angle on each edge, which
- * changes the two edge shares s_T (theta_T - pi/2) by about -+ that angle (their sum, the kink, stays)
- * and so breaks the sigma equations of both sides; the rotation alpha enters them as alpha o_T, so
- * shifting alpha by the weighted least-squares fit (both sides, the elements' own edge quadrature)
- * of -o_T times the change restores them, exactly where the shares change by opposite amounts.
+ * changes the two edge shares s_T (theta_T - pi/2) by -+ s_T times that angle (their sum, the kink,
+ * stays) and so breaks the sigma equations of both sides; the rotation alpha enters them as
+ * s_T o_T alpha (weighted edge measure; o_T alpha with the plain one), so shifting alpha by the
+ * weighted least-squares fit over both sides (the elements' own edge quadrature) of
+ * -(change) / (coefficient of alpha) restores them (exactly with the weighted measure, where the
+ * angle is the same on both sides).
  * Without it every step began with a residual of a few percent of the step's (the refresh of the
  * last step), and a state reached by a long step (location, branch switch) could not be left. */
 static int follow_refresh(ds_model *m, const double *nb)
 {
   const int ng = m->ng, k = m->k, n3 = 3 * ng;
   double *acc = ds_calloc(m->ctx, (size_t)m->nedge * (size_t)(k * k + k), sizeof(double));
-  double *buf = ds_malloc(m->ctx, (size_t)n3 * (2 + k) + (size_t)n3 * 3, sizeof(double));
+  double *buf = ds_malloc(m->ctx, (size_t)n3 * (3 + k) + (size_t)n3 * 3, sizeof(double));
   if (!acc || !buf) {
     ds_free(m->ctx, acc);
     ds_free(m->ctx, buf);
     return DS_ERR_MEMORY;
   }
-  double *df = buf, *wts = buf + n3, *P = buf + 2 * n3, *nbn = buf + (size_t)n3 * (2 + k);
+  double *df = buf, *da = buf + n3, *wts = buf + 2 * n3, *P = buf + 3 * n3, *nbn = buf + (size_t)n3 * (3 + k);
   int rc = DS_OK;
   for (int e = 0; e < m->nelem && rc == DS_OK; e++) {
     ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
     gather_nbar(m, e, nb, nbn);
-    if (ds_elem_edge_share_change(m->S, &in, nbn, df, wts, P)) {
+    if (ds_elem_edge_share_change(m->S, &in, nbn, df, da, wts, P)) {
       rc = ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
                     "element %d: edge angle undefined after the refresh of the averaged normals", e);
       break;
     }
     for (int le = 0; le < 3; le++) {
-      const int E = m->mesh->elem_edge[e][le], o = m->mesh->elem_sign[e][le];
+      const int E = m->mesh->elem_edge[e][le];
       double *M = acc + (size_t)E * (k * k + k), *b = M + k * k;
       for (int g = 0; g < ng; g++) {
-        const double W = wts[le * ng + g], *pg = P + (le * ng + g) * k;
+        const double W = wts[le * ng + g], c = da[le * ng + g], *pg = P + (le * ng + g) * k;
         for (int i = 0; i < k; i++) {
-          b[i] -= W * o * df[le * ng + g] * pg[i];
+          b[i] -= W * c * df[le * ng + g] * pg[i];
           for (int j = 0; j < k; j++)
-            M[i * k + j] += W * pg[i] * pg[j];
+            M[i * k + j] += W * c * c * pg[i] * pg[j];
         }
       }
     }

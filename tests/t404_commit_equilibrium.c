@@ -8,10 +8,14 @@
  * normals turn by up to 2 pi / 20 per step, cases/cantilever_moment.ini) and the paper's arc
  * (cases/arc.ini). After each committed step the condensed residual is assembled again (the step
  * callback runs after the commit) and compared with the load's residual |r_lambda| (per unit load
- * factor). Measured with the shift of alpha / without it (the refresh alone): cantilever 0.034 / 229,
- * arc 2.2e-4 / 4.0e-3; the limits (1 and 1e-3) sit between, so the test fails if the rotations stop
- * following the refresh. The shift also saves Newton iterations where the normals turn a lot:
- * cantilever 180 / 259 in 20 steps (limit 200), arc 76 / 76 (limit 80).
+ * factor). With the weighted edge measure the shift is exact for the sigma equations (both shares
+ * carry s_T, alpha too); what is left comes from the u equations, whose edge terms depend on nbar
+ * through the projection onto the plane normal to the deformed edge. Measured with the shift of
+ * alpha / without it (the refresh alone): cantilever 3.1e-4 / 229, arc 8e-10 / 4.0e-3; the limits
+ * (1e-2, 1e-6) fail the test if the rotations stop following the refresh or follow it only roughly
+ * (fitting the shares without their s_T weight left 0.034 and 2.2e-4). The shift also saves Newton
+ * iterations where the normals turn a lot: cantilever 180 / 259 in 20 steps (limit 200), arc 77 / 76
+ * (limit 80).
  * TEST_TIMEOUT: 120
  */
 #include "solve.h"
@@ -47,7 +51,7 @@ int main(void)
 {
   const char *cases[2] = {"cases/cantilever_moment.ini", "cases/arc.ini"};
   const int max_its[2] = {200, 80};
-  const double max_rel[2] = {1.0, 1e-3};
+  const double max_rel[2] = {1e-2, 1e-6};
   for (int ci = 0; ci < 2; ci++) {
     ds_ctx *ctx;
     TCHECK(ds_ctx_create(&ctx) == 0, "ctx");

@@ -154,13 +154,20 @@ def main():
     fields = [("last step", f["step%d/displacement" % steps[-1]][...])]
     if crit and "critical_mode" in f["step%d" % int(crit[0]["step"])]:
         fields.append(("critical mode", f["step%d/critical_mode" % int(crit[0]["step"])][...]))
+    rall = np.linalg.norm(X, axis=1)
+    pbin = np.round(np.degrees(np.arccos(np.clip(X[:, 2] / rall, -1, 1))) / 0.5).astype(int)
     for i, (title, u) in enumerate(fields):
         axx = fig.add_subplot(1, len(fields), i + 1, projection="3d")
         xs = X + (u if title == "last step" else 0)
         ur = radial(X, u)
+        if title == "last step":
+            # the wrinkles: u_r minus its mean over the nodes of the same polar angle (0.5 degree bins)
+            mean = np.bincount(pbin, weights=ur) / np.maximum(np.bincount(pbin), 1)
+            ur = ur - mean[pbin]
+            title = "V = %.0f V, wrinkles (u_r minus ring mean)" % float(rows[-1]["V"])
         tri = axx.plot_trisurf(xs[:, 0], xs[:, 1], xs[:, 2], triangles=conn, cmap="coolwarm", linewidth=0)
         tri.set_array(ur[conn].mean(axis=1))
-        axx.set_title("%s: radial component" % title)
+        axx.set_title(title if title.startswith("V =") else "%s: radial component" % title)
         axx.view_init(elev=25, azim=45)
         fig.colorbar(tri, ax=axx, shrink=0.6)
     fig.tight_layout()

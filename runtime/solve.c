@@ -392,7 +392,7 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
 {
   const double lam_c = ds_model_lambda(P->m) - P->DL;
   double lo = 0, hi = len, lam_lo = lam_c, lam_hi = ds_model_lambda(P->m);
-  int hi_current = 1, stopped = 0, its;
+  int hi_current = 1, stopped = 0, retries = 0, its;
   double res;
   *nbis = 0;
   *resolved = 0;
@@ -401,8 +401,18 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
    * narrowed to 1e-3 of the step as well */
   while ((fabs(lam_hi - lam_lo) > P->o->locate_tol * fmax(fabs(lam_hi), fabs(lam_lo)) || hi - lo > 1e-3 * len) &&
          *nbis < 60) {
-    const double mid = 0.5 * (lo + hi);
+    double mid = 0.5 * (lo + hi);
     int rc = step_from_committed(P, con, mid, &its, &res);
+    /* a trial next to the critical point can fail (the corrector meets the near-singular modes):
+     * retry nearer the converged end of the bracket, which narrows it from there (a few times per
+     * location) */
+    for (double f = 0.25; rc > 0 && retries < 4 && f >= 0.1; f *= 0.5, retries++) {
+      ds_log(P->ctx, DS_LOG_INFO, "  location trial at %.6g of the step failed (%s); retrying at %.6g", mid / len,
+             ds_ctx_message(P->ctx), (lo + f * (hi - lo)) / len);
+      ds_ctx_clear(P->ctx);
+      mid = lo + f * (hi - lo);
+      rc = step_from_committed(P, con, mid, &its, &res);
+    }
     if (rc < 0 && rc != DS_ERR_INPUT)
       return rc;
     if (rc) {

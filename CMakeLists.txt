@@ -82,6 +82,24 @@ add_library(dsk_generated STATIC ${GENERATED_SOURCES})
 target_include_directories(dsk_generated PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated)
 # generated code: no warnings about unused CSE temporaries of specialised variants
 target_compile_options(dsk_generated PRIVATE -Wno-unused-variable -Wno-unused-parameter)
+# the point loops of the kernels vectorise (issue #7): sqrt without the errno branch, the vectoriser
+# with its normal cost model (-O2 alone only vectorises loops whose trip count is known). Neither
+# changes a result: every point is computed by the same operations in the same order, no
+# reassociation, no contraction (no -ffast-math, and the AVX2 clone has no FMA).
+target_compile_options(dsk_generated PRIVATE -fno-math-errno -ftree-vectorize -fvect-cost-model=dynamic)
+# GCC function multiversioning (kernel_abi.h DSK_CLONES): an AVX2 clone of every kernel, picked at
+# load time, so the portable binary uses 4-wide vectors where the machine has them
+option(DESHELL_KERNEL_CLONES "AVX2 clones of the generated kernels (target_clones, if supported)" ON)
+if(DESHELL_KERNEL_CLONES)
+  include(CheckCSourceCompiles)
+  check_c_source_compiles("
+    __attribute__((target_clones(\"avx2\", \"default\"))) double f(const double *x, int n)
+    { double s = 0; for (int i = 0; i < n; i++) s += x[i]; return s; }
+    int main(void) { double x[2] = {1, 2}; return f(x, 2) == 3.0 ? 0 : 1; }" DESHELL_HAVE_TARGET_CLONES)
+  if(DESHELL_HAVE_TARGET_CLONES)
+    target_compile_definitions(dsk_generated PRIVATE DSK_HAVE_TARGET_CLONES)
+  endif()
+endif()
 
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
 target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated

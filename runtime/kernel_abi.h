@@ -18,12 +18,32 @@
  *                               nout = 1 + nin + nin(nin+1)/2
  *
  * Layout is component-major, point-minor (entry c of point q is at [c*nq + q]) so the loop over
- * points vectorises. Return value: 0 on success; q+1 (> 0) if point q left the domain of the
- * model (det g <= 0, thickness stretch <= 0, Gent lock-up, ...): the outputs of that batch are then
- * unspecified and the caller must cut the step, never use them.
+ * points vectorises. Return value: 0 on success; q+1 (> 0) if point q is the first point that left
+ * the domain of the model (det g <= 0, thickness stretch <= 0, Gent lock-up, ...): the outputs of
+ * that batch are then unspecified (the other points are evaluated on, possibly to NaN) and the
+ * caller must cut the step, never use them.
  */
 #pragma once
 #include <stddef.h>
+
+/* Vectorisation of the point loop (used by the generated definitions only):
+ * DSK_IVDEP      the rows out[c*nq + q] of one point never alias those of another point; without
+ *                it GCC would need one run-time alias check per pair of rows and gives up;
+ * DSK_CLONES     GCC function multiversioning: an AVX2 clone (4 points per instruction) and the
+ *                baseline x86-64 one, the loader picks one for the machine (ifunc). The AVX2 clone
+ *                has no FMA (-mfma is not implied by avx2), so both clones round every operation
+ *                the same way and results do not depend on the machine. Enabled by the build when
+ *                the compiler and platform support it (CMake defines DSK_HAVE_TARGET_CLONES). */
+#if defined(__GNUC__) && !defined(__clang__)
+#define DSK_IVDEP _Pragma("GCC ivdep")
+#else
+#define DSK_IVDEP
+#endif
+#if defined(DSK_HAVE_TARGET_CLONES)
+#define DSK_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define DSK_CLONES
+#endif
 
 #define DSK_ABI_VERSION 1
 

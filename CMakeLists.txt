@@ -102,6 +102,13 @@ if(DESHELL_KERNEL_CLONES)
 endif()
 
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
+# the through-thickness chaining loops over a batch of points vectorise too (same rules as above;
+# DSK_CLONES on its inner function)
+set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/thickness.c PROPERTIES
+                            COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
+if(DESHELL_HAVE_TARGET_CLONES)
+  target_compile_definitions(deshell_core PRIVATE DSK_HAVE_TARGET_CLONES)
+endif()
 target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated
                            ${SUITESPARSE_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
 target_link_libraries(deshell_core PUBLIC dsk_generated GSL::gsl ${SUITESPARSE_LIBRARIES}

@@ -82,8 +82,10 @@ struct ds_elem_work {
   double *GE;      /* [ns][3] */
   double *ER;      /* [nq][3] E_R at the quadrature points */
   double *gw;      /* [nq][3] W g_E at the quadrature points */
-  double *yq;      /* [nunk] */
-  double *gq, *Hq, *gVq;
+  /* the quadrature points' thickness densities, evaluated in one batch (ds_thick_eval_batch) */
+  double *yq;      /* [nq][nunk] unknowns y */
+  double *gq, *Hq, *gVq, *wdq; /* [nq][nunk], [nq][nunk nunk], [nq][nunk], [nq] */
+  double *aq, *bq, *btq, *preq, *locq; /* [nq][3] metric, X_,ab.n, b^h; [nq][4] pre-stretch; [nq][nf] */
   double *tmp;     /* [max(15, MAXF)][3nk] scratch */
   double *JEu;     /* [3ns][3nk] dE_s/du */
 };
@@ -243,10 +245,16 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->JE = ds_malloc(ctx, (size_t)18 * S->ns, sizeof(double));
   w->dER = ds_malloc(ctx, (size_t)3 * nq * nu, sizeof(double));
   w->GE = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
-  w->yq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
-  w->gq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
-  w->Hq = ds_malloc(ctx, (size_t)nunk * nunk, sizeof(double));
-  w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
+  w->yq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->gq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->Hq = ds_malloc(ctx, (size_t)nq * nunk * nunk, sizeof(double));
+  w->gVq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->wdq = ds_malloc(ctx, (size_t)nq, sizeof(double));
+  w->aq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->bq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->btq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->preq = ds_malloc(ctx, (size_t)4 * nq, sizeof(double));
+  w->locq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
   w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
   w->ER = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
@@ -266,7 +274,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
   if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
       !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
-      !w->TY || !w->Kus || !w->Wq || !w->Mq) {
+      !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -288,6 +296,12 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gq);
   ds_free(ctx, w->Hq);
   ds_free(ctx, w->gVq);
+  ds_free(ctx, w->wdq);
+  ds_free(ctx, w->aq);
+  ds_free(ctx, w->bq);
+  ds_free(ctx, w->btq);
+  ds_free(ctx, w->preq);
+  ds_free(ctx, w->locq);
   ds_free(ctx, w->tmp);
   ds_free(ctx, w->JEu);
   ds_free(ctx, w->ER);
@@ -693,21 +707,25 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   }
 
   /* ---- 2. quadrature points ------------------------------------------------------------------ */
+  /* 2a. reference geometry, local fields and the thickness unknowns y_q of every point, then the
+   * thickness densities of all points in one batch */
   for (int q = 0; q < nq; q++) {
-    double A1[3], A2[3], A11[3], A12[3], A22[3], a[3], n[3], b[3], sq;
+    double A1[3], A2[3], A11[3], A12[3], A22[3], n[3], sq;
+    double *a = w->aq + 3 * q, *b = w->bq + 3 * q, *bt = w->btq + 3 * q;
     frame(S->tq, q, in->X, NULL, A1, A2, A11, A12, A22);
     if (refgeo(A1, A2, A11, A12, A22, a, &sq, n, b))
       return DS_DOMAIN;
-    const double W = S->quad.w[q] * sq;
+    w->Wq[q] = S->quad.w[q] * sq;
     const double *phi = S->phq + q * nd;
     /* reference curvature seen by the thickness density: pointwise X_,ab.n plus the lifted kinks */
-    double bt[3] = {b[0], b[1], b[2]};
+    for (int c = 0; c < 3; c++)
+      bt[c] = b[c];
     if (in->blift)
       for (int c = 0; c < 3; c++)
         for (int j = 0; j < nd; j++)
           bt[c] += in->blift[c * nd + j] * phi[j];
     /* local fields at q */
-    double loc[MAXF];
+    double *loc = w->locq + (size_t)q * nf;
     for (int f = 0; f < nf; f++) {
       double v = 0;
       for (int j = 0; j < nd; j++)
@@ -715,25 +733,28 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       loc[f] = v;
     }
     const double *ER = w->ER + 3 * q;
-    double *y = w->yq;
+    double *y = w->yq + (size_t)q * nf;
     y[0] = ER[0];
     y[1] = ER[1];
     y[2] = ER[2];
     for (int f = 3; f < nf; f++)
       y[f] = loc[f];
-    double pre4[4], *pre = NULL;
-    if (in->pre) {
-      prestretch_Q(in->pre, A1, A2, a, pre4);
-      pre = pre4;
-    }
-    double wd;
-    int st = ds_thick_eval(th, a, bt, pre, in->V, y, &wd, wantr ? w->gq : NULL, wantK ? w->Hq : NULL,
-                           wantV ? w->gVq : NULL);
+    if (in->pre)
+      prestretch_Q(in->pre, A1, A2, a, w->preq + 4 * q);
+  }
+  {
+    int st = ds_thick_eval_batch(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, w->wdq,
+                                 wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;
+  }
+  /* 2b. the points' contributions */
+  for (int q = 0; q < nq; q++) {
+    const double W = w->Wq[q], wd = w->wdq[q];
+    const double *phi = S->phq + q * nd, *b = w->bq + 3 * q, *loc = w->locq + (size_t)q * nf;
     o->L += W * wd;
     if (wantr) {
-      const double *g = w->gq;
+      const double *g = w->gq + (size_t)q * nf;
       for (int c = 0; c < 3; c++)
         w->gw[3 * q + c] = W * g[c]; /* G_s = Pi^T (W g_E) after the loop */
       for (int f = 3; f < nf; f++)
@@ -742,7 +763,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       if (wantK) {
         /* rows of the batched products: KUU += dE^T (W H_EE) dE, KUY(u, f) += dE^T (W H_Ef phi),
          * KYY(f, g) += (W H_fg) phi phi^T (f, g >= 3) */
-        const double *H = w->Hq;
+        const double *H = w->Hq + (size_t)q * nf * nf;
         const double *dE = w->dER + (size_t)3 * q * nu;
         double *TE = w->TE + (size_t)3 * q * nu, *QE = w->QE + (size_t)3 * q * nY, *HW = w->HW + (size_t)q * nb * nb;
         for (int c = 0; c < 3; c++) {
@@ -760,7 +781,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             HW[(f - 3) * nb + g2 - 3] = W * H[f * nf + g2];
       }
       if (wantV) {
-        const double *gV = w->gVq;
+        const double *gV = w->gVq + (size_t)q * nf;
         const double *dE = w->dER + (size_t)3 * q * nu;
         for (int i = 0; i < nu; i++)
           o->rVU[i] += W * (gV[0] * dE[i] + gV[1] * dE[nu + i] + gV[2] * dE[2 * nu + i]);
@@ -831,7 +852,6 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
                   TY[i * 3 * nd + c * nd + j] = h * phi[j];
               }
           }
-          w->Wq[q] = W;
         }
       }
     }

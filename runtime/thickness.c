@@ -7,8 +7,13 @@
  * Hessian chaining H = sum_q L_q^T f_xx,q L_q through the sparse rows of L_q: the leading rows
  * (E, kappa) are the identity at every point, so that block is the plain sum of f_xx; the thickness
  * rows (K or K_E entries each) go through T = f_xx L_R; only the upper triangle is accumulated.
- * Workspace (sized in ds_thick_create): geo[ngeo*nxi], in[nin*nxi], out[nout*nxi]; the chaining
- * uses fixed-size stack arrays (nin <= 16, nunk <= 6 + 3 DS_THICK_MAX_K), no allocation.
+ * ds_thick_eval_batch does this for many midsurface points at once: one kernel call on up to
+ * 160 points (cap midsurface points x n_xi), so that the kernel's point loop vectorises, and the
+ * chaining runs term by term over the points: g through the sparse rows of L_q, H through a list
+ * of terms (fxx entry, H entry, coefficient) per thickness point built at creation (every ordered
+ * pair of L rows whose columns i <= j, merged).
+ * Workspace (sized in ds_thick_create): geo[ngeo][cap nxi], in, out, the chained results; no
+ * allocation in the evaluation.
  */
 #include "thickness.h"
 #include "gauss.h"
@@ -29,10 +34,17 @@ struct ds_thick {
   double eta[DS_THICK_MAX_NXI], weta[DS_THICK_MAX_NXI];
   double P[DS_THICK_MAX_NXI][DS_THICK_MAX_K + 1];   /* P_i(eta_q) */
   double I[DS_THICK_MAX_NXI][DS_THICK_MAX_K + 1];   /* int_0^eta P_i */
-  double *geo, *in, *out;
-  /* x0 and dx/dV per point; the linear maps L_q in sparse rows: row r of L_q has lnz[q][r]
+  int cap;                           /* midsurface points per kernel call (cap nxi kernel points) */
+  double *geo, *in, *out;            /* kernel batch [c][q cap_np + p] (thickness point q major) */
+  /* dx/dV per kernel point; the linear maps L_q in sparse rows: row r of L_q has lnz[q][r]
    * entries (lcol, lval) */
-  double *x0, *xV;
+  double *xV, *W;
+  double *gp, *Hp, *gVp;             /* chained results [entry][p] (H: entry i n + j, i <= j) */
+  /* Hessian chaining terms of thickness point q: hoff[q] .. hoff[q+1]-1, each adds
+   * hc * fxx[hfi] to H[hhi] (upper triangle), summed over all ordered pairs (r, s) of L rows */
+  int *hoff, *hfi, *hhi;
+  double *hc;
+  double xg24[24], wg24[24];         /* rule for int mu^-1 (uncoupled field) */
   int lnz[DS_THICK_MAX_NXI][16];
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
@@ -107,12 +119,23 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
     ds_legendre(m, th->eta[q], th->P[q]);
     ds_legendre_integrated(m, th->eta[q], th->I[q]);
   }
-  th->geo = ds_calloc(ctx, (size_t)(k->ngeo > 0 ? k->ngeo : 1) * (size_t)nxi, sizeof(double));
-  th->in = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
-  th->out = ds_calloc(ctx, (size_t)k->nout * (size_t)nxi, sizeof(double));
-  th->x0 = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
-  th->xV = ds_calloc(ctx, (size_t)k->nin * (size_t)nxi, sizeof(double));
-  if (!th->geo || !th->in || !th->out || !th->x0 || !th->xV) {
+  if (ds_gauss_legendre(24, th->xg24, th->wg24) != 0) {
+    ds_thick_destroy(&th);
+    return ds_error(ctx, DS_ERR_LIBRARY, __FILE__, __LINE__, __func__, "Gauss-Legendre rule n = 24");
+  }
+  /* a batch of up to 160 kernel points (the point loop of the kernel vectorises over all of them) */
+  th->cap = 160 / nxi > 32 ? 32 : (160 / nxi < 1 ? 1 : 160 / nxi);
+  const size_t npt = (size_t)th->cap * (size_t)nxi, nu = (size_t)th->nunk;
+  th->geo = ds_calloc(ctx, (size_t)(k->ngeo > 0 ? k->ngeo : 1) * npt, sizeof(double));
+  th->in = ds_calloc(ctx, (size_t)k->nin * npt, sizeof(double));
+  th->out = ds_calloc(ctx, (size_t)k->nout * npt, sizeof(double));
+  th->xV = ds_calloc(ctx, npt, sizeof(double));
+  th->W = ds_calloc(ctx, npt, sizeof(double));
+  th->gp = ds_calloc(ctx, nu * (size_t)th->cap, sizeof(double));
+  th->Hp = ds_calloc(ctx, nu * nu * (size_t)th->cap, sizeof(double));
+  th->gVp = ds_calloc(ctx, nu * (size_t)th->cap, sizeof(double));
+  th->hoff = ds_calloc(ctx, (size_t)nxi + 1, sizeof(int));
+  if (!th->geo || !th->in || !th->out || !th->xV || !th->W || !th->gp || !th->Hp || !th->gVp || !th->hoff) {
     ds_thick_destroy(&th);
     return DS_ERR_MEMORY;
   }
@@ -165,6 +188,46 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
         if (th->lcol[q][r][a] < nid)
           nid = 0;
   th->nid = nid;
+  /* Hessian chaining terms: H_ij = sum_q sum_{(r,s) ordered} L_q[r][i] fxx_rs L_q[s][j]; for the
+   * upper triangle (i <= j) every ordered pair with i <= j is one term (the pairs with i > j are
+   * the mirrored terms of (s, r)); terms of the same (fxx entry, H entry) are merged */
+  size_t nterm = 0;
+  for (int q = 0; q < nxi; q++)
+    for (int r = 0; r < nin; r++)
+      for (int s2 = 0; s2 < nin; s2++)
+        nterm += (size_t)th->lnz[q][r] * (size_t)th->lnz[q][s2];
+  th->hfi = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(int));
+  th->hhi = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(int));
+  th->hc = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(double));
+  if (!th->hfi || !th->hhi || !th->hc) {
+    ds_thick_destroy(&th);
+    return DS_ERR_MEMORY;
+  }
+  int nt = 0;
+  for (int q = 0; q < nxi; q++) {
+    th->hoff[q] = nt;
+    for (int r = 0; r < nin; r++)
+      for (int s2 = 0; s2 < nin; s2++)
+        for (int a = 0; a < th->lnz[q][r]; a++)
+          for (int b = 0; b < th->lnz[q][s2]; b++) {
+            const int i = th->lcol[q][r][a], j = th->lcol[q][s2][b];
+            if (i > j)
+              continue;
+            const int fi = th->hidx[r < s2 ? r : s2][r < s2 ? s2 : r], hi = i * th->nunk + j;
+            const double c = th->lval[q][r][a] * th->lval[q][s2][b];
+            int t = th->hoff[q];
+            while (t < nt && !(th->hfi[t] == fi && th->hhi[t] == hi))
+              t++;
+            if (t < nt)
+              th->hc[t] += c;
+            else {
+              th->hfi[nt] = fi;
+              th->hhi[nt] = hi;
+              th->hc[nt++] = c;
+            }
+          }
+  }
+  th->hoff[nxi] = nt;
   *out = th;
   return DS_OK;
 }
@@ -177,8 +240,15 @@ void ds_thick_destroy(ds_thick **th)
   ds_free(ctx, (*th)->geo);
   ds_free(ctx, (*th)->in);
   ds_free(ctx, (*th)->out);
-  ds_free(ctx, (*th)->x0);
   ds_free(ctx, (*th)->xV);
+  ds_free(ctx, (*th)->W);
+  ds_free(ctx, (*th)->gp);
+  ds_free(ctx, (*th)->Hp);
+  ds_free(ctx, (*th)->gVp);
+  ds_free(ctx, (*th)->hoff);
+  ds_free(ctx, (*th)->hfi);
+  ds_free(ctx, (*th)->hhi);
+  ds_free(ctx, (*th)->hc);
   ds_free(ctx, *th);
   *th = NULL;
 }
@@ -205,176 +275,195 @@ static double inv2(const double c[3], double ci[3])
   return d;
 }
 
-int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const double pre[4], double V,
-                  const double *y, double *w, double *g, double *H, double *gV)
+
+/* one chunk of np <= cap midsurface points: kernel point (q, p) at column q np + p */
+DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const double *b_, const double *pre_, double V,
+                      const double *y_, double *w_, double *g_, double *H_, double *gV_)
 {
   const dsk_kernel *k = th->k;
   const ds_thick_opts *o = &th->o;
-  const int nxi = th->nxi, nin = k->nin, n = th->nunk, ngeo = k->ngeo;
+  const int nxi = th->nxi, nin = k->nin, n = th->nunk, ngeo = k->ngeo, NP = nxi * np;
   const double t = o->t;
   const double zb[3] = {0.0, 0.0, 0.0};
-  const double *bb = o->flat ? zb : b;
-  double ai[3];
-  const double deta = inv2(a, ai);
-  /* mean and Gauss curvature: H = a^ab b_ab / 2, K_G = det b / det a */
-  const double Hm = 0.5 * (ai[0] * bb[0] + 2.0 * ai[1] * bb[1] + ai[2] * bb[2]);
-  const double KG = (bb[0] * bb[2] - bb[1] * bb[1]) / deta;
-  /* b a^-1 b (covariant) */
-  double bab[3];
-  {
-    double m11 = ai[0] * bb[0] + ai[1] * bb[1], m12 = ai[0] * bb[1] + ai[1] * bb[2];
-    double m21 = ai[1] * bb[0] + ai[2] * bb[1], m22 = ai[1] * bb[1] + ai[2] * bb[2];
-    bab[0] = bb[0] * m11 + bb[1] * m21;
-    bab[1] = bb[0] * m12 + bb[1] * m22;
-    bab[2] = bb[1] * m12 + bb[2] * m22;
-  }
-  double invmu = 0.0; /* int_{-t/2}^{t/2} mu^-1 dxi, for the uncoupled field */
-  if (o->efield == DS_EFIELD_UNCOUPLED) {
-    /* mu is a quadratic, positive on the shell: 24 Gauss points are exact to round-off for
-     * t |H| <= 1/2 (the singularity of 1/mu is then at least 4 half-thicknesses away) */
-    double xg[24], wg[24];
-    if (ds_gauss_legendre(24, xg, wg) != 0)
-      return ds_error(th->ctx, DS_ERR_LIBRARY, __FILE__, __LINE__, __func__, "Gauss rule");
-    for (int i = 0; i < 24; i++) {
-      double xi = 0.5 * t * xg[i];
-      invmu += 0.5 * t * wg[i] / (1.0 - 2.0 * Hm * xi + KG * xi * xi);
+  for (int p = 0; p < np; p++) {
+    const double *a = a_ + 3 * p, *b = b_ ? b_ + 3 * p : zb, *pre = pre_ ? pre_ + 4 * p : NULL, *y = y_ + (size_t)p * n;
+    const double *bb = o->flat ? zb : b;
+    double ai[3];
+    const double deta = inv2(a, ai);
+    /* mean and Gauss curvature: H = a^ab b_ab / 2, K_G = det b / det a */
+    const double Hm = 0.5 * (ai[0] * bb[0] + 2.0 * ai[1] * bb[1] + ai[2] * bb[2]);
+    const double KG = (bb[0] * bb[2] - bb[1] * bb[1]) / deta;
+    /* b a^-1 b (covariant) */
+    double bab[3];
+    {
+      double m11 = ai[0] * bb[0] + ai[1] * bb[1], m12 = ai[0] * bb[1] + ai[1] * bb[2];
+      double m21 = ai[1] * bb[0] + ai[2] * bb[1], m22 = ai[1] * bb[1] + ai[2] * bb[2];
+      bab[0] = bb[0] * m11 + bb[1] * m21;
+      bab[1] = bb[0] * m12 + bb[1] * m22;
+      bab[2] = bb[1] * m12 + bb[2] * m22;
     }
-  }
-  double W[DS_THICK_MAX_NXI];
-  for (int q = 0; q < nxi; q++) {
-    const double xi = 0.5 * t * th->eta[q];
-    double G[3], Gi[3];
-    int c = 0;
-    for (int i = 0; i < 3; i++) {
-      G[i] = a[i] - 2.0 * xi * bb[i];
-      if (o->kinematics == DS_KIN_EXACT && o->model == DS_MODEL_SHELL)
-        G[i] += xi * xi * bab[i];
-    }
-    inv2(G, Gi);
-    const double mu = 1.0 - 2.0 * Hm * xi + KG * xi * xi;
-    W[q] = (o->model == DS_MODEL_KOITER) ? 1.0 : 0.5 * t * th->weta[q] * mu;
-    double *gq = th->geo;
-#define GEO(val) (gq[(c++) * nxi + q] = (val))
-    GEO(a[0]);
-    GEO(a[1]);
-    GEO(a[2]);
-    if (o->model != DS_MODEL_KOITER) {
-      if (!o->flat) {
-        GEO(b[0]);
-        GEO(b[1]);
-        GEO(b[2]);
+    double invmu = 0.0; /* int_{-t/2}^{t/2} mu^-1 dxi, for the uncoupled field */
+    if (o->efield == DS_EFIELD_UNCOUPLED)
+      /* mu is a quadratic, positive on the shell: 24 Gauss points are exact to round-off for
+       * t |H| <= 1/2 (the singularity of 1/mu is then at least 4 half-thicknesses away) */
+      for (int i = 0; i < 24; i++) {
+        double xi = 0.5 * t * th->xg24[i];
+        invmu += 0.5 * t * th->wg24[i] / (1.0 - 2.0 * Hm * xi + KG * xi * xi);
       }
-      GEO(Gi[0]);
-      GEO(Gi[1]);
-      GEO(Gi[2]);
-      if (o->model == DS_MODEL_KL)
-        GEO(xi);
-      if (o->prestretch) {
-        GEO(pre[0]);
-        GEO(pre[1]);
-        GEO(pre[2]);
-        GEO(pre[3]);
+    for (int q = 0; q < nxi; q++) {
+      const int pt = q * np + p;
+      const double xi = 0.5 * t * th->eta[q];
+      double G[3], Gi[3];
+      int c = 0;
+      for (int i = 0; i < 3; i++) {
+        G[i] = a[i] - 2.0 * xi * bb[i];
+        if (o->kinematics == DS_KIN_EXACT && o->model == DS_MODEL_SHELL)
+          G[i] += xi * xi * bab[i];
       }
-    }
+      inv2(G, Gi);
+      const double mu = 1.0 - 2.0 * Hm * xi + KG * xi * xi;
+      th->W[pt] = (o->model == DS_MODEL_KOITER) ? 1.0 : 0.5 * t * th->weta[q] * mu;
+      double *gq = th->geo;
+#define GEO(val) (gq[(size_t)(c++) * NP + pt] = (val))
+      GEO(a[0]);
+      GEO(a[1]);
+      GEO(a[2]);
+      if (o->model != DS_MODEL_KOITER) {
+        if (!o->flat) {
+          GEO(b[0]);
+          GEO(b[1]);
+          GEO(b[2]);
+        }
+        GEO(Gi[0]);
+        GEO(Gi[1]);
+        GEO(Gi[2]);
+        if (o->model == DS_MODEL_KL)
+          GEO(xi);
+        if (o->prestretch) {
+          GEO(pre[0]);
+          GEO(pre[1]);
+          GEO(pre[2]);
+          GEO(pre[3]);
+        }
+      }
 #undef GEO
-    if (c != ngeo)
-      return ds_error(th->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
-                      "kernel %s expects %d geometric data, %d packed", k->name, ngeo, c);
-    /* x_q = L_q y + x0_q */
-    double *x0 = th->x0 + (size_t)q * nin, *xV = th->xV + (size_t)q * nin;
-    for (int r = 0; r < nin; r++)
-      x0[r] = xV[r] = 0.0;
-    if (k->field) {
-      double e3V; /* dE3/dV */
-      switch (o->efield) {
-      case DS_EFIELD_UNCOUPLED: e3V = 1.0 / (mu * invmu); break;
-      case DS_EFIELD_UNCOUPLED_LINEAR: e3V = (1.0 + 2.0 * Hm * xi) / t; break;
-      default: e3V = 1.0 / t; break;
+      if (c != ngeo)
+        return ds_error(th->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
+                        "kernel %s expects %d geometric data, %d packed", k->name, ngeo, c);
+      /* x_q = L_q y + x0_q; only the field E3 (last input) has an offset V dE3/dV */
+      double x0 = 0.0, xV = 0.0;
+      if (k->field) {
+        switch (o->efield) {
+        case DS_EFIELD_UNCOUPLED: xV = 1.0 / (mu * invmu); break;
+        case DS_EFIELD_UNCOUPLED_LINEAR: xV = (1.0 + 2.0 * Hm * xi) / t; break;
+        default: xV = 1.0 / t; break;
+        }
+        x0 = V * xV;
       }
-      xV[nin - 1] = e3V;
-      x0[nin - 1] = V * e3V;
-    }
-    for (int r = 0; r < nin; r++) {
-      double s = x0[r];
-      for (int a = 0; a < th->lnz[q][r]; a++)
-        s += th->lval[q][r][a] * y[th->lcol[q][r][a]];
-      th->in[r * nxi + q] = s;
+      th->xV[pt] = xV;
+      for (int r = 0; r < nin; r++) {
+        double s = (k->field && r == nin - 1) ? x0 : 0.0;
+        for (int a2 = 0; a2 < th->lnz[q][r]; a2++)
+          s += th->lval[q][r][a2] * y[th->lcol[q][r][a2]];
+        th->in[(size_t)r * NP + pt] = s;
+      }
     }
   }
-  int st = k->fn(th->prm, nxi, th->geo, th->in, th->out);
+  int st = k->fn(th->prm, NP, th->geo, th->in, th->out);
   if (st != 0)
     return DS_DOMAIN;
-  double wsum = 0.0;
-  for (int q = 0; q < nxi; q++)
-    wsum += W[q] * th->out[q];
-  *w = wsum;
-  if (!g)
+  double *out = th->out;
+  const double *W = th->W;
+  /* weights into the kernel outputs: W f, W f_x, W f_xx */
+  const int nrow = g_ ? (H_ || gV_ ? k->nout : 1 + nin) : 1;
+  for (int c = 0; c < nrow; c++) {
+    double *oc = out + (size_t)c * NP;
+    for (int pt = 0; pt < NP; pt++)
+      oc[pt] *= W[pt];
+  }
+  for (int p = 0; p < np; p++) {
+    double wsum = 0.0;
+    for (int q = 0; q < nxi; q++)
+      wsum += out[q * np + p];
+    w_[p] = wsum;
+  }
+  if (!g_)
     return DS_OK;
-  for (int j = 0; j < n; j++)
-    g[j] = 0.0;
-  if (H)
-    for (int j = 0; j < n * n; j++)
-      H[j] = 0.0;
-  if (gV)
-    for (int j = 0; j < n; j++)
-      gV[j] = 0.0;
-  double fxx[16 * 16], T[16 * DS_THICK_MAX_UNK];
-  for (int q = 0; q < nxi; q++) {
-    const double *xV = th->xV + (size_t)q * nin;
+  double *gp = th->gp;
+  memset(gp, 0, sizeof(double) * (size_t)n * np);
+  for (int q = 0; q < nxi; q++)
     for (int r = 0; r < nin; r++) {
-      const double f = W[q] * th->out[(1 + r) * nxi + q];
-      for (int a = 0; a < th->lnz[q][r]; a++)
-        g[th->lcol[q][r][a]] += th->lval[q][r][a] * f;
+      const double *f = out + (size_t)(1 + r) * NP + (size_t)q * np;
+      for (int a2 = 0; a2 < th->lnz[q][r]; a2++) {
+        const double v = th->lval[q][r][a2];
+        double *gc = gp + (size_t)th->lcol[q][r][a2] * np;
+        for (int p = 0; p < np; p++)
+          gc[p] += v * f[p];
+      }
     }
-    if (!H && !gV)
-      continue;
-    const double *hq = th->out + (size_t)(1 + nin) * nxi + q;
-    for (int r = 0; r < nin; r++)
-      for (int s = r; s < nin; s++)
-        fxx[r * nin + s] = fxx[s * nin + r] = W[q] * hq[(size_t)th->hidx[r][s] * nxi];
-    if (H) {
-      /* H += L^T (fxx L), upper triangle only (mirrored after the last point). With the identity
-       * rows I = 0..nid-1 and the others R (mapping to unknowns >= nid):
-       *   H_II += fxx_II,  T = fxx_{:,R} L_R [nin][n - nid],  H_{I,>=nid} += T_I,  H_{>=nid} += L_R^T T_R */
-      const int nid = th->nid, nB = n - nid;
-      for (int i = 0; i < nid; i++)
-        for (int j = i; j < nid; j++)
-          H[i * n + j] += fxx[i * nin + j];
-      memset(T, 0, sizeof(double) * (size_t)nin * nB);
-      for (int s = nid; s < nin; s++)
-        for (int a = 0; a < th->lnz[q][s]; a++) {
-          const int col = th->lcol[q][s][a] - nid;
-          const double v = th->lval[q][s][a];
-          for (int r = 0; r < nin; r++)
-            T[r * nB + col] += fxx[r * nin + s] * v;
-        }
-      for (int i = 0; i < nid; i++)
-        for (int j = 0; j < nB; j++)
-          H[i * n + nid + j] += T[i * nB + j];
-      for (int r = nid; r < nin; r++)
-        for (int a = 0; a < th->lnz[q][r]; a++) {
-          const double v = th->lval[q][r][a];
-          const int i = th->lcol[q][r][a];
-          double *Hrow = H + (size_t)i * n;
-          const double *Tr = T + r * nB;
-          for (int j = i; j < n; j++)
-            Hrow[j] += v * Tr[j - nid];
-        }
-    }
-    if (gV) {
-      double hv[16] = {0};
-      for (int m = 0; m < nin; m++)
-        if (xV[m] != 0.0)
-          for (int r = 0; r < nin; r++)
-            hv[r] += fxx[r * nin + m] * xV[m];
-      for (int r = 0; r < nin; r++)
-        for (int a = 0; a < th->lnz[q][r]; a++)
-          gV[th->lcol[q][r][a]] += th->lval[q][r][a] * hv[r];
+  for (int p = 0; p < np; p++)
+    for (int j = 0; j < n; j++)
+      g_[(size_t)p * n + j] = gp[(size_t)j * np + p];
+  const double *fxx = out + (size_t)(1 + nin) * NP;
+  if (H_) {
+    /* H += sum of the chaining terms, upper triangle, then mirrored */
+    double *Hp = th->Hp;
+    for (int i = 0; i < n; i++)
+      memset(Hp + ((size_t)i * n + i) * np, 0, sizeof(double) * (size_t)(n - i) * np);
+    for (int q = 0; q < nxi; q++)
+      for (int tt = th->hoff[q]; tt < th->hoff[q + 1]; tt++) {
+        const double c = th->hc[tt];
+        const double *f = fxx + (size_t)th->hfi[tt] * NP + (size_t)q * np;
+        double *h = Hp + (size_t)th->hhi[tt] * np;
+        for (int p = 0; p < np; p++)
+          h[p] += c * f[p];
+      }
+    for (int p = 0; p < np; p++) {
+      double *H = H_ + (size_t)p * n * n;
+      for (int i = 0; i < n; i++)
+        for (int j = i; j < n; j++)
+          H[i * n + j] = H[j * n + i] = Hp[((size_t)i * n + j) * np + p];
     }
   }
-  if (H)
-    for (int i = 0; i < n; i++)
-      for (int j = i + 1; j < n; j++)
-        H[j * n + i] = H[i * n + j];
+  if (gV_) {
+    /* dg/dV = sum_q L_q^T fxx_q dx_q/dV: only E3 (input nin - 1) depends on V */
+    double *gVp = th->gVp;
+    memset(gVp, 0, sizeof(double) * (size_t)n * np);
+    if (k->field)
+      for (int q = 0; q < nxi; q++)
+        for (int r = 0; r < nin; r++) {
+          const double *f = fxx + (size_t)th->hidx[r][nin - 1] * NP + (size_t)q * np;
+          const double *xV = th->xV + (size_t)q * np;
+          for (int a2 = 0; a2 < th->lnz[q][r]; a2++) {
+            const double v = th->lval[q][r][a2];
+            double *gc = gVp + (size_t)th->lcol[q][r][a2] * np;
+            for (int p = 0; p < np; p++)
+              gc[p] += v * (f[p] * xV[p]);
+          }
+        }
+    for (int p = 0; p < np; p++)
+      for (int j = 0; j < n; j++)
+        gV_[(size_t)p * n + j] = gVp[(size_t)j * np + p];
+  }
   return DS_OK;
+}
+
+int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
+                        const double *y, double *w, double *g, double *H, double *gV)
+{
+  const int n = th->nunk;
+  for (int p0 = 0; p0 < np; p0 += th->cap) {
+    const int m = np - p0 < th->cap ? np - p0 : th->cap;
+    int rc = eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
+                        g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL);
+    if (rc)
+      return rc;
+  }
+  return DS_OK;
+}
+
+int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const double pre[4], double V,
+                  const double *y, double *w, double *g, double *H, double *gV)
+{
+  return ds_thick_eval_batch(th, 1, a, b, pre, V, y, w, g, H, gV);
 }

@@ -78,6 +78,13 @@ int ds_thick_nxi(const ds_thick *th);
 int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const double pre[4], double V,
                   const double *y, double *w, double *g, double *H, double *gV);
 
+/* The same at np midsurface points at once (faster: one vectorised kernel call per batch):
+ * a[np][3], b[np][3] (NULL when flat), pre[np][4] or NULL, one voltage V, y[np][nunk];
+ * w[np], g[np][nunk], H[np][nunk*nunk], gV[np][nunk] (g, H, gV may be NULL as above).
+ * Results equal np calls of ds_thick_eval. Returns 0 or DS_DOMAIN (some point left the domain). */
+int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
+                        const double *y, double *w, double *g, double *H, double *gV);
+
 /* Initial values of the unknowns (undeformed, stress-free state): E = kappa = 0, lam_0 = 1,
  * p_0 = 0 (or the pre-stretch state lam_0 = 1/det F_p when pre is given), others 0. */
 void ds_thick_initial(const ds_thick *th, const double pre[4], double *y);

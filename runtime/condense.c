@@ -78,12 +78,19 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
    * the pivoted LDL^T is far more accurate on the equilibrated block.
    *   KYY^-1 = D (D KYY D)^-1 D,  Z = D Z',  Z' = (D KYY D)^-1 (D KYU),  S = KUU - (KUY D) Z' */
   double *d = c->d;
-  for (int i = 0; i < nY; i++) {
-    double mx = 0;
-    for (int j = 0; j < nY; j++)
-      mx = fmax(mx, fabs(KYY[i + (size_t)j * nY]));
-    d[i] = mx > 0 ? 1.0 / sqrt(mx) : 1.0;
+  /* row maxima by columns (KYY is column-major; a compare, not fmax: the same for these non-NaN
+   * maxima starting at 0, without a libm call per entry) */
+  for (int i = 0; i < nY; i++)
+    d[i] = 0.0;
+  for (int j = 0; j < nY; j++) {
+    const double *col = KYY + (size_t)j * nY;
+    for (int i = 0; i < nY; i++) {
+      const double v = fabs(col[i]);
+      d[i] = v > d[i] ? v : d[i];
+    }
   }
+  for (int i = 0; i < nY; i++)
+    d[i] = d[i] > 0 ? 1.0 / sqrt(d[i]) : 1.0;
   for (int j = 0; j < nY; j++)
     for (int i = 0; i < nY; i++)
       KYY[i + (size_t)j * nY] *= d[i] * d[j];
@@ -140,17 +147,19 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
       double v = 0.5 * (S[i * nU + j] + S[j * nU + i]);
       S[i * nU + j] = S[j * nU + i] = v;
     }
+  const int wantcV = rVU && rcV;
   for (int i = 0; i < nU; i++) {
-    double s = rU[i], sv = (rVU && rcV) ? rVU[i] : 0.0;
+    double s = rU[i];
     const double *Ki = c->KUYs + (size_t)i * nY;
-    for (int j = 0; j < nY; j++) {
+    for (int j = 0; j < nY; j++)
       s -= Ki[j] * zz[j];
-      if (rVU && rcV)
-        sv -= Ki[j] * zzV[j];
-    }
     rc[i] = s;
-    if (rVU && rcV)
+    if (wantcV) {
+      double sv = rVU[i];
+      for (int j = 0; j < nY; j++)
+        sv -= Ki[j] * zzV[j];
       rcV[i] = sv;
+    }
   }
   /* back to the unscaled recovery data: Z = D Z', z = D z', zV = D zV' */
   if (Z)

@@ -86,6 +86,11 @@ struct ds_elem_work {
   double *yq;      /* [nq][nunk] unknowns y */
   double *gq, *Hq, *gVq, *wdq; /* [nq][nunk], [nq][nunk nunk], [nq][nunk], [nq] */
   double *aq, *bq, *btq, *preq, *locq; /* [nq][3] metric, X_,ab.n, b^h; [nq][4] pre-stretch; [nq][nf] */
+  /* batched geometric kernels (kernel layout [entry][point]): curvature at the quadrature points,
+   * membrane at the samples */
+  double *xe;      /* [nk][3] deformed node positions X + u */
+  double *cgeo, *cin, *cout; /* [3][nq], [18][nq], [190][nq] */
+  double *mgeo, *min, *mout; /* [3][ns], [9][ns], [55][ns] */
   double *tmp;     /* [max(15, MAXF)][3nk] scratch */
   double *JEu;     /* [3ns][3nk] dE_s/du */
 };
@@ -255,6 +260,13 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->btq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
   w->preq = ds_malloc(ctx, (size_t)4 * nq, sizeof(double));
   w->locq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->xe = ds_malloc(ctx, (size_t)3 * S->nk, sizeof(double));
+  w->cgeo = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->cin = ds_malloc(ctx, (size_t)NGEOM_IN * nq, sizeof(double));
+  w->cout = ds_malloc(ctx, (size_t)(1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2) * nq, sizeof(double));
+  w->mgeo = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
+  w->min = ds_malloc(ctx, (size_t)9 * S->ns, sizeof(double));
+  w->mout = ds_malloc(ctx, (size_t)55 * S->ns, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
   w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
   w->ER = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
@@ -274,7 +286,8 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
   if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
       !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
-      !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq) {
+      !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq ||
+      !w->xe || !w->cgeo || !w->cin || !w->cout || !w->mgeo || !w->min || !w->mout) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -302,6 +315,13 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->btq);
   ds_free(ctx, w->preq);
   ds_free(ctx, w->locq);
+  ds_free(ctx, w->xe);
+  ds_free(ctx, w->cgeo);
+  ds_free(ctx, w->cin);
+  ds_free(ctx, w->cout);
+  ds_free(ctx, w->mgeo);
+  ds_free(ctx, w->min);
+  ds_free(ctx, w->mout);
   ds_free(ctx, w->tmp);
   ds_free(ctx, w->JEu);
   ds_free(ctx, w->ER);
@@ -667,21 +687,33 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   int nrow = 0;          /* rows of the batched u-u product so far */
   double out[1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2];
 
-  /* ---- 1. membrane strain at the samples ---------------------------------------------------- */
+  /* deformed node positions (frame(xe, NULL) = frame(X, U) bitwise) */
+  double *xe = w->xe;
+  for (int j = 0; j < 3 * nk; j++)
+    xe[j] = in->X[j] + U[j];
+
+  /* ---- 1. membrane strain at the samples (one kernel call for all samples) -------------------- */
   for (int s = 0; s < ns; s++) {
     double x1[3], x2[3], A1[3], A2[3];
-    frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
+    frame(S->ts, s, xe, NULL, x1, x2, NULL, NULL, NULL);
     frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
-    double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
-    double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], 0, 0, 0};
-    if (S->kmem->fn(NULL, 1, geo, xin, out))
-      return DS_DOMAIN;
-    for (int c = 0; c < 3; c++) {
-      w->Es[3 * s + c] = out[1 + 6 + c];
-      for (int j = 0; j < 6; j++)
-        w->JE[(3 * s + c) * 6 + j] = out[1 + 9 + dsk_sym_index(9, j, 6 + c)];
+    w->mgeo[s] = dot3(A1, A1);
+    w->mgeo[ns + s] = dot3(A1, A2);
+    w->mgeo[2 * ns + s] = dot3(A2, A2);
+    for (int i = 0; i < 3; i++) {
+      w->min[i * ns + s] = x1[i];
+      w->min[(3 + i) * ns + s] = x2[i];
+      w->min[(6 + i) * ns + s] = 0.0;
     }
   }
+  if (S->kmem->fn(NULL, ns, w->mgeo, w->min, w->mout))
+    return DS_DOMAIN;
+  for (int s = 0; s < ns; s++)
+    for (int c = 0; c < 3; c++) {
+      w->Es[3 * s + c] = w->mout[(1 + 6 + c) * ns + s];
+      for (int j = 0; j < 6; j++)
+        w->JE[(3 * s + c) * 6 + j] = w->mout[(1 + 9 + dsk_sym_index(9, j, 6 + c)) * ns + s];
+    }
   /* dE_R(q)/du = sum_s Pi[q,s] dE_s/du, dE_s/du_{a,i} = JE[s,c,(alpha,i)] dN_a/dtheta_alpha:
    * JEu [3ns][nu] then dER [3nq][nu] = Pi [3nq][3ns] JEu (one BLAS product) */
   if (wantr) {
@@ -741,7 +773,23 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       y[f] = loc[f];
     if (in->pre)
       prestretch_Q(in->pre, A1, A2, a, w->preq + 4 * q);
+    /* curvature pairing inputs: deformed x_,a, x_,ab and W fk sigma */
+    double x1[3], x2[3], x11[3], x12[3], x22[3];
+    frame(S->tq, q, xe, NULL, x1, x2, x11, x12, x22);
+    double *ci = w->cin + q;
+    for (int i = 0; i < 3; i++) {
+      ci[i * nq] = x1[i];
+      ci[(3 + i) * nq] = x2[i];
+      ci[(6 + i) * nq] = x11[i];
+      ci[(9 + i) * nq] = x12[i];
+      ci[(12 + i) * nq] = x22[i];
+      w->cgeo[i * nq + q] = b[i];
+    }
+    for (int c = 0; c < 3; c++)
+      ci[(15 + c) * nq] = w->Wq[q] * fk[c] * loc[c];
   }
+  if (S->kcurv->fn(NULL, nq, w->cgeo, w->cin, w->cout))
+    return DS_DOMAIN;
   {
     int st = ds_thick_eval_batch(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, w->wdq,
                                  wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
@@ -751,7 +799,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   /* 2b. the points' contributions */
   for (int q = 0; q < nq; q++) {
     const double W = w->Wq[q], wd = w->wdq[q];
-    const double *phi = S->phq + q * nd, *b = w->bq + 3 * q, *loc = w->locq + (size_t)q * nf;
+    const double *phi = S->phq + q * nd, *loc = w->locq + (size_t)q * nf;
     o->L += W * wd;
     if (wantr) {
       const double *g = w->gq + (size_t)q * nf;
@@ -790,22 +838,11 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             o->rVY[f * nd + j] += W * gV[f] * phi[j];
       }
     }
-    /* curvature coupling sigma:kappa^h and -sigma:kappa */
+    /* curvature coupling sigma:kappa^h and -sigma:kappa (kernel evaluated in 2a) */
     {
-      double x1[3], x2[3], x11[3], x12[3], x22[3];
-      frame(S->tq, q, in->X, U, x1, x2, x11, x12, x22);
-      double cin[NGEOM_IN];
-      for (int i = 0; i < 3; i++) {
-        cin[i] = x1[i];
-        cin[3 + i] = x2[i];
-        cin[6 + i] = x11[i];
-        cin[9 + i] = x12[i];
-        cin[12 + i] = x22[i];
-      }
-      for (int c = 0; c < 3; c++)
-        cin[15 + c] = W * fk[c] * loc[c];
-      if (S->kcurv->fn(NULL, 1, b, cin, out))
-        return DS_DOMAIN;
+      const int ncout = 1 + NGEOM_IN + (wantK ? NGEOM_IN * (NGEOM_IN + 1) / 2 : 0);
+      for (int c = 0; c < ncout; c++)
+        out[c] = w->cout[c * nq + q];
       o->L += out[0];
       for (int c = 0; c < 3; c++)
         o->L -= W * fk[c] * loc[c] * loc[3 + c];
@@ -866,16 +903,17 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 
   /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */
   if (wantK) {
+    /* the same samples (geometry and frames kept in mgeo, min), now with the weights c = G_s */
+    for (int s = 0; s < ns; s++)
+      for (int c = 0; c < 3; c++)
+        w->min[(6 + c) * ns + s] = w->GE[3 * s + c];
+    if (S->kmem->fn(NULL, ns, w->mgeo, w->min, w->mout))
+      return DS_DOMAIN;
     for (int s = 0; s < ns; s++) {
-      double x1[3], x2[3], A1[3], A2[3];
-      frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
-      frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
-      double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], w->GE[3 * s], w->GE[3 * s + 1], w->GE[3 * s + 2]};
-      if (S->kmem->fn(NULL, 1, geo, xin, out))
-        return DS_DOMAIN;
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
       double H6[36], Bv[2 * DS_FE_MAXNK];
+      for (int c = 0; c < 45; c++)
+        out[1 + 9 + c] = w->mout[(1 + 9 + c) * ns + s];
       unpack_hess(9, 6, out + 1 + 9, H6);
       for (int a2 = 0; a2 < nk; a2++) {
         Bv[a2] = d1[2 * a2];
@@ -908,7 +946,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     for (int g = 0; g < S->ng; g++) {
       double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
       frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      frame(S->te[e], g, in->X, U, x1, x2, NULL, NULL, NULL);
+      frame(S->te[e], g, xe, NULL, x1, x2, NULL, NULL, NULL);
       if (conormal_param(A1, A2, te, m, mc, &dsl))
         return DS_DOMAIN;
       const double W = S->ew[g] * dsl;

@@ -109,36 +109,55 @@ def edge_problem(measure):
     geo += [(t1, "edge direction t^1 (ccw in T)"), (t2, "edge direction t^2"),
             (m1, "reference unit co-normal m^1"), (m2, "reference unit co-normal m^2"),
             (th0, "reference angle theta0 [rad]"), (o, "orientation of alpha relative to T (+-1)")]
+    # Scalar nodes only (the forward chain then carries a 6x6 Hessian per scalar, not per vector
+    # component): with tv = x_a t^a, cr = x_1 x x_2 and the identity (tv x cr) . v =
+    # (tv.x_2)(x_1.v) - (tv.x_1)(x_2.v),
+    #   mu_T . v = itl il (tv x cr) . v,  |pv|^2 = nb.nb - nt^2 (tau is a unit vector),
+    #   mu_T . pv = mu_T . nb (mu_T is normal to tau), so cos theta_T = itl il ipl (tv x cr) . nb.
     nodes = []
-    tv, ns = _vecnodes("tv", x1 * t1 + x2 * t2)
-    nodes += ns
+    c11, c12, c22 = sp.symbols("c11 c12 c22", real=True)
+    nodes += [(c11, _dot(x1, x1)), (c12, _dot(x1, x2)), (c22, _dot(x2, x2))]
+    tx1, tx2 = sp.symbols("tx1 tx2", real=True)
+    nodes += [(tx1, t1 * c11 + t2 * c12), (tx2, t1 * c12 + t2 * c22)]   # tv . x_1, tv . x_2
+    n1, n2 = sp.symbols("n1 n2", real=True)
+    nodes += [(n1, _dot(x1, nb)), (n2, _dot(x2, nb))]
+    # (one operation per node where possible: the Hessian chain of a node costs per pair of the
+    # nodes it depends on)
+    tvtv = sp.Symbol("tvtv", positive=True)
+    nodes.append((tvtv, t1 * tx1 + t2 * tx2))                           # |tv|^2
     itl = sp.Symbol("itl", positive=True)
-    nodes.append((itl, 1 / sp.sqrt(_dot(tv, tv))))
-    tau, ns = _vecnodes("tau", tv * itl)
-    nodes += ns
-    cr, ns = _vecnodes("cr", _cross(x1, x2))
-    nodes += ns
+    nodes.append((itl, 1 / sp.sqrt(tvtv)))                              # 1/|tv|
+    crcr = sp.Symbol("crcr", positive=True)
+    nodes.append((crcr, c11 * c22 - c12 ** 2))                          # |x_1 x x_2|^2
     il = sp.Symbol("il", positive=True)
-    nodes.append((il, 1 / sp.sqrt(_dot(cr, cr))))
-    N, ns = _vecnodes("N", cr * il)
-    nodes += ns
-    mu, ns = _vecnodes("mu", _cross(tau, N))
-    nodes += ns
+    nodes.append((il, 1 / sp.sqrt(crcr)))
+    ntv = sp.Symbol("ntv", real=True)
+    nodes.append((ntv, t1 * n1 + t2 * n2))                              # nb . tv
     nt = sp.Symbol("nt", real=True)
-    nodes.append((nt, _dot(nb, tau)))
-    pv, ns = _vecnodes("pv", nb - nt * tau)
-    nodes += ns
+    nodes.append((nt, itl * ntv))                                       # nb . tau
+    pp = sp.Symbol("pp", positive=True)
+    nodes.append((pp, _dot(nb, nb) - nt ** 2))                          # |pv|^2
     ipl = sp.Symbol("ipl", positive=True)
-    nodes.append((ipl, 1 / sp.sqrt(_dot(pv, pv))))
+    nodes.append((ipl, 1 / sp.sqrt(pp)))
+    trip = sp.Symbol("trip", real=True)
+    nodes.append((trip, tx2 * n1 - tx1 * n2))                           # (tv x cr) . nb
+    ail = sp.Symbol("ail", positive=True)
+    nodes.append((ail, itl * il))
+    aip = sp.Symbol("aip", positive=True)
+    nodes.append((aip, ail * ipl))
     cth = sp.Symbol("cth", real=True)
-    nodes.append((cth, _dot(mu, pv) * ipl))
+    nodes.append((cth, aip * trip))
     theta = sp.Symbol("theta", real=True)
     nodes.append((theta, sp.acos(cth)))
     # |cos theta| -> 1 means the step rotated the edge too far (FORMULATION §6): cut the step
-    domain = [_dot(cr, cr), _dot(pv, pv), sp.Rational(1) - sp.Rational(1, 10 ** 8) - cth ** 2]
+    domain = [crcr, pp, sp.Rational(1) - sp.Rational(1, 10 ** 8) - cth ** 2]
     if measure == "weighted":
         sT = sp.Symbol("sT", real=True)
-        nodes.append((sT, _dot(mu, x1 * m1 + x2 * m2)))
+        xm1, xm2 = sp.symbols("xm1 xm2", real=True)
+        nodes += [(xm1, m1 * c11 + m2 * c12), (xm2, m1 * c12 + m2 * c22)]  # x_1 . x_a m^a, x_2 . x_a m^a
+        trm = sp.Symbol("trm", real=True)
+        nodes.append((trm, tx2 * xm1 - tx1 * xm2))                         # (tv x cr) . x_a m^a
+        nodes.append((sT, ail * trm))                                      # mu_T . (x_a m^a)
         F = snn * (sT * (theta - sp.pi / 2 + o * alpha) - (th0 - sp.pi / 2))
         doc = "f = snn [ s_T (theta_T - pi/2 + o alpha) - (theta0 - pi/2) ],  s_T = mu_T . (x_a m^a)"
     else:

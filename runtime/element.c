@@ -648,13 +648,14 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
   }
 }
 
-/* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m] */
-static void unpack_hess(int n, int m, const double *packed, double *Hd)
+/* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m]; entry e of
+ * the packed Hessian at packed[e * stride] (a kernel output row of a batch of stride points) */
+static void unpack_hess(int n, int m, const double *packed, size_t stride, double *Hd)
 {
   for (int r = 0; r < m; r++) {
-    const double *row = packed + r * n - r * (r - 1) / 2 - r; /* entry (r, c >= r) at row[c] */
+    const double *row = packed + (size_t)(r * n - r * (r - 1) / 2 - r) * stride; /* (r, c >= r) at row[c stride] */
     for (int c = r; c < m; c++)
-      Hd[r * m + c] = Hd[c * m + r] = row[c];
+      Hd[r * m + c] = Hd[c * m + r] = row[(size_t)c * stride];
   }
 }
 
@@ -685,7 +686,6 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   const double fk[3] = {1.0, 2.0, 1.0}; /* sigma:kappa = s11 k11 + 2 s12 k12 + s22 k22 */
   const int nb = nf - 3; /* fields after sigma */
   int nrow = 0;          /* rows of the batched u-u product so far */
-  double out[1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2];
 
   /* deformed node positions (frame(xe, NULL) = frame(X, U) bitwise) */
   double *xe = w->xe;
@@ -840,10 +840,9 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     }
     /* curvature coupling sigma:kappa^h and -sigma:kappa (kernel evaluated in 2a) */
     {
-      const int ncout = 1 + NGEOM_IN + (wantK ? NGEOM_IN * (NGEOM_IN + 1) / 2 : 0);
-      for (int c = 0; c < ncout; c++)
-        out[c] = w->cout[c * nq + q];
-      o->L += out[0];
+      const double *co = w->cout + q; /* output c of this point at co[c nq] */
+#define CO(c) co[(size_t)(c) * nq]
+      o->L += CO(0);
       for (int c = 0; c < 3; c++)
         o->L -= W * fk[c] * loc[c] * loc[3 + c];
       if (wantr) {
@@ -861,11 +860,11 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           for (int i = 0; i < 3; i++) {
             double s = 0;
             for (int v = 0; v < 5; v++)
-              s += out[1 + 3 * v + i] * Bv[v * nk + a2];
+              s += CO(1 + 3 * v + i) * Bv[v * nk + a2];
             o->rU[3 * a2 + i] += s;
           }
         for (int c = 0; c < 3; c++) {
-          double kh = out[1 + 15 + c]; /* kappa^h_c */
+          double kh = CO(1 + 15 + c); /* kappa^h_c */
           for (int j = 0; j < nd; j++) {
             o->rY[c * nd + j] += W * fk[c] * (kh - loc[3 + c]) * phi[j];
             o->rY[(3 + c) * nd + j] -= W * fk[c] * loc[c] * phi[j];
@@ -875,7 +874,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           /* KUU += B^T H_xx B, B = Bv (x) I_3 over the inputs (x1, x2, x11, x12, x22): rows of the
            * batched product */
           double Hx[15 * 15];
-          unpack_hess(NGEOM_IN, 15, out + 1 + NGEOM_IN, Hx);
+          unpack_hess(NGEOM_IN, 15, co + (size_t)(1 + NGEOM_IN) * nq, (size_t)nq, Hx);
           add_rows(w, &nrow, nk, 5, 2, Bv, Hx, 1.0);
           /* KUY (u, sigma) = sum_v Bv[v]^T (W fk_c H[(v,i), 15 + c] phi_j): rows of the batched product,
            * TY[(q,v)][i 3nd + c nd + j]; KYY (sigma, kappa) = -fk_c sum_q W phi phi^T after the loop */
@@ -884,13 +883,14 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             double *TY = w->TY + (size_t)(5 * q + v) * 9 * nd;
             for (int i = 0; i < 3; i++)
               for (int c = 0; c < 3; c++) {
-                const double h = W * fk[c] * out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c)];
+                const double h = W * fk[c] * CO(1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c));
                 for (int j = 0; j < nd; j++)
                   TY[i * 3 * nd + c * nd + j] = h * phi[j];
               }
           }
         }
       }
+#undef CO
     }
   }
 
@@ -912,9 +912,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     for (int s = 0; s < ns; s++) {
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
       double H6[36], Bv[2 * DS_FE_MAXNK];
-      for (int c = 0; c < 45; c++)
-        out[1 + 9 + c] = w->mout[(1 + 9 + c) * ns + s];
-      unpack_hess(9, 6, out + 1 + 9, H6);
+      unpack_hess(9, 6, w->mout + (size_t)(1 + 9) * ns + s, (size_t)ns, H6);
       for (int a2 = 0; a2 < nk; a2++) {
         Bv[a2] = d1[2 * a2];
         Bv[nk + a2] = d1[2 * a2 + 1];
@@ -984,7 +982,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 #define HE(i, j) Hh[dsk_sym_index(8, (i), (j))]
       {
         double H6[36], Bv[2 * DS_FE_MAXNK];
-        unpack_hess(8, 6, Hh, H6);
+        unpack_hess(8, 6, Hh, 1, H6);
         for (int a2 = 0; a2 < nk; a2++) {
           Bv[a2] = d1[2 * a2];
           Bv[nk + a2] = d1[2 * a2 + 1];

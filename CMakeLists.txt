@@ -86,7 +86,11 @@ target_compile_options(dsk_generated PRIVATE -Wno-unused-variable -Wno-unused-pa
 # with its normal cost model (-O2 alone only vectorises loops whose trip count is known). Neither
 # changes a result: every point is computed by the same operations in the same order, no
 # reassociation, no contraction (no -ffast-math, and the AVX2 clone has no FMA).
-target_compile_options(dsk_generated PRIVATE -fno-math-errno -ftree-vectorize -fvect-cost-model=dynamic)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(dsk_generated PRIVATE -fno-math-errno -ftree-vectorize -fvect-cost-model=dynamic)
+else()
+  target_compile_options(dsk_generated PRIVATE -fno-math-errno)
+endif()
 # GCC function multiversioning (kernel_abi.h DSK_CLONES): an AVX2 clone of every kernel, picked at
 # load time, so the portable binary uses 4-wide vectors where the machine has them
 option(DESHELL_KERNEL_CLONES "AVX2 clones of the generated kernels (target_clones, if supported)" ON)
@@ -104,8 +108,10 @@ endif()
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
 # the through-thickness chaining loops over a batch of points vectorise too (same rules as above;
 # DSK_CLONES on its inner function)
-set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/thickness.c PROPERTIES
-                            COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/thickness.c PROPERTIES
+                              COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
+endif()
 if(DESHELL_HAVE_TARGET_CLONES)
   target_compile_definitions(deshell_core PRIVATE DSK_HAVE_TARGET_CLONES)
 endif()

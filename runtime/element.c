@@ -82,8 +82,15 @@ struct ds_elem_work {
   double *GE;      /* [ns][3] */
   double *ER;      /* [nq][3] E_R at the quadrature points */
   double *gw;      /* [nq][3] W g_E at the quadrature points */
-  double *yq;      /* [nunk] */
-  double *gq, *Hq, *gVq;
+  /* the quadrature points' thickness densities, evaluated in one batch (ds_thick_eval_batch) */
+  double *yq;      /* [nq][nunk] unknowns y */
+  double *gq, *Hq, *gVq, *wdq; /* [nq][nunk], [nq][nunk nunk], [nq][nunk], [nq] */
+  double *aq, *bq, *btq, *preq, *locq; /* [nq][3] metric, X_,ab.n, b^h; [nq][4] pre-stretch; [nq][nf] */
+  /* batched geometric kernels (kernel layout [entry][point]): curvature at the quadrature points,
+   * membrane at the samples */
+  double *xe;      /* [nk][3] deformed node positions X + u */
+  double *cgeo, *cin, *cout; /* [3][nq], [18][nq], [190][nq] */
+  double *mgeo, *min, *mout; /* [3][ns], [9][ns], [55][ns] */
   double *tmp;     /* [max(15, MAXF)][3nk] scratch */
   double *JEu;     /* [3ns][3nk] dE_s/du */
 };
@@ -243,10 +250,23 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->JE = ds_malloc(ctx, (size_t)18 * S->ns, sizeof(double));
   w->dER = ds_malloc(ctx, (size_t)3 * nq * nu, sizeof(double));
   w->GE = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
-  w->yq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
-  w->gq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
-  w->Hq = ds_malloc(ctx, (size_t)nunk * nunk, sizeof(double));
-  w->gVq = ds_malloc(ctx, (size_t)nunk, sizeof(double));
+  w->yq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->gq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->Hq = ds_malloc(ctx, (size_t)nq * nunk * nunk, sizeof(double));
+  w->gVq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->wdq = ds_malloc(ctx, (size_t)nq, sizeof(double));
+  w->aq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->bq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->btq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->preq = ds_malloc(ctx, (size_t)4 * nq, sizeof(double));
+  w->locq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->xe = ds_malloc(ctx, (size_t)3 * S->nk, sizeof(double));
+  w->cgeo = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
+  w->cin = ds_malloc(ctx, (size_t)NGEOM_IN * nq, sizeof(double));
+  w->cout = ds_malloc(ctx, (size_t)(1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2) * nq, sizeof(double));
+  w->mgeo = ds_malloc(ctx, (size_t)3 * S->ns, sizeof(double));
+  w->min = ds_malloc(ctx, (size_t)9 * S->ns, sizeof(double));
+  w->mout = ds_malloc(ctx, (size_t)55 * S->ns, sizeof(double));
   w->tmp = ds_malloc(ctx, (size_t)nu * MAXF, sizeof(double));
   w->JEu = ds_malloc(ctx, (size_t)3 * S->ns * nu, sizeof(double));
   w->ER = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
@@ -266,7 +286,8 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
   if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
       !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
-      !w->TY || !w->Kus || !w->Wq || !w->Mq) {
+      !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq ||
+      !w->xe || !w->cgeo || !w->cin || !w->cout || !w->mgeo || !w->min || !w->mout) {
     ds_elem_work_destroy(&w);
     return DS_ERR_MEMORY;
   }
@@ -288,6 +309,19 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gq);
   ds_free(ctx, w->Hq);
   ds_free(ctx, w->gVq);
+  ds_free(ctx, w->wdq);
+  ds_free(ctx, w->aq);
+  ds_free(ctx, w->bq);
+  ds_free(ctx, w->btq);
+  ds_free(ctx, w->preq);
+  ds_free(ctx, w->locq);
+  ds_free(ctx, w->xe);
+  ds_free(ctx, w->cgeo);
+  ds_free(ctx, w->cin);
+  ds_free(ctx, w->cout);
+  ds_free(ctx, w->mgeo);
+  ds_free(ctx, w->min);
+  ds_free(ctx, w->mout);
   ds_free(ctx, w->tmp);
   ds_free(ctx, w->JEu);
   ds_free(ctx, w->ER);
@@ -651,13 +685,14 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
   }
 }
 
-/* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m] */
-static void unpack_hess(int n, int m, const double *packed, double *Hd)
+/* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m]; entry e of
+ * the packed Hessian at packed[e * stride] (a kernel output row of a batch of stride points) */
+static void unpack_hess(int n, int m, const double *packed, size_t stride, double *Hd)
 {
   for (int r = 0; r < m; r++) {
-    const double *row = packed + r * n - r * (r - 1) / 2 - r; /* entry (r, c >= r) at row[c] */
+    const double *row = packed + (size_t)(r * n - r * (r - 1) / 2 - r) * stride; /* (r, c >= r) at row[c stride] */
     for (int c = r; c < m; c++)
-      Hd[r * m + c] = Hd[c * m + r] = row[c];
+      Hd[r * m + c] = Hd[c * m + r] = row[(size_t)c * stride];
   }
 }
 
@@ -688,23 +723,34 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   const double fk[3] = {1.0, 2.0, 1.0}; /* sigma:kappa = s11 k11 + 2 s12 k12 + s22 k22 */
   const int nb = nf - 3; /* fields after sigma */
   int nrow = 0;          /* rows of the batched u-u product so far */
-  double out[1 + NGEOM_IN + NGEOM_IN * (NGEOM_IN + 1) / 2];
 
-  /* ---- 1. membrane strain at the samples ---------------------------------------------------- */
+  /* deformed node positions (frame(xe, NULL) = frame(X, U) bitwise) */
+  double *xe = w->xe;
+  for (int j = 0; j < 3 * nk; j++)
+    xe[j] = in->X[j] + U[j];
+
+  /* ---- 1. membrane strain at the samples (one kernel call for all samples) -------------------- */
   for (int s = 0; s < ns; s++) {
     double x1[3], x2[3], A1[3], A2[3];
-    frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
+    frame(S->ts, s, xe, NULL, x1, x2, NULL, NULL, NULL);
     frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
-    double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
-    double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], 0, 0, 0};
-    if (S->kmem->fn(NULL, 1, geo, xin, out))
-      return DS_DOMAIN;
-    for (int c = 0; c < 3; c++) {
-      w->Es[3 * s + c] = out[1 + 6 + c];
-      for (int j = 0; j < 6; j++)
-        w->JE[(3 * s + c) * 6 + j] = out[1 + 9 + dsk_sym_index(9, j, 6 + c)];
+    w->mgeo[s] = dot3(A1, A1);
+    w->mgeo[ns + s] = dot3(A1, A2);
+    w->mgeo[2 * ns + s] = dot3(A2, A2);
+    for (int i = 0; i < 3; i++) {
+      w->min[i * ns + s] = x1[i];
+      w->min[(3 + i) * ns + s] = x2[i];
+      w->min[(6 + i) * ns + s] = 0.0;
     }
   }
+  if (S->kmem->fn(NULL, ns, w->mgeo, w->min, w->mout))
+    return DS_DOMAIN;
+  for (int s = 0; s < ns; s++)
+    for (int c = 0; c < 3; c++) {
+      w->Es[3 * s + c] = w->mout[(1 + 6 + c) * ns + s];
+      for (int j = 0; j < 6; j++)
+        w->JE[(3 * s + c) * 6 + j] = w->mout[(1 + 9 + dsk_sym_index(9, j, 6 + c)) * ns + s];
+    }
   /* dE_R(q)/du = sum_s Pi[q,s] dE_s/du, dE_s/du_{a,i} = JE[s,c,(alpha,i)] dN_a/dtheta_alpha:
    * JEu [3ns][nu] then dER [3nq][nu] = Pi [3nq][3ns] JEu (one BLAS product) */
   if (wantr) {
@@ -730,21 +776,25 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   }
 
   /* ---- 2. quadrature points ------------------------------------------------------------------ */
+  /* 2a. reference geometry, local fields and the thickness unknowns y_q of every point, then the
+   * thickness densities of all points in one batch */
   for (int q = 0; q < nq; q++) {
-    double A1[3], A2[3], A11[3], A12[3], A22[3], a[3], n[3], b[3], sq;
+    double A1[3], A2[3], A11[3], A12[3], A22[3], n[3], sq;
+    double *a = w->aq + 3 * q, *b = w->bq + 3 * q, *bt = w->btq + 3 * q;
     frame(S->tq, q, in->X, NULL, A1, A2, A11, A12, A22);
     if (refgeo(A1, A2, A11, A12, A22, a, &sq, n, b))
       return DS_DOMAIN;
-    const double W = S->quad.w[q] * sq;
+    w->Wq[q] = S->quad.w[q] * sq;
     const double *phi = S->phq + q * nd;
     /* reference curvature seen by the thickness density: pointwise X_,ab.n plus the lifted kinks */
-    double bt[3] = {b[0], b[1], b[2]};
+    for (int c = 0; c < 3; c++)
+      bt[c] = b[c];
     if (in->blift)
       for (int c = 0; c < 3; c++)
         for (int j = 0; j < nd; j++)
           bt[c] += in->blift[c * nd + j] * phi[j];
     /* local fields at q */
-    double loc[MAXF];
+    double *loc = w->locq + (size_t)q * nf;
     for (int f = 0; f < nf; f++) {
       double v = 0;
       for (int j = 0; j < nd; j++)
@@ -752,25 +802,44 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       loc[f] = v;
     }
     const double *ER = w->ER + 3 * q;
-    double *y = w->yq;
+    double *y = w->yq + (size_t)q * nf;
     y[0] = ER[0];
     y[1] = ER[1];
     y[2] = ER[2];
     for (int f = 3; f < nf; f++)
       y[f] = loc[f];
-    double pre4[4], *pre = NULL;
-    if (in->pre) {
-      prestretch_Q(in->pre, A1, A2, a, pre4);
-      pre = pre4;
+    if (in->pre)
+      prestretch_Q(in->pre, A1, A2, a, w->preq + 4 * q);
+    /* curvature pairing inputs: deformed x_,a, x_,ab and W fk sigma */
+    double x1[3], x2[3], x11[3], x12[3], x22[3];
+    frame(S->tq, q, xe, NULL, x1, x2, x11, x12, x22);
+    double *ci = w->cin + q;
+    for (int i = 0; i < 3; i++) {
+      ci[i * nq] = x1[i];
+      ci[(3 + i) * nq] = x2[i];
+      ci[(6 + i) * nq] = x11[i];
+      ci[(9 + i) * nq] = x12[i];
+      ci[(12 + i) * nq] = x22[i];
+      w->cgeo[i * nq + q] = b[i];
     }
-    double wd;
-    int st = ds_thick_eval(th, a, bt, pre, in->V, y, &wd, wantr ? w->gq : NULL, wantK ? w->Hq : NULL,
-                           wantV ? w->gVq : NULL);
+    for (int c = 0; c < 3; c++)
+      ci[(15 + c) * nq] = w->Wq[q] * fk[c] * loc[c];
+  }
+  if (S->kcurv->fn(NULL, nq, w->cgeo, w->cin, w->cout))
+    return DS_DOMAIN;
+  {
+    int st = ds_thick_eval_batch(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, w->wdq,
+                                 wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;
+  }
+  /* 2b. the points' contributions */
+  for (int q = 0; q < nq; q++) {
+    const double W = w->Wq[q], wd = w->wdq[q];
+    const double *phi = S->phq + q * nd, *loc = w->locq + (size_t)q * nf;
     o->L += W * wd;
     if (wantr) {
-      const double *g = w->gq;
+      const double *g = w->gq + (size_t)q * nf;
       for (int c = 0; c < 3; c++)
         w->gw[3 * q + c] = W * g[c]; /* G_s = Pi^T (W g_E) after the loop */
       for (int f = 3; f < nf; f++)
@@ -779,7 +848,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       if (wantK) {
         /* rows of the batched products: KUU += dE^T (W H_EE) dE, KUY(u, f) += dE^T (W H_Ef phi),
          * KYY(f, g) += (W H_fg) phi phi^T (f, g >= 3) */
-        const double *H = w->Hq;
+        const double *H = w->Hq + (size_t)q * nf * nf;
         const double *dE = w->dER + (size_t)3 * q * nu;
         double *TE = w->TE + (size_t)3 * q * nu, *QE = w->QE + (size_t)3 * q * nY, *HW = w->HW + (size_t)q * nb * nb;
         for (int c = 0; c < 3; c++) {
@@ -797,7 +866,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             HW[(f - 3) * nb + g2 - 3] = W * H[f * nf + g2];
       }
       if (wantV) {
-        const double *gV = w->gVq;
+        const double *gV = w->gVq + (size_t)q * nf;
         const double *dE = w->dER + (size_t)3 * q * nu;
         for (int i = 0; i < nu; i++)
           o->rVU[i] += W * (gV[0] * dE[i] + gV[1] * dE[nu + i] + gV[2] * dE[2 * nu + i]);
@@ -806,23 +875,11 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             o->rVY[f * nd + j] += W * gV[f] * phi[j];
       }
     }
-    /* curvature coupling sigma:kappa^h and -sigma:kappa */
+    /* curvature coupling sigma:kappa^h and -sigma:kappa (kernel evaluated in 2a) */
     {
-      double x1[3], x2[3], x11[3], x12[3], x22[3];
-      frame(S->tq, q, in->X, U, x1, x2, x11, x12, x22);
-      double cin[NGEOM_IN];
-      for (int i = 0; i < 3; i++) {
-        cin[i] = x1[i];
-        cin[3 + i] = x2[i];
-        cin[6 + i] = x11[i];
-        cin[9 + i] = x12[i];
-        cin[12 + i] = x22[i];
-      }
-      for (int c = 0; c < 3; c++)
-        cin[15 + c] = W * fk[c] * loc[c];
-      if (S->kcurv->fn(NULL, 1, b, cin, out))
-        return DS_DOMAIN;
-      o->L += out[0];
+      const double *co = w->cout + q; /* output c of this point at co[c nq] */
+#define CO(c) co[(size_t)(c) * nq]
+      o->L += CO(0);
       for (int c = 0; c < 3; c++)
         o->L -= W * fk[c] * loc[c] * loc[3 + c];
       if (wantr) {
@@ -840,11 +897,11 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           for (int i = 0; i < 3; i++) {
             double s = 0;
             for (int v = 0; v < 5; v++)
-              s += out[1 + 3 * v + i] * Bv[v * nk + a2];
+              s += CO(1 + 3 * v + i) * Bv[v * nk + a2];
             o->rU[3 * a2 + i] += s;
           }
         for (int c = 0; c < 3; c++) {
-          double kh = out[1 + 15 + c]; /* kappa^h_c */
+          double kh = CO(1 + 15 + c); /* kappa^h_c */
           for (int j = 0; j < nd; j++) {
             o->rY[c * nd + j] += W * fk[c] * (kh - loc[3 + c]) * phi[j];
             o->rY[(3 + c) * nd + j] -= W * fk[c] * loc[c] * phi[j];
@@ -854,7 +911,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           /* KUU += B^T H_xx B, B = Bv (x) I_3 over the inputs (x1, x2, x11, x12, x22): rows of the
            * batched product */
           double Hx[15 * 15];
-          unpack_hess(NGEOM_IN, 15, out + 1 + NGEOM_IN, Hx);
+          unpack_hess(NGEOM_IN, 15, co + (size_t)(1 + NGEOM_IN) * nq, (size_t)nq, Hx);
           add_rows(w, &nrow, nk, 5, 2, Bv, Hx, 1.0);
           /* KUY (u, sigma) = sum_v Bv[v]^T (W fk_c H[(v,i), 15 + c] phi_j): rows of the batched product,
            * TY[(q,v)][i 3nd + c nd + j]; KYY (sigma, kappa) = -fk_c sum_q W phi phi^T after the loop */
@@ -863,14 +920,14 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             double *TY = w->TY + (size_t)(5 * q + v) * 9 * nd;
             for (int i = 0; i < 3; i++)
               for (int c = 0; c < 3; c++) {
-                const double h = W * fk[c] * out[1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c)];
+                const double h = W * fk[c] * CO(1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c));
                 for (int j = 0; j < nd; j++)
                   TY[i * 3 * nd + c * nd + j] = h * phi[j];
               }
           }
-          w->Wq[q] = W;
         }
       }
+#undef CO
     }
   }
 
@@ -883,17 +940,16 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 
   /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */
   if (wantK) {
+    /* the same samples (geometry and frames kept in mgeo, min), now with the weights c = G_s */
+    for (int s = 0; s < ns; s++)
+      for (int c = 0; c < 3; c++)
+        w->min[(6 + c) * ns + s] = w->GE[3 * s + c];
+    if (S->kmem->fn(NULL, ns, w->mgeo, w->min, w->mout))
+      return DS_DOMAIN;
     for (int s = 0; s < ns; s++) {
-      double x1[3], x2[3], A1[3], A2[3];
-      frame(S->ts, s, in->X, U, x1, x2, NULL, NULL, NULL);
-      frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      double geo[3] = {dot3(A1, A1), dot3(A1, A2), dot3(A2, A2)};
-      double xin[9] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], w->GE[3 * s], w->GE[3 * s + 1], w->GE[3 * s + 2]};
-      if (S->kmem->fn(NULL, 1, geo, xin, out))
-        return DS_DOMAIN;
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
       double H6[36], Bv[2 * DS_FE_MAXNK];
-      unpack_hess(9, 6, out + 1 + 9, H6);
+      unpack_hess(9, 6, w->mout + (size_t)(1 + 9) * ns + s, (size_t)ns, H6);
       for (int a2 = 0; a2 < nk; a2++) {
         Bv[a2] = d1[2 * a2];
         Bv[nk + a2] = d1[2 * a2 + 1];
@@ -925,7 +981,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     for (int g = 0; g < S->ng; g++) {
       double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
       frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      frame(S->te[e], g, in->X, U, x1, x2, NULL, NULL, NULL);
+      frame(S->te[e], g, xe, NULL, x1, x2, NULL, NULL, NULL);
       if (conormal_param(A1, A2, te, m, mc, &dsl))
         return DS_DOMAIN;
       const double W = S->ew[g] * dsl;
@@ -963,7 +1019,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 #define HE(i, j) Hh[dsk_sym_index(8, (i), (j))]
       {
         double H6[36], Bv[2 * DS_FE_MAXNK];
-        unpack_hess(8, 6, Hh, H6);
+        unpack_hess(8, 6, Hh, 1, H6);
         for (int a2 = 0; a2 < nk; a2++) {
           Bv[a2] = d1[2 * a2];
           Bv[nk + a2] = d1[2 * a2 + 1];

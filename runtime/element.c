@@ -603,6 +603,23 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
   return DS_OK;
 }
 
+/* Edge point g of local edge e: deformed tangent vectors x1, x2 (frame of xd + U, U may be NULL),
+ * the reference co-normal's parametric components m, mc and the reference length element dsl;
+ * the edge kernel's geometry vector geo[9] for the averaged normal nb. DS_DOMAIN if degenerate. */
+static int edge_point(const ds_elem_space *S, const ds_elem_in *in, int e, int g, const double *xd, const double *U,
+                      const double te[2], const double *nb, double x1[3], double x2[3], double mc[2], double *dsl,
+                      double geo[9])
+{
+  double A1[3], A2[3], m[2];
+  frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
+  frame(S->te[e], g, xd, U, x1, x2, NULL, NULL, NULL);
+  if (conormal_param(A1, A2, te, m, mc, dsl))
+    return DS_DOMAIN;
+  const double gv[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
+  memcpy(geo, gv, sizeof gv);
+  return DS_OK;
+}
+
 int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, const double *nbar_new, double *df,
                               double *da, double *wts, double *P)
 {
@@ -612,21 +629,18 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
     ds_fe_ref_edge_tangent(e, te);
     const int side = in->o[e] > 0 ? 0 : 1;
     for (int g = 0; g < S->ng; g++) {
-      double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
-      frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      frame(S->te[e], g, in->X, in->U, x1, x2, NULL, NULL, NULL);
-      if (conormal_param(A1, A2, te, m, mc, &dsl))
+      double x1[3], x2[3], mc[2], dsl, geo[2][9];
+      if (edge_point(S, in, e, g, in->X, in->U, te, in->nbar + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo[0]) ||
+          edge_point(S, in, e, g, in->X, in->U, te, nbar_new + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo[1]))
         return DS_DOMAIN;
       /* the share s_T (theta_T - pi/2) - (theta0_T - pi/2) is d f / d snn at snn = 1, alpha = 0, and
        * its coefficient of alpha d2 f / d snn d alpha (s_T o_T with the weighted edge measure, o_T
        * with the plain one) */
       double share[2];
       for (int v = 0; v < 2; v++) {
-        const double *nb = (v ? nbar_new : in->nbar) + (e * S->ng + g) * 3;
-        double geo[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
         double ein[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], 1.0, 0.0};
         double eo[1 + 8 + 36];
-        if (S->kedge->fn(NULL, 1, geo, ein, eo))
+        if (S->kedge->fn(NULL, 1, geo[v], ein, eo))
           return DS_DOMAIN;
         share[v] = eo[1 + 6];
         if (v)
@@ -979,10 +993,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     ds_fe_ref_edge_tangent(e, te);
     const int side = in->o[e] > 0 ? 0 : 1;
     for (int g = 0; g < S->ng; g++) {
-      double A1[3], A2[3], x1[3], x2[3], m[2], mc[2], dsl;
-      frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
-      frame(S->te[e], g, xe, NULL, x1, x2, NULL, NULL, NULL);
-      if (conormal_param(A1, A2, te, m, mc, &dsl))
+      double x1[3], x2[3], mc[2], dsl, geo[9];
+      if (edge_point(S, in, e, g, xe, NULL, te, in->nbar + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo))
         return DS_DOMAIN;
       const double W = S->ew[g] * dsl;
       const double *phi = S->phe[e] + g * nd;
@@ -995,8 +1007,6 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       double al = 0;
       for (int mm = 0; mm < k; mm++)
         al += U[nu + e * k + mm] * pa[mm];
-      const double *nb = in->nbar + (e * S->ng + g) * 3;
-      double geo[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
       double ein[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], snn, al};
       double eo[1 + 8 + 36];
       if (S->kedge->fn(NULL, 1, geo, ein, eo))

@@ -50,6 +50,8 @@ typedef struct path {
   double DL, tl;  /* accumulated load increment; load part of the direction */
   double psi;     /* load weight of the constraint */
   int fkind;      /* kind of the last factorisation */
+  int indef;      /* the tangent was indefinite (last LLᵀ failed, or negative eigenvalues at the last step):
+                     factor by LU without trying LLᵀ first until a step's inertia is 0 again */
 } path;
 
 static double dot(int n, const double *a, const double *b)
@@ -99,12 +101,14 @@ static int factor(path *P)
 {
   ds_sparse *A = ds_model_matrix(P->m);
   double t0 = now();
-  int rc = ds_sparse_factor(A);
+  int rc = P->indef ? DS_NOT_POSDEF : ds_sparse_factor(A);
   P->st->factorizations++;
   if (rc == DS_NOT_POSDEF) {
+    /* a failed LLᵀ costs up to a factorisation: on an indefinite stretch of the path it is skipped */
     ds_ctx_clear(P->ctx);
     rc = ds_sparse_factor_lu(A);
     P->st->lu_fallbacks++;
+    P->indef = 1;
   }
   P->st->wall_factor += now() - t0;
   if (!rc)
@@ -595,6 +599,8 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
     }
     int its = 0;
     double res = 0;
+    /* from the path state alone (a restart takes the same factorisations) */
+    P.indef = neg_prev > 0;
     int nrc = step_from_committed(&P, con, len, &its, &res);
     if (!nrc && arc && con != CON_LOAD) {
       const double lam = ds_model_lambda(m);

@@ -214,6 +214,14 @@ void ds_model_destroy(ds_model **mp)
 }
 
 int ds_model_nfree(const ds_model *m) { return m->nfree; }
+
+int ds_model_blas_threads(ds_model *m, int n)
+{
+  const int old = m->blas_get_threads ? m->blas_get_threads() : 0;
+  if (m->blas_set_threads && n > 0 && n != old)
+    m->blas_set_threads(n);
+  return old;
+}
 int ds_model_ndof(const ds_model *m) { return m->ndof; }
 const double *ds_model_x(const ds_model *m) { return m->x; }
 const double *ds_model_Y(const ds_model *m) { return m->Y; }

@@ -121,6 +121,10 @@ double ds_model_local_increment(const ds_model *m);
  * assembly): x += dx, Y += dY(dx, dlam), lambda += dlam. */
 void ds_model_update(ds_model *m, const double *dx, double dlam);
 
+/* Set the number of OpenBLAS threads (n > 0; nothing without OpenBLAS) and return the previous
+ * number (0: not OpenBLAS). */
+int ds_model_blas_threads(ds_model *m, int n);
+
 /* Converged step: refresh the averaged edge normals from the current state, shift the hybrid edge
  * rotations with the refresh so the state stays in equilibrium (the residual after a refresh falls
  * from a few percent of the step's to ~1e-5 of it), and remember the state for ds_model_restore.

@@ -50,8 +50,9 @@ typedef struct path {
   double DL, tl;  /* accumulated load increment; load part of the direction */
   double psi;     /* load weight of the constraint */
   int fkind;      /* kind of the last factorisation */
-  int indef;      /* the tangent was indefinite (last LLᵀ failed, or negative eigenvalues at the last step):
-                     factor by LU without trying LLᵀ first until a step's inertia is 0 again */
+  int indef;      /* the last converged step had negative eigenvalues: factor by LU without trying LLᵀ
+                     first (a Newton iterate of a stable stretch may be indefinite once, e.g. after the
+                     predictor, and is left to fail LLᵀ and fall back on its own) */
 } path;
 
 static double dot(int n, const double *a, const double *b)
@@ -108,7 +109,6 @@ static int factor(path *P)
     ds_ctx_clear(P->ctx);
     rc = ds_sparse_factor_lu(A);
     P->st->lu_fallbacks++;
-    P->indef = 1;
   }
   P->st->wall_factor += now() - t0;
   if (!rc)
@@ -528,7 +528,7 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
   P.st = st;
   const int n = P.n = ds_model_nfree(m);
   double **bufs[] = {&P.r, &P.rl, &P.dx, &P.scale, &P.wt, &P.DX, &P.tx, &P.mode};
-  int rc = DS_OK;
+  int rc = DS_OK, blas_old = 0;
   for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
     if (!(*bufs[i] = ds_malloc(ctx, (size_t)n, sizeof(double))))
       rc = DS_ERR_MEMORY;
@@ -549,6 +549,10 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
     for (int i = 0; i < n; i++)
       P.wt[i] = isrot[i] ? Lr * Lr : 1.0;
   }
+  /* small systems factor and solve on one BLAS thread: their supernodes are too small to share, and
+   * a second thread that waits for a busy core made the factorisations 2.4x (700 dofs, arc) and 5x
+   * (10k dofs, hemisphere) slower on this 2-core machine shared with other jobs */
+  blas_old = n < DS_SOLVE_BLAS_SERIAL_BELOW ? ds_model_blas_threads(m, 1) : 0;
   const int arc = o->method != DS_PATH_LOAD;
   const int con_arc = o->method == DS_PATH_RIKS ? CON_PLANE : CON_SPHERE;
   const double dnom = o->lambda_end / o->nsteps;
@@ -756,6 +760,8 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
   if (rc == DS_OK && ck) /* the completed path: a restart of it has nothing left to do */
     rc = checkpoint(&P, ck, user, step, target, neg_prev, switched, 1, dl, ds, ds1);
 done:
+  if (blas_old > 1)
+    ds_model_blas_threads(m, blas_old);
   st->lambda_reached = ds_model_lambda(m);
   st->wall_total = now() - t_start;
   for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)

@@ -73,6 +73,9 @@ enum ds_critical_kind { DS_CRIT_NONE = 0, DS_CRIT_LIMIT = 1, DS_CRIT_BIFURCATION
 /* Callback return value meaning "the requested path is complete": the solver stops with DS_OK. */
 #define DS_PATH_DONE 1000
 
+/* Paths with fewer free dofs factor and solve on one BLAS thread (restored at the end). */
+#define DS_SOLVE_BLAS_SERIAL_BELOW 20000
+
 typedef struct ds_solver_opts {
   int method;          /* enum ds_path_method (default DS_PATH_LOAD) */
   int nsteps;          /* target load levels; arc-length: lambda_end / nsteps is the first step (default 10) */

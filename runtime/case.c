@@ -118,7 +118,7 @@ static const ds_keyspec KEYS[] = {
     {"solver.max_steps", DS_KEY_INT, "arc-length: steps before giving up (default 500)"},
     {"solver.psi", DS_KEY_DOUBLE, "arc-length: load weight of the constraint [m] (default: from the first step)"},
     {"solver.rot_scale", DS_KEY_DOUBLE, "arc-length: length that makes edge rotations displacements [m] (default: model size)"},
-    {"solver.target_its", DS_KEY_INT, "arc-length: Newton iterations the step adaptation aims for (default 5)"},
+    {"solver.target_its", DS_KEY_INT, "Newton iterations the step adaptation aims for (default 5; load control: a cut step grows back while a step takes at most this many)"},
     {"solver.ds_max", DS_KEY_DOUBLE, "arc-length: largest arc length as a multiple of the first (default 4)"},
     {"solver.inertia", DS_KEY_BOOL, "negative eigenvalues of the tangent after every step (history neg_eig; default on)"},
     {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on for crisfield and "

@@ -745,7 +745,7 @@ int ds_solve_path_resume(ds_ctx *ctx, ds_model *m, const ds_solver_opts *o, ds_s
       ds *= fmin(2.0, fmax(0.25, f));
       if (o->ds_max > 0)
         ds = fmin(ds, o->ds_max * ds1);
-    } else if (!arc && its <= 4 && dl < dnom)
+    } else if (!arc && its <= o->target_its && dl < dnom)
       dl = fmin(dnom, 2.0 * dl);
     if (arc && step >= o->max_steps) {
       /* the last step is kept for a restart with a larger budget */

@@ -122,7 +122,7 @@ def main():
     ax.plot(np.array(amp) * 1e3, Vs, ".-")
     for c in crit:
         ax.axhline(float(c["V"]), color="k", lw=0.5, ls="--")
-    ax.set_xlabel("wrinkle height (peak to peak of non-axisymmetric u_r) [mm] at polar angle %.0f deg" % pol0)
+    ax.set_xlabel("wrinkle height [mm] (non-axisymmetric u_r, peak to peak, polar angle %.0f deg)" % pol0)
     ax.set_ylabel("V [V]")
     ax.set_title("clamped hemisphere: wrinkle growth along the path")
     fig.tight_layout()

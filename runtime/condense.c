@@ -185,3 +185,38 @@ void ds_condense_recover(int nU, int nY, const double *Z, const double *z, const
     dY[j] = -s;
   }
 }
+
+int ds_dense_spd_solve(int n, double *M, int nrhs, double *B)
+{
+  for (int j = 0; j < n; j++) {
+    double d = M[j * n + j];
+    for (int l = 0; l < j; l++)
+      d -= M[j * n + l] * M[j * n + l];
+    if (!(d > 0))
+      return 1;
+    d = sqrt(d);
+    M[j * n + j] = d;
+    for (int i = j + 1; i < n; i++) {
+      double v = M[i * n + j];
+      for (int l = 0; l < j; l++)
+        v -= M[i * n + l] * M[j * n + l];
+      M[i * n + j] = v / d;
+    }
+  }
+  for (int r = 0; r < nrhs; r++) {
+    double *b = B + (size_t)r * n;
+    for (int i = 0; i < n; i++) {
+      double v = b[i];
+      for (int l = 0; l < i; l++)
+        v -= M[i * n + l] * b[l];
+      b[i] = v / M[i * n + i];
+    }
+    for (int i = n - 1; i >= 0; i--) {
+      double v = b[i];
+      for (int l = i + 1; l < n; l++)
+        v -= M[l * n + i] * b[l];
+      b[i] = v / M[i * n + i];
+    }
+  }
+  return 0;
+}

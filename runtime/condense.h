@@ -35,3 +35,8 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
 /* Local update dY = -(z + Z dU) - dlam zV (zV may be NULL). */
 void ds_condense_recover(int nU, int nY, const double *Z, const double *z, const double *zV, const double *dU,
                          double dlam, double *dY);
+
+/* Small dense SPD solve in place (the reference curvature lift, the rotation fit of a normal refresh):
+ * Cholesky of M [n][n] row-major (lower triangle used, overwritten by L), then nrhs right-hand sides
+ * B [nrhs][n] overwritten by M^-1 B. Returns 0, or 1 if M is not positive definite. */
+int ds_dense_spd_solve(int n, double *M, int nrhs, double *B);

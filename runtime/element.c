@@ -28,6 +28,7 @@
  * Workspace (ds_elem_work): sized once per space; no allocation in ds_elem_eval.
  */
 #include "element.h"
+#include "condense.h"
 #include "fe.h"
 #include "kernels.h"
 #include "quadrature.h"
@@ -542,37 +543,11 @@ int ds_elem_reference_lift(const ds_elem_space *S, const double *X, const double
           rhs[c][i] += W * Mk[c] / fk[c] * phi[i];
     }
   }
-  /* Cholesky of the (SPD) local mass matrix */
-  for (int j = 0; j < nd; j++) {
-    double d = M[j * nd + j];
-    for (int k2 = 0; k2 < j; k2++)
-      d -= M[j * nd + k2] * M[j * nd + k2];
-    if (!(d > 0))
-      return DS_DOMAIN;
-    d = sqrt(d);
-    M[j * nd + j] = d;
-    for (int i = j + 1; i < nd; i++) {
-      double v = M[i * nd + j];
-      for (int k2 = 0; k2 < j; k2++)
-        v -= M[i * nd + k2] * M[j * nd + k2];
-      M[i * nd + j] = v / d;
-    }
-  }
-  for (int c = 0; c < 3; c++) {
-    double y[10];
-    for (int i = 0; i < nd; i++) {
-      double v = rhs[c][i];
-      for (int k2 = 0; k2 < i; k2++)
-        v -= M[i * nd + k2] * y[k2];
-      y[i] = v / M[i * nd + i];
-    }
-    for (int i = nd - 1; i >= 0; i--) {
-      double v = y[i];
-      for (int k2 = i + 1; k2 < nd; k2++)
-        v -= M[k2 * nd + i] * blift[c * nd + k2];
-      blift[c * nd + i] = v / M[i * nd + i];
-    }
-  }
+  /* the (SPD) local mass matrix */
+  for (int c = 0; c < 3; c++)
+    memcpy(blift + c * nd, rhs[c], sizeof(double) * (size_t)nd);
+  if (ds_dense_spd_solve(nd, M, 3, blift))
+    return DS_DOMAIN;
   return DS_OK;
 }
 

@@ -900,34 +900,10 @@ static int follow_refresh(ds_model *m, const double *nb)
     if (m->dfree[alpha_dof(m, E, 0)] < 0)
       continue; /* alpha held (clamped, symmetry): the refresh there keeps the angles */
     double *M = acc + (size_t)E * (k * k + k), *b = M + k * k;
-    /* M is symmetric positive definite (Legendre values at k + 1 Gauss points): Cholesky in place */
-    for (int j = 0; j < k; j++) {
-      double d = M[j * k + j];
-      for (int l = 0; l < j; l++)
-        d -= M[j * k + l] * M[j * k + l];
-      if (!(d > 0)) {
-        rc = ds_error(m->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "edge %d: singular rotation fit", E);
-        break;
-      }
-      M[j * k + j] = sqrt(d);
-      for (int i = j + 1; i < k; i++) {
-        double v = M[i * k + j];
-        for (int l = 0; l < j; l++)
-          v -= M[i * k + l] * M[j * k + l];
-        M[i * k + j] = v / M[j * k + j];
-      }
-    }
-    if (rc)
+    /* M is symmetric positive definite (Legendre values at k + 1 Gauss points) */
+    if (ds_dense_spd_solve(k, M, 1, b)) {
+      rc = ds_error(m->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "edge %d: singular rotation fit", E);
       break;
-    for (int i = 0; i < k; i++) {
-      for (int l = 0; l < i; l++)
-        b[i] -= M[i * k + l] * b[l];
-      b[i] /= M[i * k + i];
-    }
-    for (int i = k - 1; i >= 0; i--) {
-      for (int l = i + 1; l < k; l++)
-        b[i] -= M[l * k + i] * b[l];
-      b[i] /= M[i * k + i];
     }
     for (int i = 0; i < k; i++)
       m->x[alpha_dof(m, E, i)] += b[i];

@@ -106,10 +106,11 @@ if(DESHELL_KERNEL_CLONES)
 endif()
 
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
-# the through-thickness chaining loops over a batch of points vectorise too (same rules as above;
-# DSK_CLONES on its inner function)
+# the through-thickness chaining loops over a batch of points and the paired solve of the static
+# condensation (loops over right-hand sides) vectorise too (same rules as above; DSK_CLONES on
+# their inner functions)
 if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/thickness.c PROPERTIES
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/thickness.c ${CMAKE_SOURCE_DIR}/runtime/condense.c PROPERTIES
                               COMPILE_OPTIONS "-ftree-vectorize;-fvect-cost-model=dynamic")
 endif()
 if(DESHELL_HAVE_TARGET_CLONES)

@@ -250,7 +250,7 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
     exit(1);
   }
   ds_condense *cd = NULL;
-  if ((rc = ds_condense_create(ctx, nU, nY, &cd)))
+  if ((rc = ds_condense_create(ctx, nU, nY, &cd)) || (rc = ds_condense_set_pairing(cd, ds_elem_npair(S))))
     die(ctx, "ds_condense_create", rc);
   /* symbolic analysis, once */
   double t0 = bench_wall();

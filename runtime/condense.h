@@ -7,7 +7,8 @@
  *     rcV = rVU - KUY KYY^-1 rVY          (condensed load derivative)
  * KYY is symmetric indefinite (saddle blocks sigma-kappa, p-lam): it is factored by LAPACK's
  * Bunch-Kaufman LDL^T with pivoting (dsytrf), all right-hand sides (KYU, rY, rVY) solved in one
- * level-3 call (dsytrs2). The recovery data (Z = KYY^-1 KYU, z = KYY^-1 rY,
+ * level-3 call (dsytrs2); or, when a saddle pairing has been declared (ds_condense_set_pairing) and
+ * the block has it, by two small LU factorisations (see condense.c, paired_solve). The recovery data (Z = KYY^-1 KYU, z = KYY^-1 rY,
  * zV = KYY^-1 rVY) is kept so that after a global solve for dU the local update is
  *     dY = -(z + Z dU) - dlambda zV.
  * Workspace: a ds_condense sized once for (nU, nY); no allocation per element.
@@ -19,6 +20,12 @@ typedef struct ds_condense ds_condense;
 
 int ds_condense_create(ds_ctx *ctx, int nU, int nY, ds_condense **c);
 void ds_condense_destroy(ds_condense **c);
+
+/* Declare that the first npair local unknowns are multipliers paired only with the next npair (the
+ * HHJ moments sigma with the curvature field kappa: no sigma-sigma and no sigma-rest block). Each
+ * element's block is checked for it; one that does not have it (or a call asking for neg) takes
+ * the pivoted LDL^T. Results agree with the LDL^T to round-off. */
+int ds_condense_set_pairing(ds_condense *c, int npair);
 
 /* Condense one element.
  * [in]     KUU[nU*nU], KUY[nU*nY] (row-major), KYY[nY*nY] (destroyed: overwritten by the factor),

@@ -115,6 +115,7 @@ static void local_basis(int k, const double th[2], double *phi)
 int ds_elem_nk(const ds_elem_space *S) { return S->nk; }
 int ds_elem_nU(const ds_elem_space *S) { return S->nU; }
 int ds_elem_nY(const ds_elem_space *S) { return S->nY; }
+int ds_elem_npair(const ds_elem_space *S) { return 3 * S->nd; }
 int ds_elem_nd(const ds_elem_space *S) { return S->nd; }
 int ds_elem_ng(const ds_elem_space *S) { return S->ng; }
 int ds_elem_order(const ds_elem_space *S) { return S->k; }

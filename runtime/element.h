@@ -45,6 +45,9 @@ int ds_elem_nY(const ds_elem_space *S);
 int ds_elem_nd(const ds_elem_space *S);
 int ds_elem_ng(const ds_elem_space *S);
 int ds_elem_order(const ds_elem_space *S);
+/* The local unknowns are ordered sigma (3 nd), kappa (3 nd), thickness fields: the first npair =
+ * 3 nd (the moments) pair only with the next npair (ds_condense_set_pairing). */
+int ds_elem_npair(const ds_elem_space *S);
 /* Edge Gauss points s_g in (0,1) along the local edge direction (symmetric: s_{ng-1-g} = 1 - s_g). */
 const double *ds_elem_edge_points(const ds_elem_space *S);
 

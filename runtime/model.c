@@ -607,6 +607,7 @@ int ds_model_setup(ds_model *m)
     DS_CALL(m->ctx, ds_thick_create(w->ctx, m->o.thick, &w->th));
     DS_CALL(m->ctx, ds_elem_work_create(w->ctx, m->S, &w->w));
     DS_CALL(m->ctx, ds_condense_create(w->ctx, m->nU, m->nY, &w->cd));
+    DS_CALL(m->ctx, ds_condense_set_pairing(w->cd, ds_elem_npair(m->S)));
     w->X = ds_calloc(m->ctx, 3 * (size_t)m->nk, sizeof(double));
     w->Ue = ds_calloc(m->ctx, nU, sizeof(double));
     w->KUU = ds_calloc(m->ctx, nU * nU, sizeof(double));

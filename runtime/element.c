@@ -582,15 +582,88 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
 /* Edge point g of local edge e: deformed tangent vectors x1, x2 (frame of xd + U, U may be NULL),
  * the reference co-normal's parametric components m, mc and the reference length element dsl;
  * the edge kernel's geometry vector geo[9] for the averaged normal nb. DS_DOMAIN if degenerate. */
+/* ---- reference data: what an element evaluation needs of the reference geometry alone ---------
+ * Per quadrature point (REF_Q): metric a[3], curvature b[3] = X_,ab . n, the density's curvature
+ * bt[3] (b plus the lifted kinks), weight W = w_q sqrt(det a), pre-stretch Q[4] (if any); per membrane
+ * sample (REF_S): A_a . A_b; per edge point (REF_E): co-normal m^a[2], mc_a[2], length element.
+ * Computed once per element (ds_elem_reference_data) or, without it, at each evaluation by the same
+ * functions, so both give the same bits. */
+#define REF_Q 14
+#define REF_S 3
+#define REF_E 5
+
+int ds_elem_reference_size(const ds_elem_space *S) { return REF_Q * S->quad.n + REF_S * S->ns + REF_E * 3 * S->ng; }
+
+static int ref_qpoint(const ds_elem_space *S, const ds_elem_in *in, int q, double *r)
+{
+  const int nd = S->nd;
+  double A1[3], A2[3], A11[3], A12[3], A22[3], n[3], sq;
+  double *a = r, *b = r + 3, *bt = r + 6;
+  frame(S->tq, q, in->X, NULL, A1, A2, A11, A12, A22);
+  if (refgeo(A1, A2, A11, A12, A22, a, &sq, n, b))
+    return DS_DOMAIN;
+  r[9] = S->quad.w[q] * sq;
+  const double *phi = S->phq + q * nd;
+  /* reference curvature seen by the thickness density: pointwise X_,ab.n plus the lifted kinks */
+  for (int c = 0; c < 3; c++)
+    bt[c] = b[c];
+  if (in->blift)
+    for (int c = 0; c < 3; c++)
+      for (int j = 0; j < nd; j++)
+        bt[c] += in->blift[c * nd + j] * phi[j];
+  if (in->pre)
+    prestretch_Q(in->pre, A1, A2, a, r + 10);
+  else
+    r[10] = r[11] = r[12] = r[13] = 0.0;
+  return 0;
+}
+
+static void ref_sample(const ds_elem_space *S, const ds_elem_in *in, int s, double *r)
+{
+  double A1[3], A2[3];
+  frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
+  r[0] = dot3(A1, A1);
+  r[1] = dot3(A1, A2);
+  r[2] = dot3(A2, A2);
+}
+
+static int ref_edge(const ds_elem_space *S, const ds_elem_in *in, int e, int g, double *r)
+{
+  double A1[3], A2[3], te[2];
+  ds_fe_ref_edge_tangent(e, te);
+  frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
+  return conormal_param(A1, A2, te, r, r + 2, r + 4);
+}
+
+int ds_elem_reference_data(const ds_elem_space *S, const ds_elem_in *in, double *ref)
+{
+  const int nq = S->quad.n, ns = S->ns, ng = S->ng;
+  for (int q = 0; q < nq; q++)
+    if (ref_qpoint(S, in, q, ref + REF_Q * q))
+      return DS_DOMAIN;
+  double *rs = ref + REF_Q * nq, *re = rs + REF_S * ns;
+  for (int s = 0; s < ns; s++)
+    ref_sample(S, in, s, rs + REF_S * s);
+  for (int e = 0; e < 3; e++)
+    for (int g = 0; g < ng; g++)
+      if (ref_edge(S, in, e, g, re + REF_E * (e * ng + g)))
+        return DS_DOMAIN;
+  return DS_OK;
+}
+
 static int edge_point(const ds_elem_space *S, const ds_elem_in *in, int e, int g, const double *xd, const double *U,
                       const double te[2], const double *nb, double x1[3], double x2[3], double mc[2], double *dsl,
                       double geo[9])
 {
-  double A1[3], A2[3], m[2];
-  frame(S->te[e], g, in->X, NULL, A1, A2, NULL, NULL, NULL);
-  frame(S->te[e], g, xd, U, x1, x2, NULL, NULL, NULL);
-  if (conormal_param(A1, A2, te, m, mc, dsl))
+  double rl[REF_E];
+  const double *r = in->ref ? in->ref + REF_Q * S->quad.n + REF_S * S->ns + REF_E * (e * S->ng + g) : rl;
+  if (!in->ref && ref_edge(S, in, e, g, rl))
     return DS_DOMAIN;
+  frame(S->te[e], g, xd, U, x1, x2, NULL, NULL, NULL);
+  const double m[2] = {r[0], r[1]};
+  mc[0] = r[2];
+  mc[1] = r[3];
+  *dsl = r[4];
   const double gv[9] = {nb[0], nb[1], nb[2], te[0], te[1], m[0], m[1], in->theta0[e * S->ng + g], (double)in->o[e]};
   memcpy(geo, gv, sizeof gv);
   return DS_OK;
@@ -675,6 +748,20 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
   }
 }
 
+/* Is the 6 x 6 Hessian H6 of (x1, x2) of the form C (x) I_3 (every 3 x 3 block a multiple of the
+ * identity, exactly)? */
+static int iso_blocks(const double *H6)
+{
+  for (int v = 0; v < 2; v++)
+    for (int u = 0; u < 2; u++) {
+      const double *b = H6 + 3 * v * 6 + 3 * u;
+      if (b[1] != 0.0 || b[2] != 0.0 || b[6] != 0.0 || b[8] != 0.0 || b[12] != 0.0 || b[13] != 0.0 ||
+          b[7] != b[0] || b[14] != b[0])
+        return 0;
+    }
+  return 1;
+}
+
 /* dense symmetric m x m leading block of a packed upper Hessian of n inputs: Hd[m][m]; entry e of
  * the packed Hessian at packed[e * stride] (a kernel output row of a batch of stride points) */
 static void unpack_hess(int n, int m, const double *packed, size_t stride, double *Hd)
@@ -721,12 +808,14 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 
   /* ---- 1. membrane strain at the samples (one kernel call for all samples) -------------------- */
   for (int s = 0; s < ns; s++) {
-    double x1[3], x2[3], A1[3], A2[3];
+    double x1[3], x2[3], rl[REF_S];
+    const double *r = in->ref ? in->ref + REF_Q * nq + REF_S * s : rl;
+    if (!in->ref)
+      ref_sample(S, in, s, rl);
     frame(S->ts, s, xe, NULL, x1, x2, NULL, NULL, NULL);
-    frame(S->ts, s, in->X, NULL, A1, A2, NULL, NULL, NULL);
-    w->mgeo[s] = dot3(A1, A1);
-    w->mgeo[ns + s] = dot3(A1, A2);
-    w->mgeo[2 * ns + s] = dot3(A2, A2);
+    w->mgeo[s] = r[0];
+    w->mgeo[ns + s] = r[1];
+    w->mgeo[2 * ns + s] = r[2];
     for (int i = 0; i < 3; i++) {
       w->min[i * ns + s] = x1[i];
       w->min[(3 + i) * ns + s] = x2[i];
@@ -769,20 +858,18 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   /* 2a. reference geometry, local fields and the thickness unknowns y_q of every point, then the
    * thickness densities of all points in one batch */
   for (int q = 0; q < nq; q++) {
-    double A1[3], A2[3], A11[3], A12[3], A22[3], n[3], sq;
-    double *a = w->aq + 3 * q, *b = w->bq + 3 * q, *bt = w->btq + 3 * q;
-    frame(S->tq, q, in->X, NULL, A1, A2, A11, A12, A22);
-    if (refgeo(A1, A2, A11, A12, A22, a, &sq, n, b))
+    double rl[REF_Q];
+    const double *r = in->ref ? in->ref + REF_Q * q : rl;
+    if (!in->ref && ref_qpoint(S, in, q, rl))
       return DS_DOMAIN;
-    w->Wq[q] = S->quad.w[q] * sq;
+    double *a = w->aq + 3 * q, *b = w->bq + 3 * q, *bt = w->btq + 3 * q;
+    for (int c = 0; c < 3; c++) {
+      a[c] = r[c];
+      b[c] = r[3 + c];
+      bt[c] = r[6 + c];
+    }
+    w->Wq[q] = r[9];
     const double *phi = S->phq + q * nd;
-    /* reference curvature seen by the thickness density: pointwise X_,ab.n plus the lifted kinks */
-    for (int c = 0; c < 3; c++)
-      bt[c] = b[c];
-    if (in->blift)
-      for (int c = 0; c < 3; c++)
-        for (int j = 0; j < nd; j++)
-          bt[c] += in->blift[c * nd + j] * phi[j];
     /* local fields at q */
     double *loc = w->locq + (size_t)q * nf;
     for (int f = 0; f < nf; f++) {
@@ -799,7 +886,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     for (int f = 3; f < nf; f++)
       y[f] = loc[f];
     if (in->pre)
-      prestretch_Q(in->pre, A1, A2, a, w->preq + 4 * q);
+      memcpy(w->preq + 4 * q, r + 10, 4 * sizeof(double));
     /* curvature pairing inputs: deformed x_,a, x_,ab and W fk sigma */
     double x1[3], x2[3], x11[3], x12[3], x22[3];
     frame(S->tq, q, xe, NULL, x1, x2, x11, x12, x22);
@@ -929,6 +1016,9 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   }
 
   /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */
+  double Ms[DS_FE_MAXNK * DS_FE_MAXNK]; /* scalar u-u blocks of isotropic Hessians (x) I_3 */
+  if (wantK)
+    memset(Ms, 0, sizeof(double) * nk * nk);
   if (wantK) {
     /* the same samples (geometry and frames kept in mgeo, min), now with the weights c = G_s */
     for (int s = 0; s < ns; s++)
@@ -940,6 +1030,18 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
       double H6[36], Bv[2 * DS_FE_MAXNK];
       unpack_hess(9, 6, w->mout + (size_t)(1 + 9) * ns + s, (size_t)ns, H6);
+      if (iso_blocks(H6)) {
+        /* a quadratic form of x1, x2 (the membrane strain): Hessian C (x) I_3, so B^T H B =
+         * (D1^T C D1) (x) I_3 with the 2 x nk shape derivatives D1, summed as nk x nk scalars */
+        const double c11 = H6[0], c12 = H6[3], c22 = H6[3 * 6 + 3];
+        for (int a2 = 0; a2 < nk; a2++) {
+          const double p1 = c11 * d1[2 * a2] + c12 * d1[2 * a2 + 1], p2 = c12 * d1[2 * a2] + c22 * d1[2 * a2 + 1];
+          double *row = Ms + a2 * nk;
+          for (int b2 = 0; b2 < nk; b2++)
+            row[b2] += p1 * d1[2 * b2] + p2 * d1[2 * b2 + 1];
+        }
+        continue;
+      }
       for (int a2 = 0; a2 < nk; a2++) {
         Bv[a2] = d1[2 * a2];
         Bv[nk + a2] = d1[2 * a2 + 1];
@@ -1056,6 +1158,12 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       for (int j = 0; j < nu; j++)
         row[j] += 0.5 * (w->Kuu[(size_t)i * nu + j] + w->Kuu[(size_t)j * nu + i]);
     }
+    for (int a2 = 0; a2 < nk; a2++)
+      for (int b2 = 0; b2 < nk; b2++) {
+        const double v = 0.5 * (Ms[a2 * nk + b2] + Ms[b2 * nk + a2]);
+        for (int i = 0; i < 3; i++)
+          o->KUU[(size_t)(3 * a2 + i) * nU + 3 * b2 + i] += v;
+      }
     /* KUY (u, sigma): Kus [nu][3nd] = Dk^T TY (same (i, column) layout trick as Kuu) */
     const int n9d = 9 * nd, n3d = 3 * nd, m5q = 5 * nq, ione = 1;
     dgemm_("N", "T", &n9d, &nk, &m5q, &one, w->TY, &n9d, w->Dk, &nk, &zero, w->Kus, &n9d);
@@ -1074,7 +1182,10 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
           o->KYY[(size_t)(c * nd + i) * nY + (3 + c) * nd + j] += v;
           o->KYY[(size_t)((3 + c) * nd + j) * nY + c * nd + i] += v;
         }
-    dgemm_("N", "T", &nY, &nu, &m3q, &one, w->QE, &nY, w->dER, &nu, &one, o->KUY, &nY);
+    /* KUY (u, f >= 3) += dE^T QE: the sigma columns of QE are zero, so only the nY - 3 nd others */
+    const int nYf = nY - n3d;
+    if (nYf > 0)
+      dgemm_("N", "T", &nYf, &nu, &m3q, &one, w->QE + n3d, &nY, w->dER, &nu, &one, o->KUY + n3d, &nY);
     if (nb > 0) {
       dgemm_("N", "T", &nd2, &nb2, &nq, &one, S->ppq, &nd2, w->HW, &nb2, &zero, w->Kyb, &nd2);
       for (int f = 0; f < nb; f++)

@@ -69,7 +69,16 @@ typedef struct ds_elem_in {
                              added to X_,ab.n in the thickness density; NULL for none */
   double V;               /* voltage on this element [V] */
   const ds_prestretch *pre; /* pre-stretch or NULL */
+  const double *ref;      /* [ds_elem_reference_size] this element's reference data
+                             (ds_elem_reference_data) or NULL: computed at each evaluation */
 } ds_elem_in;
+
+/* What an evaluation needs of the reference geometry alone (metric, curvature, weights, pre-stretch
+ * at the quadrature points, metric at the membrane samples, co-normals at the edge points), for
+ * in->X, in->blift and in->pre: ds_elem_eval with it gives the same bits as without, and skips
+ * recomputing it. Returns DS_OK or DS_DOMAIN (degenerate reference geometry). */
+int ds_elem_reference_size(const ds_elem_space *S);
+int ds_elem_reference_data(const ds_elem_space *S, const ds_elem_in *in, double *ref);
 
 /* Outputs (caller-owned arrays; any pointer after L may be NULL to skip that output, but K* need r*). */
 typedef struct ds_elem_out {

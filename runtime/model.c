@@ -66,6 +66,8 @@ struct ds_model {
   double *symmu;       /* [nedge][ng][3] reference co-normal for symmetry edges */
   double *theta0;      /* [nelem][3][ng] */
   double *blift;       /* [nelem][3][nd] lifted reference kinks */
+  double *ref;         /* [nelem][ds_elem_reference_size] reference data of every element */
+  int nref, ref_ready;
   double *Zs, *zs, *zVs; /* [nelem] recovery data */
   double *yscale;      /* [nY] max over the elements of |Y_j| (ds_model_local_increment) */
   double local_inc;    /* local Newton increment at the last assembly, relative to yscale */
@@ -85,6 +87,7 @@ struct ds_model {
 };
 
 static int alloc_all(ds_model *m);
+static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe);
 
 int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds_model **out)
 {
@@ -161,6 +164,8 @@ static int alloc_all(ds_model *m)
   ALLOC(m->symmu, (size_t)m->nedge * ng * 3, double);
   ALLOC(m->theta0, ne * 3 * ng, double);
   ALLOC(m->blift, ne * 3 * ds_elem_nd(m->S), double);
+  m->nref = ds_elem_reference_size(m->S);
+  ALLOC(m->ref, ne * (size_t)m->nref, double);
   ALLOC(m->Zs, ne * nY * nU, double);
   ALLOC(m->zs, ne * nY, double);
   ALLOC(m->zVs, ne * nY, double);
@@ -186,7 +191,7 @@ void ds_model_destroy(ds_model **mp)
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
                   m->fhold, m->Vhold, m->phold,
-                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->Zs, m->zs, m->zVs, m->yscale, m->X,
+                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
@@ -562,6 +567,14 @@ int ds_model_setup(ds_model *m)
       return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__, "element %d: degenerate reference geometry", e);
     ds_elem_initial_Y(m->S, m->th, m->has_pre ? &m->pre : NULL, m->Y + (size_t)e * m->nY);
   }
+  /* reference data of every element (after the lifts: the density's curvature includes them) */
+  m->ref_ready = 0;
+  for (int e = 0; e < m->nelem; e++) {
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    if (ds_elem_reference_data(m->S, &in, m->ref + (size_t)e * m->nref))
+      return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__, "element %d: degenerate reference geometry", e);
+  }
+  m->ref_ready = 1;
   memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
   /* external loads per unit lambda */
   memset(m->fext, 0, sizeof(double) * m->ndof);
@@ -652,7 +665,7 @@ static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue,
   ds_elem_in in = {X, Ue, m->Y + (size_t)e * m->nY, nbe, m->theta0 + (size_t)e * 3 * m->ng,
                    {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
                    m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->Vhold[e] + m->lambda * m->Vmax[e],
-                   m->has_pre ? &m->pre : NULL};
+                   m->has_pre ? &m->pre : NULL, m->ref_ready ? m->ref + (size_t)e * m->nref : NULL};
   return in;
 }
 

@@ -911,6 +911,10 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       return st > 0 ? DS_DOMAIN : st;
   }
   /* 2b. the points' contributions */
+  int ixs[15 * 3]; /* curvature kernel output of the mixed Hessian entry ((v, i), sigma_c) */
+  for (int r = 0; r < 15; r++)
+    for (int c = 0; c < 3; c++)
+      ixs[r * 3 + c] = 1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, r, 15 + c);
   for (int q = 0; q < nq; q++) {
     const double W = w->Wq[q], wd = w->wdq[q];
     const double *phi = S->phq + q * nd, *loc = w->locq + (size_t)q * nf;
@@ -997,7 +1001,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
             double *TY = w->TY + (size_t)(5 * q + v) * 9 * nd;
             for (int i = 0; i < 3; i++)
               for (int c = 0; c < 3; c++) {
-                const double h = W * fk[c] * CO(1 + NGEOM_IN + dsk_sym_index(NGEOM_IN, 3 * v + i, 15 + c));
+                const double h = W * fk[c] * CO(ixs[(3 * v + i) * 3 + c]);
                 for (int j = 0; j < nd; j++)
                   TY[i * 3 * nd + c * nd + j] = h * phi[j];
               }
@@ -1114,19 +1118,27 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         }
         add_rows(w, &nrow, nk, 2, 2, Bv, H6, W);
       }
+      double h7[6], h6[6]; /* the (x, alpha) and (x, snn) columns of the Hessian */
+      for (int r = 0; r < 6; r++) {
+        h7[r] = HE(r, 7);
+        h6[r] = HE(r, 6);
+      }
       for (int a2 = 0; a2 < nk; a2++)
         for (int i = 0; i < 3; i++) {
           /* u - alpha */
-          double ua = W * (HE(i, 7) * d1[2 * a2] + HE(3 + i, 7) * d1[2 * a2 + 1]);
+          double ua = W * (h7[i] * d1[2 * a2] + h7[3 + i] * d1[2 * a2 + 1]);
           for (int mm = 0; mm < k; mm++) {
             o->KUU[(size_t)(3 * a2 + i) * nU + nu + e * k + mm] += ua * pa[mm];
             o->KUU[(size_t)(nu + e * k + mm) * nU + 3 * a2 + i] += ua * pa[mm];
           }
           /* u - sigma */
-          double us = W * (HE(i, 6) * d1[2 * a2] + HE(3 + i, 6) * d1[2 * a2 + 1]);
-          for (int c = 0; c < 3; c++)
+          double us = W * (h6[i] * d1[2 * a2] + h6[3 + i] * d1[2 * a2 + 1]);
+          double *row = o->KUY + (size_t)(3 * a2 + i) * nY;
+          for (int c = 0; c < 3; c++) {
+            const double t = us * Mk[c];
             for (int j = 0; j < nd; j++)
-              o->KUY[(size_t)(3 * a2 + i) * nY + c * nd + j] += us * Mk[c] * phi[j];
+              row[c * nd + j] += t * phi[j];
+          }
         }
       /* alpha - sigma, alpha - alpha */
       for (int mm = 0; mm < k; mm++) {

@@ -704,18 +704,25 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
 }
 
 /* Rows of the batched u-u product for one point whose kernel inputs are nv vectors
- * x_v = sum_a Bv[v][a] x_a (3 components each) with the dense Hessian Hd [3nv][3nv] (row-major),
- * contributing B^T H B, B = Bv (x) I_3. If the Hessian block of the inputs v >= nr with themselves
- * is zero, B^T H B = sym(B_r^T (H_rr B_r + 2 H_rs B_s)) and only the nr rows v < nr are added
- * (the caller symmetrises the sum); otherwise all nv rows. Zero 3x3 blocks are skipped.
- * D rows Bv[v], Tr rows scale * sum_u c_u H_vu (Bv[u] (x) I_3) in the (i, b, j) layout. */
-static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const double *Bv, const double *Hd,
-                     double scale)
+ * x_v = sum_a Bv[v][a] x_a (3 components each) with the Hessian H [3nv][3nv], the leading block
+ * of a kernel's packed upper Hessian of n inputs (entry e at packed[e * stride]: a kernel output row
+ * of a batch of stride points, read in place), contributing B^T H B, B = Bv (x) I_3. If the Hessian
+ * block of the inputs v >= nr with themselves is zero, B^T H B = sym(B_r^T (H_rr B_r + 2 H_rs B_s))
+ * and only the nr rows v < nr are added (the caller symmetrises the sum); otherwise all nv rows.
+ * Zero 3x3 blocks are skipped. D rows Bv[v], Tr rows scale * sum_u c_u H_vu (Bv[u] (x) I_3) in the
+ * (i, b, j) layout. */
+#define ADD_ROWS_MAXV 5 /* input vectors of a kernel point: x1, x2, x11, x12, x22 */
+static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const double *Bv, const double *packed,
+                     int n, size_t stride, double scale)
 {
   const int nu = 3 * nk, ld = 3 * nv;
+  int off[3 * ADD_ROWS_MAXV]; /* (r, c >= r) at packed[(off[r] + c) stride] */
+  for (int r = 0; r < ld; r++)
+    off[r] = r * n - r * (r - 1) / 2 - r;
+#define HP(r, c) ((r) <= (c) ? packed[(size_t)(off[r] + (c)) * stride] : packed[(size_t)(off[c] + (r)) * stride])
   for (int r = 3 * nr; r < ld && nr < nv; r++)
-    for (int c = 3 * nr; c < ld; c++)
-      if (Hd[r * ld + c] != 0.0) {
+    for (int c = r; c < ld; c++)
+      if (packed[(size_t)(off[r] + c) * stride] != 0.0) {
         nr = nv;
         break;
       }
@@ -725,17 +732,19 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
     double *T = w->Tr + (size_t)r * 3 * nu;
     memset(T, 0, sizeof(double) * 3 * nu);
     for (int u = 0; u < nv; u++) {
-      const double *Hb = Hd + 3 * v * ld + 3 * u;
+      double hb[3][3];
       int nz = 0;
       for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-          nz |= Hb[i * ld + j] != 0.0;
+        for (int j = 0; j < 3; j++) {
+          hb[i][j] = HP(3 * v + i, 3 * u + j);
+          nz |= hb[i][j] != 0.0;
+        }
       if (!nz)
         continue;
       const double cu = u < nr ? scale : 2.0 * scale;
       const double *B = Bv + u * nk;
       for (int i = 0; i < 3; i++) {
-        const double h0 = cu * Hb[i * ld], h1 = cu * Hb[i * ld + 1], h2 = cu * Hb[i * ld + 2];
+        const double h0 = cu * hb[i][0], h1 = cu * hb[i][1], h2 = cu * hb[i][2];
         double *Ti = T + i * nu;
         for (int b = 0; b < nk; b++) {
           const double bb = B[b];
@@ -746,6 +755,7 @@ static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const d
       }
     }
   }
+#undef HP
 }
 
 /* Is the 6 x 6 Hessian H6 of (x1, x2) of the form C (x) I_3 (every 3 x 3 block a multiple of the
@@ -991,9 +1001,7 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         if (wantK) {
           /* KUU += B^T H_xx B, B = Bv (x) I_3 over the inputs (x1, x2, x11, x12, x22): rows of the
            * batched product */
-          double Hx[15 * 15];
-          unpack_hess(NGEOM_IN, 15, co + (size_t)(1 + NGEOM_IN) * nq, (size_t)nq, Hx);
-          add_rows(w, &nrow, nk, 5, 2, Bv, Hx, 1.0);
+          add_rows(w, &nrow, nk, 5, 2, Bv, co + (size_t)(1 + NGEOM_IN) * nq, NGEOM_IN, (size_t)nq, 1.0);
           /* KUY (u, sigma) = sum_v Bv[v]^T (W fk_c H[(v,i), 15 + c] phi_j): rows of the batched product,
            * TY[(q,v)][i 3nd + c nd + j]; KYY (sigma, kappa) = -fk_c sum_q W phi phi^T after the loop */
           memcpy(w->Dk + (size_t)5 * q * nk, Bv, sizeof(double) * 5 * nk);
@@ -1050,23 +1058,21 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
         Bv[a2] = d1[2 * a2];
         Bv[nk + a2] = d1[2 * a2 + 1];
       }
-      add_rows(w, &nrow, nk, 2, 2, Bv, H6, 1.0);
+      add_rows(w, &nrow, nk, 2, 2, Bv, w->mout + (size_t)(1 + 9) * ns + s, 9, (size_t)ns, 1.0);
     }
   }
   if (wantr) {
     /* rU (membrane) = sum_q W g_E . dE_R/du */
-    for (int s = 0; s < ns; s++) {
-      const double *d1 = S->ts->d1 + (size_t)s * nk * 2;
+    /* dE_s/du rows are in JEu (built above for dER) */
+    for (int s = 0; s < ns; s++)
       for (int cp = 0; cp < 3; cp++) {
         const double G = w->GE[3 * s + cp];
         if (G == 0.0)
           continue;
-        const double *J = w->JE + (3 * s + cp) * 6;
-        for (int a2 = 0; a2 < nk; a2++)
-          for (int i = 0; i < 3; i++)
-            o->rU[3 * a2 + i] += G * (J[i] * d1[2 * a2] + J[3 + i] * d1[2 * a2 + 1]);
+        const double *row = w->JEu + (size_t)(3 * s + cp) * nu;
+        for (int j = 0; j < nu; j++)
+          o->rU[j] += G * row[j];
       }
-    }
   }
 
   /* ---- 4. edges ------------------------------------------------------------------------------ */
@@ -1110,13 +1116,12 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       const double *Hh = eo + 1 + 8;
 #define HE(i, j) Hh[dsk_sym_index(8, (i), (j))]
       {
-        double H6[36], Bv[2 * DS_FE_MAXNK];
-        unpack_hess(8, 6, Hh, 1, H6);
+        double Bv[2 * DS_FE_MAXNK];
         for (int a2 = 0; a2 < nk; a2++) {
           Bv[a2] = d1[2 * a2];
           Bv[nk + a2] = d1[2 * a2 + 1];
         }
-        add_rows(w, &nrow, nk, 2, 2, Bv, H6, W);
+        add_rows(w, &nrow, nk, 2, 2, Bv, Hh, 8, 1, W);
       }
       double h7[6], h6[6]; /* the (x, alpha) and (x, snn) columns of the Hessian */
       for (int r = 0; r < 6; r++) {

@@ -712,6 +712,7 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
  * Zero 3x3 blocks are skipped. D rows Bv[v], Tr rows scale * sum_u c_u H_vu (Bv[u] (x) I_3) in the
  * (i, b, j) layout. */
 #define ADD_ROWS_MAXV 5 /* input vectors of a kernel point: x1, x2, x11, x12, x22 */
+#define EDGE_MAXPT (3 * (DS_FE_MAXK + 1)) /* edge points of an element: 3 ng, ng = k + 1 */
 static void add_rows(ds_elem_work *w, int *nrow, int nk, int nv, int nr, const double *Bv, const double *packed,
                      int n, size_t stride, double scale)
 {
@@ -1076,17 +1077,24 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   }
 
   /* ---- 4. edges ------------------------------------------------------------------------------ */
+  /* 4a. the edge-angle kernel at all 3 ng edge points in one call (ABI layout [c][point]) */
+  const int ne = 3 * S->ng;
+  double egeo[9 * EDGE_MAXPT], ein[8 * EDGE_MAXPT], eout[45 * EDGE_MAXPT], eW[EDGE_MAXPT], eMk[3 * EDGE_MAXPT];
   for (int e = 0; e < 3; e++) {
     double te[2];
     ds_fe_ref_edge_tangent(e, te);
     const int side = in->o[e] > 0 ? 0 : 1;
     for (int g = 0; g < S->ng; g++) {
+      const int pt = e * S->ng + g;
       double x1[3], x2[3], mc[2], dsl, geo[9];
       if (edge_point(S, in, e, g, xe, NULL, te, in->nbar + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo))
         return DS_DOMAIN;
-      const double W = S->ew[g] * dsl;
+      eW[pt] = S->ew[g] * dsl;
       const double *phi = S->phe[e] + g * nd;
-      const double Mk[3] = {mc[0] * mc[0], 2 * mc[0] * mc[1], mc[1] * mc[1]};
+      double *Mk = eMk + 3 * pt;
+      Mk[0] = mc[0] * mc[0];
+      Mk[1] = 2 * mc[0] * mc[1];
+      Mk[2] = mc[1] * mc[1];
       double snn = 0;
       for (int c = 0; c < 3; c++)
         for (int j = 0; j < nd; j++)
@@ -1095,10 +1103,26 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
       double al = 0;
       for (int mm = 0; mm < k; mm++)
         al += U[nu + e * k + mm] * pa[mm];
-      double ein[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], snn, al};
+      const double ei[8] = {x1[0], x1[1], x1[2], x2[0], x2[1], x2[2], snn, al};
+      for (int c = 0; c < 9; c++)
+        egeo[c * ne + pt] = geo[c];
+      for (int c = 0; c < 8; c++)
+        ein[c * ne + pt] = ei[c];
+    }
+  }
+  if (S->kedge->fn(NULL, ne, egeo, ein, eout))
+    return DS_DOMAIN;
+  /* 4b. their contributions */
+  for (int e = 0; e < 3; e++) {
+    const int side = in->o[e] > 0 ? 0 : 1;
+    for (int g = 0; g < S->ng; g++) {
+      const int pt = e * S->ng + g;
+      const double W = eW[pt], *Mk = eMk + 3 * pt;
+      const double *phi = S->phe[e] + g * nd;
+      const double *pa = S->palpha + (side * S->ng + g) * k;
       double eo[1 + 8 + 36];
-      if (S->kedge->fn(NULL, 1, geo, ein, eo))
-        return DS_DOMAIN;
+      for (int c = 0; c < 45; c++)
+        eo[c] = eout[c * ne + pt];
       o->L += W * eo[0];
       if (!wantr)
         continue;

@@ -44,6 +44,8 @@ struct ds_thick {
    * hc * fxx[hfi] to H[hhi] (upper triangle), summed over all ordered pairs (r, s) of L rows */
   int *hoff, *hfi, *hhi;
   double *hc;
+  int haligned;                      /* every thickness point has the same (hfi, hhi) list, in the
+                                        same order (only hc differs): chained point by point */
   double xg24[24], wg24[24];         /* rule for int mu^-1 (uncoupled field) */
   int lnz[DS_THICK_MAX_NXI][16];
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
@@ -228,6 +230,19 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
           }
   }
   th->hoff[nxi] = nt;
+  th->haligned = 1;
+  for (int q = 1; q < nxi && th->haligned; q++) {
+    const int n0 = th->hoff[1] - th->hoff[0];
+    if (th->hoff[q + 1] - th->hoff[q] != n0) {
+      th->haligned = 0;
+      break;
+    }
+    for (int t = 0; t < n0; t++)
+      if (th->hfi[th->hoff[q] + t] != th->hfi[t] || th->hhi[th->hoff[q] + t] != th->hhi[t]) {
+        th->haligned = 0;
+        break;
+      }
+  }
   *out = th;
   return DS_OK;
 }
@@ -275,6 +290,8 @@ static double inv2(const double c[3], double ci[3])
   return d;
 }
 
+
+typedef double v4t __attribute__((vector_size(32), aligned(8))); /* 4 doubles, unaligned access */
 
 /* one chunk of np <= cap midsurface points: kernel point (q, p) at column q np + p */
 DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const double *b_, const double *pre_, double V,
@@ -410,14 +427,38 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
     double *Hp = th->Hp;
     for (int i = 0; i < n; i++)
       memset(Hp + ((size_t)i * n + i) * np, 0, sizeof(double) * (size_t)(n - i) * np);
-    for (int q = 0; q < nxi; q++)
-      for (int tt = th->hoff[q]; tt < th->hoff[q + 1]; tt++) {
-        const double c = th->hc[tt];
-        const double *f = fxx + (size_t)th->hfi[tt] * NP + (size_t)q * np;
-        double *h = Hp + (size_t)th->hhi[tt] * np;
-        for (int p = 0; p < np; p++)
-          h[p] += c * f[p];
+    if (th->haligned) {
+      /* term t of every thickness point: the sum over the points kept in registers, 4 midsurface
+       * points at a time */
+      const int n0 = th->hoff[1] - th->hoff[0], p4 = np / 4 * 4;
+      for (int t = 0; t < n0; t++) {
+        double *h = Hp + (size_t)th->hhi[t] * np;
+        const double *f0 = fxx + (size_t)th->hfi[t] * NP;
+        for (int p = 0; p < p4; p += 4) {
+          v4t acc = *(const v4t *)(h + p);
+          for (int q = 0; q < nxi; q++) {
+            const double c = th->hc[th->hoff[q] + t];
+            const v4t cv = {c, c, c, c};
+            acc += cv * *(const v4t *)(f0 + (size_t)q * np + p);
+          }
+          *(v4t *)(h + p) = acc;
+        }
+        for (int p = p4; p < np; p++) {
+          double a = h[p];
+          for (int q = 0; q < nxi; q++)
+            a += th->hc[th->hoff[q] + t] * f0[(size_t)q * np + p];
+          h[p] = a;
+        }
       }
+    } else
+      for (int q = 0; q < nxi; q++)
+        for (int tt = th->hoff[q]; tt < th->hoff[q + 1]; tt++) {
+          const double c = th->hc[tt];
+          const double *f = fxx + (size_t)th->hfi[tt] * NP + (size_t)q * np;
+          double *h = Hp + (size_t)th->hhi[tt] * np;
+          for (int p = 0; p < np; p++)
+            h[p] += c * f[p];
+        }
     for (int p = 0; p < np; p++) {
       double *H = H_ + (size_t)p * n * n;
       for (int i = 0; i < n; i++)

@@ -1,4 +1,5 @@
-/* runtime/condense.c: static condensation of element-local unknowns with LAPACK's pivoted LDL^T. */
+/* runtime/condense.c: static condensation of element-local unknowns: the paired solve of the
+ * moment-curvature saddle block (two small LU factors), or LAPACK's pivoted LDL^T of any block. */
 #include "condense.h"
 #include "kernel_abi.h"
 #include <math.h>

@@ -7,9 +7,10 @@
  *     rcV = rVU - KUY KYY^-1 rVY          (condensed load derivative)
  * KYY is symmetric indefinite (saddle blocks sigma-kappa, p-lam): it is factored by LAPACK's
  * Bunch-Kaufman LDL^T with pivoting (dsytrf), all right-hand sides (KYU, rY, rVY) solved in one
- * level-3 call (dsytrs2); or, when a saddle pairing has been declared (ds_condense_set_pairing) and
- * the block has it, by two small LU factorisations (see condense.c, paired_solve). The recovery data (Z = KYY^-1 KYU, z = KYY^-1 rY,
- * zV = KYY^-1 rVY) is kept so that after a global solve for dU the local update is
+ * level-3 call (dsytrs2); or, when a saddle pairing has been declared (ds_condense_set_pairing)
+ * and the block has it, by two small LU factorisations (condense.c, paired_solve). The recovery
+ * data (Z = KYY^-1 KYU, z = KYY^-1 rY, zV = KYY^-1 rVY) is kept so that after a global solve for
+ * dU the local update is
  *     dY = -(z + Z dU) - dlambda zV.
  * Workspace: a ds_condense sized once for (nU, nY); no allocation per element.
  */

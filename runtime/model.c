@@ -25,7 +25,7 @@ typedef struct tws {
   ds_thick *th;
   ds_elem_work *w;
   ds_condense *cd;
-  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *Se, *rc, *rcV, *nbe;
+  double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *nbe;
   double *pg, *pH, *pw;  /* follower-pressure scratch (NULL without pressure) */
 } tws;
 
@@ -67,6 +67,7 @@ struct ds_model {
   double *theta0;      /* [nelem][3][ng] */
   double *blift;       /* [nelem][3][nd] lifted reference kinks */
   double *ref;         /* [nelem][ds_elem_reference_size] reference data of every element */
+  double *Sall, *rcall, *rcVall; /* [nelem][nU][nU], [nelem][nU] x 2: condensed blocks of the last assembly */
   int nref, ref_ready;
   double *Zs, *zs, *zVs; /* [nelem] recovery data */
   double *yscale;      /* [nY] max over the elements of |Y_j| (ds_model_local_increment) */
@@ -167,6 +168,9 @@ static int alloc_all(ds_model *m)
   m->nref = ds_elem_reference_size(m->S);
   ALLOC(m->ref, ne * (size_t)m->nref, double);
   ALLOC(m->Zs, ne * nY * nU, double);
+  ALLOC(m->Sall, ne * nU * nU, double);
+  ALLOC(m->rcall, ne * nU, double);
+  ALLOC(m->rcVall, ne * nU, double);
   ALLOC(m->zs, ne * nY, double);
   ALLOC(m->zVs, ne * nY, double);
   ALLOC(m->yscale, nY, double);
@@ -191,7 +195,7 @@ void ds_model_destroy(ds_model **mp)
   ds_ctx *c = m->ctx;
   void *ptrs[] = {m->fixed, m->pres, m->dfree, m->edofs, m->efree, m->x, m->x0, m->Y, m->Y0, m->Vmax, m->fext,
                   m->fhold, m->Vhold, m->phold,
-                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Zs, m->zs, m->zVs, m->yscale, m->X,
+                  m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Sall, m->rcall, m->rcVall, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
                   m->dUe, m->dYe};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
@@ -199,7 +203,7 @@ void ds_model_destroy(ds_model **mp)
   for (int t = 0; m->tw && t < m->nthreads; t++) {
     tws *w = &m->tw[t];
     void *tp[] = {w->X,  w->Ue, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU,
-                  w->rVY, w->Se, w->rc,  w->rcV, w->nbe, w->pg, w->pH, w->pw};
+                  w->rVY, w->nbe, w->pg, w->pH, w->pw};
     for (size_t i = 0; i < sizeof tp / sizeof tp[0]; i++)
       ds_free(w->ctx, tp[i]);
     ds_condense_destroy(&w->cd);
@@ -630,12 +634,8 @@ int ds_model_setup(ds_model *m)
     w->rY = ds_calloc(m->ctx, nY, sizeof(double));
     w->rVU = ds_calloc(m->ctx, nU, sizeof(double));
     w->rVY = ds_calloc(m->ctx, nY, sizeof(double));
-    w->Se = ds_calloc(m->ctx, nU * nU, sizeof(double));
-    w->rc = ds_calloc(m->ctx, nU, sizeof(double));
-    w->rcV = ds_calloc(m->ctx, nU, sizeof(double));
     w->nbe = ds_calloc(m->ctx, 9 * ng, sizeof(double));
-    if (!w->X || !w->Ue || !w->KUU || !w->KUY || !w->KYY || !w->rU || !w->rY || !w->rVU || !w->rVY || !w->Se ||
-        !w->rc || !w->rcV || !w->nbe)
+    if (!w->X || !w->Ue || !w->KUU || !w->KUY || !w->KYY || !w->rU || !w->rY || !w->rVU || !w->rVY || !w->nbe)
       return DS_ERR_MEMORY;
     if (m->press) {
       const size_t n3 = 3 * (size_t)m->nk;
@@ -669,9 +669,9 @@ static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue,
   return in;
 }
 
-/* element e on thread workspace w: evaluate, condense, keep the recovery data. Returns a status
- * (errors recorded in w->ctx). */
-static int element_condensed(ds_model *m, tws *w, int e)
+/* element e on thread workspace w: evaluate, condense into Se [nU][nU], rcv [nU], rcV [nU], keep the
+ * recovery data. Returns a status (errors recorded in w->ctx). */
+static int element_condensed(ds_model *m, tws *w, int e, double *Se, double *rcv, double *rcV)
 {
   const int nU = m->nU, nY = m->nY;
   ds_elem_in in = element_input(m, e, w->X, w->Ue, w->nbe);
@@ -687,7 +687,7 @@ static int element_condensed(ds_model *m, tws *w, int e)
     w->rVU[i] *= m->Vmax[e];
   for (int i = 0; i < nY; i++)
     w->rVY[i] *= m->Vmax[e];
-  rc = ds_condense_element(w->cd, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU, w->rVY, w->Se, w->rc, w->rcV,
+  rc = ds_condense_element(w->cd, w->KUU, w->KUY, w->KYY, w->rU, w->rY, w->rVU, w->rVY, Se, rcv, rcV,
                            m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
   if (rc)
     return ds_error(w->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(w->ctx));
@@ -700,10 +700,10 @@ static int element_condensed(ds_model *m, tws *w, int e)
     memset(w->pH, 0, sizeof(double) * n3 * n3);
     DS_CALL(w->ctx, ds_pressure_element(m->press, w->X, w->Ue, 1.0, &vol, w->pg, w->pH, n3, w->pw));
     for (int a = 0; a < n3; a++) {
-      w->rc[a] -= m->lambda * p * w->pg[a];
-      w->rcV[a] -= p * w->pg[a];
+      rcv[a] -= m->lambda * p * w->pg[a];
+      rcV[a] -= p * w->pg[a];
       for (int b = 0; b < n3; b++)
-        w->Se[a * nU + b] -= m->lambda * p * w->pH[a * n3 + b];
+        Se[a * nU + b] -= m->lambda * p * w->pH[a * n3 + b];
     }
   }
   return DS_OK;
@@ -743,51 +743,53 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
   int nc;
   const int *cptr, *celem;
   DS_CALL(m->ctx, ds_sparse_color_elements(m->A, &nc, &cptr, &celem));
-  /* colour by colour: elements of one colour share no free dof, so their scatter into the matrix
-   * and the residual is race-free, and every entry receives its contributions in the same order
-   * (colour order, element order within a colour) whatever the number of threads: the result is
-   * bitwise independent of it */
+  /* one parallel loop over all elements into per-element condensed blocks, then the scatter in a
+   * fixed order (colour by colour, element order within a colour, as the colouring was built for):
+   * every entry receives its contributions in the same order whatever the number of threads, so
+   * the result is bitwise independent of it. One fork/join per assembly: on a machine whose cores
+   * are shared with other jobs, a fork/join per colour stalls every colour on a descheduled thread. */
   int fail = DS_OK, fail_elem = -1, fail_thread = 0;
   const int blas_threads = m->blas_get_threads ? m->blas_get_threads() : 0;
   if (blas_threads > 1)
     m->blas_set_threads(1);
-  for (int c = 0; c < nc && fail == DS_OK; c++) {
-    const int n = cptr[c + 1] - cptr[c];
-    const int *el = celem + cptr[c];
+  const size_t nU2 = (size_t)nU * nU;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(m->nthreads)
-    for (int i = 0; i < n; i++) {
-      int t = 0;
+  for (int e = 0; e < m->nelem; e++) {
+    int t = 0;
 #ifdef _OPENMP
-      t = omp_get_thread_num();
+    t = omp_get_thread_num();
 #endif
-      int bad;
+    int bad;
 #pragma omp atomic read
-      bad = fail;
-      if (bad)
-        continue;
-      tws *w = &m->tw[t];
-      const int e = el[i];
-      int rc = element_condensed(m, w, e);
-      if (rc) {
+    bad = fail;
+    if (bad)
+      continue;
+    tws *w = &m->tw[t];
+    int rc = element_condensed(m, w, e, m->Sall + (size_t)e * nU2, m->rcall + (size_t)e * nU, m->rcVall + (size_t)e * nU);
+    if (rc) {
 #pragma omp critical(ds_model_fail)
-        if (fail == DS_OK || e < fail_elem) {
-          fail = rc;
-          fail_elem = e;
-          fail_thread = t;
-        }
-        continue;
+      if (fail == DS_OK || e < fail_elem) {
+        fail = rc;
+        fail_elem = e;
+        fail_thread = t;
       }
-      const int *ef = m->efree + (size_t)e * nU;
-      for (int j = 0; j < nU; j++)
-        if (ef[j] >= 0) {
-          r[ef[j]] += w->rc[j];
-          if (rl)
-            rl[ef[j]] += w->rcV[j];
-        }
-      if (wantK)
-        ds_sparse_add_element(m->A, e, w->Se);
     }
   }
+  if (!fail)
+    for (int c = 0; c < nc; c++)
+      for (int i = cptr[c]; i < cptr[c + 1]; i++) {
+        const int e = celem[i];
+        const int *ef = m->efree + (size_t)e * nU;
+        const double *rce = m->rcall + (size_t)e * nU, *rcVe = m->rcVall + (size_t)e * nU;
+        for (int j = 0; j < nU; j++)
+          if (ef[j] >= 0) {
+            r[ef[j]] += rce[j];
+            if (rl)
+              rl[ef[j]] += rcVe[j];
+          }
+        if (wantK)
+          ds_sparse_add_element(m->A, e, m->Sall + (size_t)e * nU2);
+      }
   if (blas_threads > 1)
     m->blas_set_threads(blas_threads);
   if (fail) {

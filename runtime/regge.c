@@ -6,9 +6,15 @@
  * basis values V [3 nsample][dim] (implicit), a permutation [dim]. The object itself is one struct and
  * one data block. Failure: an inaccurate dof matrix (zero pivot, cond_1 > 1e12, or |C V - I| > 1e-10)
  * is DS_ERR_INTERNAL, since M is exact by construction and only a bug can make it singular.
+ *
+ * The LU inversion runs on one OpenBLAS thread (when the BLAS is OpenBLAS; restored afterwards): GSL's
+ * triangular inverse calls dtrmv, which OpenBLAS splits over its threads even for this 3..30 square
+ * matrix, so the matrices depended on the core count, and the woken worker thread then spun for about
+ * 0.1 s (OpenBLAS's idle timeout), as long as a whole small run, doubling its process CPU time.
  */
 #include "regge.h"
 #include "gauss.h"
+#include <dlfcn.h>
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_permutation.h>
@@ -22,6 +28,35 @@ int ds_regge_dim(int k)
   if (k < 1 || k > DS_FE_MAXK)
     return -1;
   return 3 * k * (k + 1) / 2;
+}
+
+/* OpenBLAS's thread control (both NULL for another BLAS) */
+typedef struct blas_threads {
+  int (*get)(void);
+  void (*set)(int);
+} blas_threads;
+
+/* Switch OpenBLAS to one thread; returns the previous count (0: nothing changed). */
+static int blas_serial(blas_threads *b)
+{
+  void *pg = dlsym(RTLD_DEFAULT, "openblas_get_num_threads"), *ps = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+  b->get = NULL;
+  b->set = NULL;
+  if (!pg || !ps)
+    return 0;
+  memcpy(&b->get, &pg, sizeof pg);
+  memcpy(&b->set, &ps, sizeof ps);
+  const int old = b->get();
+  if (old <= 1)
+    return 0;
+  b->set(1);
+  return old;
+}
+
+static void blas_restore(const blas_threads *b, int old)
+{
+  if (old > 1 && b->set)
+    b->set(old);
 }
 
 /* P_q^{(a,0)}(t), q = 0..n, by the three-term recurrence: P[n+1]. */
@@ -192,7 +227,11 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   gsl_matrix_view Miv = gsl_matrix_view_array(Minv, (size_t)dim, (size_t)dim);
   gsl_permutation P = {(size_t)dim, perm};
   int sgn;
-  DS_GSL_GOTO(ctx, rc, fail, gsl_linalg_LU_decomp(&LUv.matrix, &P, &sgn), "gsl_linalg_LU_decomp (Regge dof matrix)");
+  blas_threads bt;
+  const int blas_old = blas_serial(&bt);
+  int gsl_rc = gsl_linalg_LU_decomp(&LUv.matrix, &P, &sgn);
+  blas_restore(&bt, blas_old);
+  DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_decomp (Regge dof matrix)");
   double umax = 0.0, umin = INFINITY;
   for (int i = 0; i < dim; i++) {
     double u = fabs(LU[(size_t)i * (size_t)dim + (size_t)i]);
@@ -201,8 +240,10 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   }
   DS_CHECK_GOTO(ctx, rc, fail, umin > 1e-14 * umax, DS_ERR_INTERNAL,
                 "Regge interpolation (k = %d): dof matrix singular (pivot ratio %.3g)", k, umin / umax);
-  DS_GSL_GOTO(ctx, rc, fail, gsl_linalg_LU_invert(&LUv.matrix, &P, &Miv.matrix),
-              "gsl_linalg_LU_invert (Regge dof matrix)");
+  const int blas_old2 = blas_serial(&bt);
+  gsl_rc = gsl_linalg_LU_invert(&LUv.matrix, &P, &Miv.matrix);
+  blas_restore(&bt, blas_old2);
+  DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_invert (Regge dof matrix)");
   double n1 = 0.0, n1i = 0.0;
   for (int j = 0; j < dim; j++) {
     double s = 0.0, si = 0.0;

@@ -733,14 +733,16 @@ int ds_params_get_double_list(ds_ctx *ctx, const ds_params *p, const char *name,
 
 /* ---- unknown keys -------------------------------------------------------------------------- */
 
-/* Does entry (sec, key) match the table name pat? If it does not, write into cand the candidate
- * name to compare with for a suggestion (the pattern with the entry's own parts filled in). */
+/* Does entry (sec, key) match the table name pat? If it does not and cand is not NULL, write into
+ * cand the candidate name to compare with for a suggestion (the pattern with the entry's own parts
+ * filled in). */
 static int match_spec(const char *pat, const char *sec, const char *key, char *cand, size_t cand_n)
 {
   size_t psec_n;
   const char *pkey;
   if (!split_name(pat, &psec_n, &pkey)) {
-    snprintf(cand, cand_n, "%s", pat);
+    if (cand)
+      snprintf(cand, cand_n, "%s", pat);
     return 0;
   }
   size_t sec_n = strlen(sec);
@@ -751,6 +753,8 @@ static int match_spec(const char *pat, const char *sec, const char *key, char *c
   int key_any = strcmp(pkey, "*") == 0;
   if (sec_ok && (key_any || strcmp(pkey, key) == 0))
     return 1;
+  if (!cand)
+    return 0;
   const char *key_fill = key_any ? key : pkey;
   if (in_family)
     snprintf(cand, cand_n, "%s.%s", sec, key_fill);
@@ -764,23 +768,25 @@ int ds_params_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *tab
   DS_CHECK(ctx, p && (table || n == 0), DS_ERR_INTERNAL, "ds_params_check_known: NULL argument");
   for (int i = 0; i < p->n; i++) {
     const entry *e = &p->e[i];
+    int known = 0;
+    for (int j = 0; j < n && !known; j++)
+      known = match_spec(table[j].name, e->section, e->key, NULL, 0);
+    if (known)
+      continue;
+    /* unknown: the closest valid key (computed only now, it is most of the cost of the check) */
     char full[2 * NAME_MAX_DIST + 2], cand[2 * NAME_MAX_DIST + 2], best[2 * NAME_MAX_DIST + 2];
     snprintf(full, sizeof full, "%s.%s", e->section, e->key);
-    int known = 0, best_d = INT_MAX;
+    int best_d = INT_MAX;
     best[0] = '\0';
-    for (int j = 0; j < n && !known; j++) {
-      if (match_spec(table[j].name, e->section, e->key, cand, sizeof cand)) {
-        known = 1;
-        break;
-      }
+    for (int j = 0; j < n; j++) {
+      if (match_spec(table[j].name, e->section, e->key, cand, sizeof cand))
+        continue; /* not reached: no pattern matched above */
       int d = edit_distance(full, cand);
       if (d < best_d) {
         best_d = d;
         snprintf(best, sizeof best, "%s", cand);
       }
     }
-    if (known)
-      continue;
     if (best[0])
       return entry_error(ctx, e, __func__, "unknown key %s (closest valid key: %s)", full, best);
     return entry_error(ctx, e, __func__, "unknown key %s", full);

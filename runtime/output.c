@@ -7,6 +7,12 @@
  *     file never keeps a partial row of a step that reported an error.
  *   - solution.xdmf is regenerated from an in-memory buffer with the text of all grids (o->grids), so a
  *     step costs one file write of O(steps) bytes, not a re-scan of solution.h5.
+ *   - ds_output_create writes the three files without fsync (H5Fflush, write, rename: complete for a
+ *     SIGKILL); they become durable with the first step, whose fsyncs of solution.h5, solution.xdmf, the
+ *     directory and history.csv cover what create wrote (a step without fields, a checkpoint or a close
+ *     before any step sync them explicitly, sync_created). A power loss before the first step returned
+ *     leaves nothing to restart from (no checkpoint: a restart starts from the beginning). This saves
+ *     four of the ten fsyncs of a one-step run (several ms each on a slow disk).
  *   - /stepN groups track link creation order, so a restart rebuilds the XDMF with the fields in the
  *     order they were written (the rebuilt file is byte-identical to the one written before the kill).
  *   - HDF5 automatic error printing is switched off inside each public call (quiet_on / quiet_off) and
@@ -93,6 +99,7 @@ struct ds_output {
   off_t csv_len;        /* size of history.csv after the last complete row */
   hid_t h5;             /* solution.h5; H5I_INVALID_HID if closed */
   int h5_sec2;          /* 1 if solution.h5 uses the sec2 driver (fsync through its descriptor) */
+  int synced;           /* 1 once everything written so far is durable (0 from create to the first step) */
   int nnode, nelem, npe;
   int nmon, nextra;     /* monitor and extra history columns */
   int have_step;        /* a step was written (or last_step set by open_append) */
@@ -580,12 +587,13 @@ done:
   return h5close(o, &ds, H5Dclose, "dataset", rc);
 }
 
-/* Flush solution.h5 (all metadata and raw data to the OS) and fsync its descriptor (sec2 driver). */
-static int h5_flush(ds_output *o)
+/* Flush solution.h5 (all metadata and raw data to the OS) and, if sync, fsync its descriptor (sec2
+ * driver). */
+static int h5_flush(ds_output *o, int sync)
 {
   if (H5Fflush(o->h5, H5F_SCOPE_LOCAL) < 0)
     return H5ERR(o, DS_ERR_IO, "H5Fflush");
-  if (!o->h5_sec2)
+  if (!sync || !o->h5_sec2)
     return DS_OK;
   void *handle = NULL;
   if (H5Fget_vfd_handle(o->h5, H5P_DEFAULT, &handle) < 0 || !handle)
@@ -672,7 +680,7 @@ done:
   rc = h5close(o, &g, H5Gclose, "step group", rc);
   rc = h5close(o, &gcpl, H5Pclose, "group creation properties", rc);
   if (rc == DS_OK)
-    DS_CALL(o->ctx, h5_flush(o));
+    DS_CALL(o->ctx, h5_flush(o, 1));
   else if (created && H5Ldelete(o->h5, gname, H5P_DEFAULT) < 0)
     h5forget();
   return rc;
@@ -748,11 +756,10 @@ static int grid_append(ds_output *o, int step, double lambda, int nfields, const
   return DS_OK;
 }
 
-/* Write solution.xdmf atomically from o->grids: tmp file, fsync, rename, fsync of the directory. */
-/* Write the concatenation of nparts buffers to path atomically: tmp (created), fsync, rename over path,
- * fsync of dir. On failure tmp is removed and path is unchanged. */
+/* Write the concatenation of nparts buffers to path atomically: tmp (created), fsync (if sync), rename
+ * over path, fsync of dir (if sync). On failure tmp is removed and path is unchanged. */
 static int write_atomic(ds_ctx *ctx, const char *dir, const char *tmp, const char *path, int nparts,
-                        const void *const *buf, const size_t *len)
+                        const void *const *buf, const size_t *len, int sync)
 {
   int fd = open(tmp, O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
   if (fd < 0)
@@ -761,7 +768,7 @@ static int write_atomic(ds_ctx *ctx, const char *dir, const char *tmp, const cha
   for (int i = 0; rc == DS_OK && i < nparts; i++)
     if (len[i])
       rc = write_all(ctx, fd, tmp, buf[i], len[i]);
-  if (rc == DS_OK && fsync(fd) != 0)
+  if (rc == DS_OK && sync && fsync(fd) != 0)
     rc = DS_ERROR(ctx, DS_ERR_IO, "%s: fsync failed: %s", tmp, strerror(errno));
   if (close(fd) != 0 && rc == DS_OK)
     rc = DS_ERROR(ctx, DS_ERR_IO, "%s: close failed: %s", tmp, strerror(errno));
@@ -771,15 +778,17 @@ static int write_atomic(ds_ctx *ctx, const char *dir, const char *tmp, const cha
     unlink(tmp);
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   }
-  DS_CALL(ctx, fsync_dir(ctx, dir));
+  if (sync)
+    DS_CALL(ctx, fsync_dir(ctx, dir));
   return DS_OK;
 }
 
-static int xdmf_write(ds_output *o)
+/* Write solution.xdmf atomically from o->grids (write_atomic; sync: durable). */
+static int xdmf_write(ds_output *o, int sync)
 {
   const void *bufs[3] = {xdmf_head, o->grids.s, xdmf_tail};
   const size_t lens[3] = {sizeof xdmf_head - 1, o->grids.len, sizeof xdmf_tail - 1};
-  return write_atomic(o->ctx, o->dir, o->xdmf_tmp, o->xdmf_path, 3, bufs, lens);
+  return write_atomic(o->ctx, o->dir, o->xdmf_tmp, o->xdmf_path, 3, bufs, lens, sync);
 }
 
 /* ---- history -------------------------------------------------------------------------------- */
@@ -804,12 +813,12 @@ static int csv_open_locked(ds_output *o, int create)
   return DS_OK;
 }
 
-/* Append one formatted row (o->row) to history.csv and fsync; on failure cut the file back. */
-static int csv_append(ds_output *o, const char *text, size_t n)
+/* Append one formatted row (o->row) to history.csv and, if sync, fsync; on failure cut the file back. */
+static int csv_append(ds_output *o, const char *text, size_t n, int sync)
 {
   ds_ctx *ctx = o->ctx;
   int rc = write_all(ctx, o->csv_fd, o->csv_path, text, n);
-  if (rc == DS_OK && fsync(o->csv_fd) != 0)
+  if (rc == DS_OK && sync && fsync(o->csv_fd) != 0)
     rc = DS_ERROR(ctx, DS_ERR_IO, "%s: fsync failed: %s", o->csv_path, strerror(errno));
   if (rc != DS_OK) {
     if (ftruncate(o->csv_fd, o->csv_len) != 0)
@@ -817,6 +826,20 @@ static int csv_append(ds_output *o, const char *text, size_t n)
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   }
   o->csv_len += (off_t)n;
+  return DS_OK;
+}
+
+/* Make the files as ds_output_create wrote them durable (fsync of solution.h5, history.csv, solution.xdmf
+ * and the directory), if no step did yet. */
+static int sync_created(ds_output *o)
+{
+  if (o->synced)
+    return DS_OK;
+  ds_ctx *ctx = o->ctx;
+  DS_CALL(ctx, h5_flush(o, 1));
+  DS_CHECK(ctx, fsync(o->csv_fd) == 0, DS_ERR_IO, "%s: fsync failed: %s", o->csv_path, strerror(errno));
+  DS_CALL(ctx, xdmf_write(o, 1));
+  o->synced = 1;
   return DS_OK;
 }
 
@@ -898,16 +921,16 @@ int ds_output_create(ds_ctx *ctx, const char *dir, const ds_output_mesh *mesh, c
   made_h5 = 1;
   DS_CALL_GOTO(ctx, rc, done, h5_driver(o));
   DS_CALL_GOTO(ctx, rc, done, h5_write_mesh(o, mesh));
-  DS_CALL_GOTO(ctx, rc, done, h5_flush(o));
+  DS_CALL_GOTO(ctx, rc, done, h5_flush(o, 0)); /* durable with the first step (head comment) */
 
   DS_CHECK_GOTO(ctx, rc, done, ftruncate(o->csv_fd, 0) == 0, DS_ERR_IO, "%s: truncate failed: %s", o->csv_path,
                 strerror(errno));
   made_csv = 1;
   o->csv_len = 0;
-  DS_CALL_GOTO(ctx, rc, done, csv_append(o, header, strlen(header)));
+  DS_CALL_GOTO(ctx, rc, done, csv_append(o, header, strlen(header), 0));
 
   made_xdmf = 1;
-  DS_CALL_GOTO(ctx, rc, done, xdmf_write(o));
+  DS_CALL_GOTO(ctx, rc, done, xdmf_write(o, 0));
   /* a checkpoint of an earlier run in this directory belongs to files that are gone now */
   {
     char *ck = path_join(ctx, dir, RESTART_NAME);
@@ -953,7 +976,7 @@ static void step_rollback(ds_output *o, const char *gname, size_t grids_len, int
   if (H5Ldelete(o->h5, gname, H5P_DEFAULT) < 0 || H5Fflush(o->h5, H5F_SCOPE_LOCAL) < 0)
     h5forget();
   sb_truncate(&o->grids, grids_len);
-  if (xdmf_written && xdmf_write(o) != DS_OK)
+  if (xdmf_written && xdmf_write(o, 1) != DS_OK)
     ds_log(o->ctx, DS_LOG_WARN, "%s: could not restore after a failed step", o->xdmf_path);
 }
 
@@ -993,10 +1016,15 @@ int ds_output_step(ds_output *o, int step, double lambda, double V, const double
     DS_CALL_GOTO(ctx, rc, done, h5_write_step(o, gname, step, lambda, V, nfields, fields));
     h5_done = 1;
     DS_CALL_GOTO(ctx, rc, done, grid_append(o, step, lambda, nfields, fields));
-    DS_CALL_GOTO(ctx, rc, done, xdmf_write(o));
+    DS_CALL_GOTO(ctx, rc, done, xdmf_write(o, 1));
     xdmf_done = 1;
+  } else if (!o->synced) {
+    /* the first step has no fields: make the files as created durable before its row */
+    DS_CALL_GOTO(ctx, rc, done, h5_flush(o, 1));
+    DS_CALL_GOTO(ctx, rc, done, xdmf_write(o, 1));
   }
-  DS_CALL_GOTO(ctx, rc, done, csv_append(o, o->row.s, o->row.len));
+  DS_CALL_GOTO(ctx, rc, done, csv_append(o, o->row.s, o->row.len, 1));
+  o->synced = 1;
   o->have_step = 1;
   o->last_step = step;
 done:
@@ -1015,6 +1043,8 @@ int ds_output_close(ds_output **out)
   ds_ctx *ctx = o->ctx;
   h5quiet q = {.saved = 0};
   int rc = quiet_on(ctx, &q);
+  if (rc == DS_OK)
+    rc = sync_created(o); /* no step written: the files as created, durable as before */
   if (o->h5 >= 0) {
     if (rc == DS_OK && H5Fclose(o->h5) < 0)
       rc = H5ERR(o, DS_ERR_IO, "closing the file");
@@ -1054,8 +1084,15 @@ int ds_output_checkpoint(ds_output *o, const void *data, size_t n)
   DS_CHECK(ctx, data || n == 0, DS_ERR_INPUT, "ds_output_checkpoint: no data");
   char *path = path_join(ctx, o->dir, RESTART_NAME), *tmp = path_join(ctx, o->dir, RESTART_TMP_NAME);
   int rc = path && tmp ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  if (rc == DS_OK && !o->synced) { /* a checkpoint before any step: the files it belongs to first */
+    h5quiet q = {.saved = 0};
+    rc = quiet_on(ctx, &q);
+    if (rc == DS_OK)
+      rc = sync_created(o);
+    rc = quiet_off(ctx, &q, rc);
+  }
   if (rc == DS_OK)
-    rc = write_atomic(ctx, o->dir, tmp, path, 1, &data, &n);
+    rc = write_atomic(ctx, o->dir, tmp, path, 1, &data, &n, 1);
   ds_free(ctx, path);
   ds_free(ctx, tmp);
   return rc;
@@ -1397,8 +1434,9 @@ int ds_output_open_append(ds_ctx *ctx, const char *dir, const ds_output_mesh *me
       goto done;
     }
   }
-  DS_CALL_GOTO(ctx, rc, done, h5_flush(o));
-  DS_CALL_GOTO(ctx, rc, done, xdmf_write(o));
+  DS_CALL_GOTO(ctx, rc, done, h5_flush(o, 1));
+  DS_CALL_GOTO(ctx, rc, done, xdmf_write(o, 1));
+  o->synced = 1;
   o->have_step = 1;
   o->last_step = last_step;
   if (last_step >= 0 && kept_last != last_step)

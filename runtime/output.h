@@ -29,7 +29,9 @@
  * rewrites solution.xdmf atomically (solution.xdmf.tmp, fsync, rename, fsync of the directory), then appends
  * the history row with a single write() and fsync. So after ds_output_step returns, a SIGKILL (or a power
  * loss) leaves three files that are complete and valid up to that step; a history row implies the step's
- * fields are on disk and listed in the XDMF. A kill *during* ds_output_step may leave a partial last history
+ * fields are on disk and listed in the XDMF. ds_output_create does not fsync: its files are complete for a
+ * SIGKILL at once and durable (power loss) from the first ds_output_step (or checkpoint, or close) on, whose
+ * fsyncs cover them. A kill *during* ds_output_step may leave a partial last history
  * line (ds_output_open_append drops it) or an HDF5 step group written only in part (removed by
  * ds_output_open_append if beyond last_step). HDF5 1.10 has no journaling: a kill in the middle of an HDF5
  * write may in rare cases leave solution.h5 unreadable; the flush makes it consistent at step boundaries.

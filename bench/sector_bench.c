@@ -30,7 +30,10 @@
  *   output  ds_case_run minus its solve: output files, monitors, history rows
  * Last, side by side: the fastest shell setting and the 3D counterpart (model.solid = 3d) on a few
  * meshes, each a whole run with output, process CPU time, interleaved; the ratio of the cheapest 3D run
- * reaching 1e-3 in the opening angle to the shell's (issue 7 part 5).
+ * reaching 1e-3 in the opening angle to the shell's (issue 7 part 5). Each of these runs starts after a
+ * 0.2 s pause: after a multi-threaded BLAS call (UMFPACK's dtrsm in the larger 3D runs) OpenBLAS's worker
+ * thread spins for ~0.13 s at a full core, which the process clock would otherwise charge to the run
+ * that follows (a 12 ms shell run measured twice its own CPU time after a 3D run).
  */
 #include "benchutil.h"
 #include "case.h"
@@ -185,15 +188,26 @@ static void run_full(ds_ctx *ctx, const char *path, const setting *s, int reps, 
   *total = bench_median(tt, reps);
 }
 
+/* Wait until an OpenBLAS worker woken by the previous run has gone to sleep (it spins ~0.13 s after its
+ * last job, at a full core; measured on this machine with OpenBLAS 0.3.21), so the process CPU time of
+ * the next run is its own. */
+static void settle(void)
+{
+  struct timespec ts = {0, 200000000};
+  while (nanosleep(&ts, &ts) != 0)
+    ;
+}
+
 /* One whole run (ds_case_load + ds_case_run with output into a scratch directory), the shell or its 3D
- * counterpart (model.solid = 3d in sets): process CPU and wall time, the monitors of the last history
- * row, the errors against the 3D sector. Returns 0 or the run's status. */
+ * counterpart (model.solid = 3d in sets), after settle(): process CPU and wall time, the monitors of the
+ * last history row, the errors against the 3D sector. Returns 0 or the run's status. */
 static int run_side(ds_ctx *ctx, const char *path, int n, const char **sets, double omega3, double ux3, double uy3,
                     double *cpu, double *wall, double *err_angle, double *err_disp)
 {
   char out[256];
   snprintf(out, sizeof out, "/tmp/deshell_sector_side_%d", (int)getpid());
   ds_case *c = NULL;
+  settle();
   const double c0 = bench_cpu_process(), t0 = bench_wall();
   int rc = ds_case_load(ctx, path, n, sets, &c);
   if (!rc)

@@ -2,7 +2,8 @@
  * (issue 7 parts 1-2; a benchmark, not a test).
  *
  * Usage: newton_bench [--quick] [--reps N] [--cases DIR] [--csv FILE] [--lean-csv FILE]
- *   (run from the source tree, or give --cases; about 5-10 minutes on 2 cores, --quick < 1 min)
+ *   (run from the source tree, or give --cases; about 1.5 minutes on a quiet 2-core machine, several
+ *   times that on a loaded one; --quick a few seconds)
  *
  * Scenes: cases/sphere_uniform.ini (quarter hemisphere, symmetry planes) and cases/arc.ini (the
  * paper's arc), both coupled field K = 2, K_E = 1, at k = 2 and 3, meshes from ~1k to ~200k free

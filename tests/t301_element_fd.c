@@ -6,6 +6,8 @@
  * and plain, edge measure weighted and plain, models: 3D-stretch shell with coupled field (K = 2,
  * K_E = 1), Kirchhoff-Love with uncoupled field, Koiter. Random displacement (rotations of tens of
  * degrees) and local fields; averaged edge normals tilted from the element's.
+ * Also: the evaluation with the element's cached reference data (ds_elem_reference_data) gives the
+ * same bits as without it.
  * Error measure and tolerance as in t201: scaled variables with steps h_i = 6e-6 s_i for the
  * residual and a fourth-order rule with 100 h_i for the tangent, round-off floor subtracted:
  * 1e-6 (the element sums O(100) kernel evaluations, whose round-off adds up; truncation
@@ -141,6 +143,25 @@ int main(void)
       TCHECK(rc == 0, "k=%d variant %d: eval failed %d", k, variant, rc);
       if (rc)
         continue;
+      {
+        /* the cached reference data (ds_elem_reference_data, as the model passes it) gives the
+         * same bits as the evaluation that computes it */
+        double *ref = malloc(sizeof(double) * (size_t)ds_elem_reference_size(S));
+        double *K2 = malloc(sizeof(double) * (size_t)(nU * nU + nU * nY + nY * nY)), rU2[256], rY2[512], rVU2[256],
+               rVY2[512], L2;
+        TCHECK(ds_elem_reference_data(S, &c.in, ref) == 0, "k=%d variant %d: reference data", k, variant);
+        ctxe c2 = c;
+        c2.in.ref = ref;
+        TCHECK(evalL(&c2, U, Y, c.in.V, &L2, rU2, rY2, K2, K2 + nU * nU, K2 + nU * nU + nU * nY, rVU2, rVY2) == 0,
+               "k=%d variant %d: eval with reference data", k, variant);
+        TCHECK(L2 == L && !memcmp(rU2, rU, sizeof(double) * nU) && !memcmp(rY2, rY, sizeof(double) * nY) &&
+                   !memcmp(K2, KUU, sizeof(double) * nU * nU) && !memcmp(K2 + nU * nU, KUY, sizeof(double) * nU * nY) &&
+                   !memcmp(K2 + nU * nU + nU * nY, KYY, sizeof(double) * nY * nY) &&
+                   !memcmp(rVU2, rVU, sizeof(double) * nU) && !memcmp(rVY2, rVY, sizeof(double) * nY),
+               "k=%d variant %d: the evaluation with cached reference data differs", k, variant);
+        free(ref);
+        free(K2);
+      }
       /* assemble full K and r */
       double rr[768], hs[768];
       for (int i = 0; i < nU; i++) { rr[i] = rU[i]; hs[i] = 6e-6 * sU[i]; }

@@ -53,9 +53,6 @@ typedef struct path {
   int indef;      /* the last converged step had negative eigenvalues: factor by LU without trying LLᵀ
                      first (a Newton iterate of a stable stretch may be indefinite once, e.g. after the
                      predictor, and is left to fail LLᵀ and fall back on its own) */
-  int lu_rest;    /* an LLᵀ failed in this corrector: its remaining iterations factor by LU (a large
-                     load step's iterates stay indefinite until near the solution; the sector's
-                     one-step path failed LLᵀ in 7 of 8 iterations) */
 } path;
 
 static double dot(int n, const double *a, const double *b)
@@ -105,10 +102,9 @@ static int factor(path *P)
 {
   ds_sparse *A = ds_model_matrix(P->m);
   double t0 = now();
-  int rc = (P->indef || P->lu_rest) ? DS_NOT_POSDEF : ds_sparse_factor(A);
+  int rc = P->indef ? DS_NOT_POSDEF : ds_sparse_factor(A);
   P->st->factorizations++;
   if (rc == DS_NOT_POSDEF) {
-    P->lu_rest = 1;
     /* a failed LLᵀ costs up to a factorisation: on an indefinite stretch of the path it is skipped */
     ds_ctx_clear(P->ctx);
     rc = ds_sparse_factor_lu(A);
@@ -130,7 +126,6 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
   const int n = P->n, arc = con != CON_LOAD;
   double rref = 0, prev_dmax = INFINITY, prev_dl = 0, eref = 0, prev_e = INFINITY, prev_linc = INFINITY;
   const double *x = ds_model_x(m);
-  P->lu_rest = 0; /* from this attempt alone (a restart takes the same factorisations) */
   for (int it = 1; it <= o->maxit + 1; it++) {
     double t0 = now();
     int rc = ds_model_assemble(m, P->r, (it == 1 || arc) ? P->rl : NULL, 1);

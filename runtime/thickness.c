@@ -4,14 +4,12 @@
  * G(xi) = a - 2 xi b + xi^2 b a^-1 b (exact; truncated: a - 2 xi b), the volume factor
  * mu(xi) = 1 - 2 H xi + K_G xi^2 and the Legendre values are formed, the kernel is called once
  * on the batch of n_xi points, and the linear maps are chained back to the unknowns y.
- * Hessian chaining H = sum_q L_q^T f_xx,q L_q through the sparse rows of L_q: the leading rows
- * (E, kappa) are the identity at every point, so that block is the plain sum of f_xx; the thickness
- * rows (K or K_E entries each) go through T = f_xx L_R; only the upper triangle is accumulated.
+ Hessian chaining H = sum_q L_q^T f_xx,q L_q, upper triangle only.
  * ds_thick_eval_batch does this for many midsurface points at once: one kernel call on up to
  * 160 points (cap midsurface points x n_xi), so that the kernel's point loop vectorises, and the
- * chaining runs term by term over the points: g through the sparse rows of L_q, H through a list
- * of terms (fxx entry, H entry, coefficient) per thickness point built at creation (every ordered
- * pair of L rows whose columns i <= j, merged).
+ * chaining runs term by term over the points: g through the sparse rows of L_q, H through one list
+ * of terms (fxx entry, H entry) built at creation (every ordered pair of L rows whose columns
+ * i <= j, merged), the same for every thickness point, with a coefficient per thickness point.
  * Workspace (sized in ds_thick_create): geo[ngeo][cap nxi], in, out, the chained results; no
  * allocation in the evaluation.
  */
@@ -40,19 +38,15 @@ struct ds_thick {
    * entries (lcol, lval) */
   double *xV, *W;
   double *gp, *Hp, *gVp;             /* chained results [entry][p] (H: entry i n + j, i <= j) */
-  /* Hessian chaining terms of thickness point q: hoff[q] .. hoff[q+1]-1, each adds
-   * hc * fxx[hfi] to H[hhi] (upper triangle), summed over all ordered pairs (r, s) of L rows */
-  int *hoff, *hfi, *hhi;
+  /* Hessian chaining terms t < nterm, each adding hc[q nterm + t] fxx_q[hfi[t]] to H[hhi[t]] (upper
+   * triangle) for every thickness point q, summed over all ordered pairs (r, s) of L rows */
+  int nterm, *hfi, *hhi;
   double *hc;
-  int haligned;                      /* every thickness point has the same (hfi, hhi) list, in the
-                                        same order (only hc differs): chained point by point */
   double xg24[24], wg24[24];         /* rule for int mu^-1 (uncoupled field) */
   int lnz[DS_THICK_MAX_NXI][16];
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   int hidx[16][16];                  /* packed upper Hessian index of (r, s), r <= s */
-  int nid;                           /* rows r < nid of every L_q are e_r (E, kappa), the other rows
-                                        map only to unknowns >= nid */
 };
 
 static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
@@ -136,8 +130,7 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
   th->gp = ds_calloc(ctx, nu * (size_t)th->cap, sizeof(double));
   th->Hp = ds_calloc(ctx, nu * nu * (size_t)th->cap, sizeof(double));
   th->gVp = ds_calloc(ctx, nu * (size_t)th->cap, sizeof(double));
-  th->hoff = ds_calloc(ctx, (size_t)nxi + 1, sizeof(int));
-  if (!th->geo || !th->in || !th->out || !th->xV || !th->W || !th->gp || !th->Hp || !th->gVp || !th->hoff) {
+  if (!th->geo || !th->in || !th->out || !th->xV || !th->W || !th->gp || !th->Hp || !th->gVp) {
     ds_thick_destroy(&th);
     return DS_ERR_MEMORY;
   }
@@ -173,76 +166,55 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
     }
 #undef LADD
   }
-  /* leading identity rows (the same for every thickness point): their part of L^T f_xx L is the
-   * plain sum of f_xx over the points */
-  int nid = 0;
-  for (int r = 0; r < nin && r < th->nunk; r++) {
-    int ident = 1;
-    for (int q = 0; q < nxi; q++)
-      ident &= th->lnz[q][r] == 1 && th->lcol[q][r][0] == r && th->lval[q][r][0] == 1.0;
-    if (!ident)
-      break;
-    nid = r + 1;
-  }
-  for (int q = 0; q < nxi; q++)
-    for (int r = nid; r < nin; r++)
-      for (int a = 0; a < th->lnz[q][r]; a++)
-        if (th->lcol[q][r][a] < nid)
-          nid = 0;
-  th->nid = nid;
   /* Hessian chaining terms: H_ij = sum_q sum_{(r,s) ordered} L_q[r][i] fxx_rs L_q[s][j]; for the
    * upper triangle (i <= j) every ordered pair with i <= j is one term (the pairs with i > j are
-   * the mirrored terms of (s, r)); terms of the same (fxx entry, H entry) are merged */
-  size_t nterm = 0;
-  for (int q = 0; q < nxi; q++)
-    for (int r = 0; r < nin; r++)
-      for (int s2 = 0; s2 < nin; s2++)
-        nterm += (size_t)th->lnz[q][r] * (size_t)th->lnz[q][s2];
-  th->hfi = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(int));
-  th->hhi = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(int));
-  th->hc = ds_malloc(ctx, nterm > 0 ? nterm : 1, sizeof(double));
+   * the mirrored terms of (s, r)); terms of the same (fxx entry, H entry) are merged. Every L_q has
+   * the same sparsity (only the values differ), so one list serves all thickness points. */
+  for (int q = 1; q < nxi; q++)
+    for (int r = 0; r < nin; r++) {
+      int same = th->lnz[q][r] == th->lnz[0][r];
+      for (int a = 0; same && a < th->lnz[q][r]; a++)
+        same = th->lcol[q][r][a] == th->lcol[0][r][a];
+      if (!same) {
+        ds_thick_destroy(&th);
+        return ds_error(ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
+                        "thickness point %d: row %d of its linear map has another sparsity than point 0", q, r);
+      }
+    }
+  size_t nmax = 0;
+  for (int r = 0; r < nin; r++)
+    for (int s2 = 0; s2 < nin; s2++)
+      nmax += (size_t)th->lnz[0][r] * (size_t)th->lnz[0][s2];
+  th->hfi = ds_malloc(ctx, nmax > 0 ? nmax : 1, sizeof(int));
+  th->hhi = ds_malloc(ctx, nmax > 0 ? nmax : 1, sizeof(int));
+  th->hc = ds_calloc(ctx, (size_t)nxi * (nmax > 0 ? nmax : 1), sizeof(double));
   if (!th->hfi || !th->hhi || !th->hc) {
     ds_thick_destroy(&th);
     return DS_ERR_MEMORY;
   }
   int nt = 0;
-  for (int q = 0; q < nxi; q++) {
-    th->hoff[q] = nt;
-    for (int r = 0; r < nin; r++)
-      for (int s2 = 0; s2 < nin; s2++)
-        for (int a = 0; a < th->lnz[q][r]; a++)
-          for (int b = 0; b < th->lnz[q][s2]; b++) {
-            const int i = th->lcol[q][r][a], j = th->lcol[q][s2][b];
-            if (i > j)
-              continue;
-            const int fi = th->hidx[r < s2 ? r : s2][r < s2 ? s2 : r], hi = i * th->nunk + j;
-            const double c = th->lval[q][r][a] * th->lval[q][s2][b];
-            int t = th->hoff[q];
-            while (t < nt && !(th->hfi[t] == fi && th->hhi[t] == hi))
-              t++;
-            if (t < nt)
-              th->hc[t] += c;
-            else {
-              th->hfi[nt] = fi;
-              th->hhi[nt] = hi;
-              th->hc[nt++] = c;
-            }
+  for (int r = 0; r < nin; r++)
+    for (int s2 = 0; s2 < nin; s2++)
+      for (int a = 0; a < th->lnz[0][r]; a++)
+        for (int b = 0; b < th->lnz[0][s2]; b++) {
+          const int i = th->lcol[0][r][a], j = th->lcol[0][s2][b];
+          if (i > j)
+            continue;
+          const int fi = th->hidx[r < s2 ? r : s2][r < s2 ? s2 : r], hi = i * th->nunk + j;
+          int t = 0;
+          while (t < nt && !(th->hfi[t] == fi && th->hhi[t] == hi))
+            t++;
+          if (t == nt) {
+            th->hfi[nt] = fi;
+            th->hhi[nt++] = hi;
           }
-  }
-  th->hoff[nxi] = nt;
-  th->haligned = 1;
-  for (int q = 1; q < nxi && th->haligned; q++) {
-    const int n0 = th->hoff[1] - th->hoff[0];
-    if (th->hoff[q + 1] - th->hoff[q] != n0) {
-      th->haligned = 0;
-      break;
-    }
-    for (int t = 0; t < n0; t++)
-      if (th->hfi[th->hoff[q] + t] != th->hfi[t] || th->hhi[th->hoff[q] + t] != th->hhi[t]) {
-        th->haligned = 0;
-        break;
-      }
-  }
+          for (int q = 0; q < nxi; q++)
+            th->hc[(size_t)q * nmax + t] += th->lval[q][r][a] * th->lval[q][s2][b];
+        }
+  th->nterm = nt;
+  /* the coefficients with stride nterm */
+  for (int q = 1; q < nxi; q++)
+    memmove(th->hc + (size_t)q * nt, th->hc + (size_t)q * nmax, sizeof(double) * (size_t)nt);
   *out = th;
   return DS_OK;
 }
@@ -260,7 +232,6 @@ void ds_thick_destroy(ds_thick **th)
   ds_free(ctx, (*th)->gp);
   ds_free(ctx, (*th)->Hp);
   ds_free(ctx, (*th)->gVp);
-  ds_free(ctx, (*th)->hoff);
   ds_free(ctx, (*th)->hfi);
   ds_free(ctx, (*th)->hhi);
   ds_free(ctx, (*th)->hc);
@@ -427,38 +398,28 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
     double *Hp = th->Hp;
     for (int i = 0; i < n; i++)
       memset(Hp + ((size_t)i * n + i) * np, 0, sizeof(double) * (size_t)(n - i) * np);
-    if (th->haligned) {
-      /* term t of every thickness point: the sum over the points kept in registers, 4 midsurface
-       * points at a time */
-      const int n0 = th->hoff[1] - th->hoff[0], p4 = np / 4 * 4;
-      for (int t = 0; t < n0; t++) {
-        double *h = Hp + (size_t)th->hhi[t] * np;
-        const double *f0 = fxx + (size_t)th->hfi[t] * NP;
-        for (int p = 0; p < p4; p += 4) {
-          v4t acc = *(const v4t *)(h + p);
-          for (int q = 0; q < nxi; q++) {
-            const double c = th->hc[th->hoff[q] + t];
-            const v4t cv = {c, c, c, c};
-            acc += cv * *(const v4t *)(f0 + (size_t)q * np + p);
-          }
-          *(v4t *)(h + p) = acc;
+    /* term t of every thickness point: the sum over the points kept in registers, 4 midsurface
+     * points at a time */
+    const int nterm = th->nterm, p4 = np / 4 * 4;
+    for (int t = 0; t < nterm; t++) {
+      double *h = Hp + (size_t)th->hhi[t] * np;
+      const double *f0 = fxx + (size_t)th->hfi[t] * NP, *ct = th->hc + t;
+      for (int p = 0; p < p4; p += 4) {
+        v4t acc = *(const v4t *)(h + p);
+        for (int q = 0; q < nxi; q++) {
+          const double c = ct[(size_t)q * nterm];
+          const v4t cv = {c, c, c, c};
+          acc += cv * *(const v4t *)(f0 + (size_t)q * np + p);
         }
-        for (int p = p4; p < np; p++) {
-          double a = h[p];
-          for (int q = 0; q < nxi; q++)
-            a += th->hc[th->hoff[q] + t] * f0[(size_t)q * np + p];
-          h[p] = a;
-        }
+        *(v4t *)(h + p) = acc;
       }
-    } else
-      for (int q = 0; q < nxi; q++)
-        for (int tt = th->hoff[q]; tt < th->hoff[q + 1]; tt++) {
-          const double c = th->hc[tt];
-          const double *f = fxx + (size_t)th->hfi[tt] * NP + (size_t)q * np;
-          double *h = Hp + (size_t)th->hhi[tt] * np;
-          for (int p = 0; p < np; p++)
-            h[p] += c * f[p];
-        }
+      for (int p = p4; p < np; p++) {
+        double a = h[p];
+        for (int q = 0; q < nxi; q++)
+          a += ct[(size_t)q * nterm] * f0[(size_t)q * np + p];
+        h[p] = a;
+      }
+    }
     for (int p = 0; p < np; p++) {
       double *H = H_ + (size_t)p * n * n;
       for (int i = 0; i < n; i++)

@@ -12,7 +12,6 @@
 #include "model.h"
 #include "pressure.h"
 #include "condense.h"
-#include <dlfcn.h>
 #include <math.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -79,8 +78,7 @@ struct ds_model {
   tws *tw;             /* [nthreads] */
   /* OpenBLAS's thread control (NULL for another BLAS): its own threads are switched off while the
    * (already parallel) element loop runs its many small BLAS-3 / LAPACK calls */
-  int (*blas_get_threads)(void);
-  void (*blas_set_threads)(int);
+  ds_blas_threads blas;
   int nbc;
   ds_bc bc[64];
   int nload;
@@ -226,10 +224,7 @@ int ds_model_nfree(const ds_model *m) { return m->nfree; }
 
 int ds_model_blas_threads(ds_model *m, int n)
 {
-  const int old = m->blas_get_threads ? m->blas_get_threads() : 0;
-  if (m->blas_set_threads && n > 0 && n != old)
-    m->blas_set_threads(n);
-  return old;
+  return ds_blas_threads_set(&m->blas, n);
 }
 int ds_model_ndof(const ds_model *m) { return m->ndof; }
 const double *ds_model_x(const ds_model *m) { return m->x; }
@@ -609,13 +604,7 @@ int ds_model_setup(ds_model *m)
   if (!m->tw)
     return DS_ERR_MEMORY;
   m->nthreads = nt;
-  {
-    void *pg = dlsym(RTLD_DEFAULT, "openblas_get_num_threads"), *ps = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
-    if (pg && ps) {
-      memcpy(&m->blas_get_threads, &pg, sizeof pg);
-      memcpy(&m->blas_set_threads, &ps, sizeof ps);
-    }
-  }
+  ds_blas_threads_init(&m->blas);
   const size_t nU = m->nU, nY = m->nY, ng = m->ng;
   for (int t = 0; t < nt; t++) {
     tws *w = &m->tw[t];
@@ -749,9 +738,7 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
    * the result is bitwise independent of it. One fork/join per assembly: on a machine whose cores
    * are shared with other jobs, a fork/join per colour stalls every colour on a descheduled thread. */
   int fail = DS_OK, fail_elem = -1, fail_thread = 0;
-  const int blas_threads = m->blas_get_threads ? m->blas_get_threads() : 0;
-  if (blas_threads > 1)
-    m->blas_set_threads(1);
+  const int blas_threads = ds_model_blas_threads(m, 1);
   const size_t nU2 = (size_t)nU * nU;
 #pragma omp parallel for schedule(dynamic, 4) num_threads(m->nthreads)
   for (int e = 0; e < m->nelem; e++) {
@@ -790,8 +777,7 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
         if (wantK)
           ds_sparse_add_element(m->A, e, m->Sall + (size_t)e * nU2);
       }
-  if (blas_threads > 1)
-    m->blas_set_threads(blas_threads);
+  ds_model_blas_threads(m, blas_threads);
   if (fail) {
     tws *w = &m->tw[fail_thread];
     int code = ds_error(m->ctx, fail, __FILE__, __LINE__, __func__, "%s", ds_ctx_message(w->ctx));

@@ -14,7 +14,7 @@
  */
 #include "regge.h"
 #include "gauss.h"
-#include <dlfcn.h>
+#include "sparse.h"
 #include <gsl/gsl_errno.h>
 #include <gsl/gsl_linalg.h>
 #include <gsl/gsl_permutation.h>
@@ -28,35 +28,6 @@ int ds_regge_dim(int k)
   if (k < 1 || k > DS_FE_MAXK)
     return -1;
   return 3 * k * (k + 1) / 2;
-}
-
-/* OpenBLAS's thread control (both NULL for another BLAS) */
-typedef struct blas_threads {
-  int (*get)(void);
-  void (*set)(int);
-} blas_threads;
-
-/* Switch OpenBLAS to one thread; returns the previous count (0: nothing changed). */
-static int blas_serial(blas_threads *b)
-{
-  void *pg = dlsym(RTLD_DEFAULT, "openblas_get_num_threads"), *ps = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
-  b->get = NULL;
-  b->set = NULL;
-  if (!pg || !ps)
-    return 0;
-  memcpy(&b->get, &pg, sizeof pg);
-  memcpy(&b->set, &ps, sizeof ps);
-  const int old = b->get();
-  if (old <= 1)
-    return 0;
-  b->set(1);
-  return old;
-}
-
-static void blas_restore(const blas_threads *b, int old)
-{
-  if (old > 1 && b->set)
-    b->set(old);
 }
 
 /* P_q^{(a,0)}(t), q = 0..n, by the three-term recurrence: P[n+1]. */
@@ -227,10 +198,11 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   gsl_matrix_view Miv = gsl_matrix_view_array(Minv, (size_t)dim, (size_t)dim);
   gsl_permutation P = {(size_t)dim, perm};
   int sgn;
-  blas_threads bt;
-  const int blas_old = blas_serial(&bt);
+  ds_blas_threads bt;
+  ds_blas_threads_init(&bt);
+  const int blas_old = ds_blas_threads_set(&bt, 1);
   int gsl_rc = gsl_linalg_LU_decomp(&LUv.matrix, &P, &sgn);
-  blas_restore(&bt, blas_old);
+  ds_blas_threads_set(&bt, blas_old);
   DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_decomp (Regge dof matrix)");
   double umax = 0.0, umin = INFINITY;
   for (int i = 0; i < dim; i++) {
@@ -240,9 +212,9 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   }
   DS_CHECK_GOTO(ctx, rc, fail, umin > 1e-14 * umax, DS_ERR_INTERNAL,
                 "Regge interpolation (k = %d): dof matrix singular (pivot ratio %.3g)", k, umin / umax);
-  const int blas_old2 = blas_serial(&bt);
+  ds_blas_threads_set(&bt, 1);
   gsl_rc = gsl_linalg_LU_invert(&LUv.matrix, &P, &Miv.matrix);
-  blas_restore(&bt, blas_old2);
+  ds_blas_threads_set(&bt, blas_old);
   DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_invert (Regge dof matrix)");
   double n1 = 0.0, n1i = 0.0;
   for (int j = 0; j < dim; j++) {

@@ -1138,14 +1138,32 @@ const char *ds_sparse_blas_info(char *buf, size_t size)
   if (w < 0 || (size_t)w >= size || strcmp(kind, "openblas") != 0)
     return buf;
   char *(*get_config)(void) = NULL;
-  int (*get_threads)(void) = NULL;
   void *p = dlsym(RTLD_DEFAULT, "openblas_get_config");
   memcpy(&get_config, &p, sizeof p);
-  p = dlsym(RTLD_DEFAULT, "openblas_get_num_threads");
-  memcpy(&get_threads, &p, sizeof p);
+  ds_blas_threads bt;
+  ds_blas_threads_init(&bt);
   if (get_config)
     w += snprintf(buf + w, size - (size_t)w, "; %s", get_config());
-  if (get_threads && w >= 0 && (size_t)w < size)
-    snprintf(buf + w, size - (size_t)w, "; %d threads", get_threads());
+  if (bt.get && w >= 0 && (size_t)w < size)
+    snprintf(buf + w, size - (size_t)w, "; %d threads", bt.get());
   return buf;
+}
+
+void ds_blas_threads_init(ds_blas_threads *b)
+{
+  void *pg = dlsym(RTLD_DEFAULT, "openblas_get_num_threads"), *ps = dlsym(RTLD_DEFAULT, "openblas_set_num_threads");
+  b->get = NULL;
+  b->set = NULL;
+  if (pg && ps) {
+    memcpy(&b->get, &pg, sizeof pg);
+    memcpy(&b->set, &ps, sizeof ps);
+  }
+}
+
+int ds_blas_threads_set(const ds_blas_threads *b, int n)
+{
+  const int old = b->get ? b->get() : 0;
+  if (b->set && n > 0 && n != old)
+    b->set(n);
+  return old;
 }

@@ -246,3 +246,13 @@ void ds_sparse_stats_get(const ds_sparse *S, ds_sparse_stats *st);
  * or unknown, followed for OpenBLAS by its configuration string and thread count.
  * [out] buf[size]  NUL-terminated text (cut to fit). Returns buf. */
 const char *ds_sparse_blas_info(char *buf, size_t size);
+
+/* OpenBLAS's thread control, looked up in the process (dlsym); both NULL for another BLAS. */
+typedef struct ds_blas_threads {
+  int (*get)(void);
+  void (*set)(int);
+} ds_blas_threads;
+void ds_blas_threads_init(ds_blas_threads *b);
+/* Set OpenBLAS to n threads (only if n > 0 and n differs from the current count; nothing for
+ * another BLAS) and return the previous count (0: not OpenBLAS), which restores it. */
+int ds_blas_threads_set(const ds_blas_threads *b, int n);

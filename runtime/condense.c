@@ -376,8 +376,8 @@ int ds_condense_element(ds_condense *c, const double *KUU, const double *KUY, do
   const int wantcV = rVU && rcV;
   for (int i = 0; i < nU; i++) {
     rc[i] = rU[i] - P[i + (size_t)nU * nU];
-    if (wantcV)
-      rcV[i] = rVU[i] - (wantV ? P[i + (size_t)(nU + 1) * nU] : 0.0);
+    if (wantcV) /* without rVY the last column of X' is zero, and so is P's */
+      rcV[i] = rVU[i] - P[i + (size_t)(nU + 1) * nU];
   }
   /* back to the unscaled recovery data: Z = D Z', z = D z', zV = D zV' */
   for (int j = 0; j < nY; j++) {

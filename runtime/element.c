@@ -579,9 +579,6 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
   return DS_OK;
 }
 
-/* Edge point g of local edge e: deformed tangent vectors x1, x2 (frame of xd + U, U may be NULL),
- * the reference co-normal's parametric components m, mc and the reference length element dsl;
- * the edge kernel's geometry vector geo[9] for the averaged normal nb. DS_DOMAIN if degenerate. */
 /* ---- reference data: what an element evaluation needs of the reference geometry alone ---------
  * Per quadrature point (REF_Q): metric a[3], curvature b[3] = X_,ab . n, the density's curvature
  * bt[3] (b plus the lifted kinks), weight W = w_q sqrt(det a), pre-stretch Q[4] (if any); per membrane
@@ -651,6 +648,9 @@ int ds_elem_reference_data(const ds_elem_space *S, const ds_elem_in *in, double 
   return DS_OK;
 }
 
+/* Edge point g of local edge e: deformed tangent vectors x1, x2 (frame of xd + U, U may be NULL),
+ * the reference co-normal (from in->ref when given)'s parametric components m, mc and the reference length element dsl;
+ * the edge kernel's geometry vector geo[9] for the averaged normal nb. DS_DOMAIN if degenerate. */
 static int edge_point(const ds_elem_space *S, const ds_elem_in *in, int e, int g, const double *xd, const double *U,
                       const double te[2], const double *nb, double x1[3], double x2[3], double mc[2], double *dsl,
                       double geo[9])
@@ -679,9 +679,11 @@ int ds_elem_edge_share_change(const ds_elem_space *S, const ds_elem_in *in, cons
     const int side = in->o[e] > 0 ? 0 : 1;
     for (int g = 0; g < S->ng; g++) {
       double x1[3], x2[3], mc[2], dsl, geo[2][9];
-      if (edge_point(S, in, e, g, in->X, in->U, te, in->nbar + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo[0]) ||
-          edge_point(S, in, e, g, in->X, in->U, te, nbar_new + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo[1]))
+      if (edge_point(S, in, e, g, in->X, in->U, te, in->nbar + (e * S->ng + g) * 3, x1, x2, mc, &dsl, geo[0]))
         return DS_DOMAIN;
+      /* the same point with the refreshed normal: only the normal in the geometry vector differs */
+      memcpy(geo[1], geo[0], sizeof geo[0]);
+      memcpy(geo[1], nbar_new + (e * S->ng + g) * 3, 3 * sizeof(double));
       /* the share s_T (theta_T - pi/2) - (theta0_T - pi/2) is d f / d snn at snn = 1, alpha = 0, and
        * its coefficient of alpha d2 f / d snn d alpha (s_T o_T with the weighted edge measure, o_T
        * with the plain one) */
@@ -1030,9 +1032,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
 
   /* ---- 3. g-weighted second derivative of the membrane strain --------------------------------- */
   double Ms[DS_FE_MAXNK * DS_FE_MAXNK]; /* scalar u-u blocks of isotropic Hessians (x) I_3 */
-  if (wantK)
-    memset(Ms, 0, sizeof(double) * nk * nk);
   if (wantK) {
+    memset(Ms, 0, sizeof(double) * nk * nk);
     /* the same samples (geometry and frames kept in mgeo, min), now with the weights c = G_s */
     for (int s = 0; s < ns; s++)
       for (int c = 0; c < 3; c++)

@@ -11,16 +11,21 @@
  * Newton iteration at lambda = 0.2 (committed), and then every repetition times, at that state:
  *
  *   kernel      the generated pointwise kernels the element calls, replayed outside the element
- *               on the same number of points with the same batch sizes (shell density: n_q calls
- *               of n_xi points; curvature pairing: n_q calls; membrane strain: 2 n_s calls (value
- *               pass + weighted second derivative); edge angle: 3 n_g calls; counts of
+ *               on the same number of points with the same batch sizes (shell density: one call
+ *               on the n_q n_xi thickness points of the element (ds_thick_eval_batch; n_q is below
+ *               its chunk of 32 midsurface points in these scenes); curvature pairing: one call on
+ *               the n_q points; membrane strain: 2 calls on the n_s samples (value pass + weighted
+ *               second derivative); edge angle: one call on the 3 n_g edge points; counts of
  *               runtime/element.c as of this benchmark), at an admissible state: the kernels have
  *               no data-dependent branches, so their cost does not depend on the values.
  *               Flops: the emitted operation counts (dsk_kernel.ops) times the calls.
  *   element     ds_model_element_system: element Lagrangian, residual and tangent blocks, edges
  *               included (so it contains the kernel time), serial, on an evenly spaced sample
  *               of at most 400 elements, scaled to all elements (all elements do the same work).
- *   condense    ds_condense_element on the blocks of the same sample (copies outside the timer).
+ *   condense    ds_condense_element on the blocks of the same sample (copies outside the timer), with
+ *               the moment-curvature pairing declared (the paired solve, as the model runs it); the
+ *               same blocks through the pivoted LDL^T (no pairing) are timed too, alternating, and
+ *               reported per series and in the CSV (condense_ldlt_s).
  *   scatter     global assembly: ds_sparse_zero + ds_sparse_add_element of every element (full
  *               mesh, serial; the residual scatter, nU adds per element, is not included).
  *   factor      ds_sparse_factor (numeric CHOLMOD supernodal LL^T; the symbolic analysis is done
@@ -171,7 +176,7 @@ typedef struct row {
   const char *scene;
   int k, param, nelem, nfree, threads, reps;
   double lnz, fl_llt;
-  double kernel, element, condense, scatter, analyze, factor, solve, backsub, assemble, iteration;
+  double kernel, element, condense, condense_ldlt, scatter, analyze, factor, solve, backsub, assemble, iteration;
   double assemble_min, iteration_min, factor_min; /* minima over the repetitions */
   double kflops; /* kernel flops per element */
 } row;
@@ -250,8 +255,9 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
     fprintf(stderr, "newton_bench: out of memory\n");
     exit(1);
   }
-  ds_condense *cd = NULL;
-  if ((rc = ds_condense_create(ctx, nU, nY, &cd)) || (rc = ds_condense_set_pairing(cd, ds_elem_npair(S))))
+  ds_condense *cd = NULL, *cdl = NULL;
+  if ((rc = ds_condense_create(ctx, nU, nY, &cd)) || (rc = ds_condense_set_pairing(cd, ds_elem_npair(S))) ||
+      (rc = ds_condense_create(ctx, nU, nY, &cdl)))
     die(ctx, "ds_condense_create", rc);
   /* symbolic analysis, once */
   double t0 = bench_wall();
@@ -273,12 +279,12 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
   ds_regge_destroy(&R);
   replay rs[4];
   const double prm[2] = {1e5, 4e-11};
-  replay_init(&rs[0], ds_thick_kernel(th), ds_thick_nxi(th), nq, prm);
-  replay_init(&rs[1], ds_kernel_find("geom_curvature"), 1, nq, NULL);
-  replay_init(&rs[2], ds_kernel_find("geom_membrane"), 1, 2 * nsamp, NULL);
-  replay_init(&rs[3], ds_kernel_find("geom_edge_weighted"), 1, 3 * ng, NULL);
+  replay_init(&rs[0], ds_thick_kernel(th), nq * ds_thick_nxi(th), 1, prm);
+  replay_init(&rs[1], ds_kernel_find("geom_curvature"), nq, 1, NULL);
+  replay_init(&rs[2], ds_kernel_find("geom_membrane"), nsamp, 2, NULL);
+  replay_init(&rs[3], ds_kernel_find("geom_edge_weighted"), 3 * ng, 1, NULL);
   const int nsample = ne < SAMPLE ? ne : SAMPLE;
-  double tk[MAXREP], tel[MAXREP], tcd[MAXREP], tsc[MAXREP], tfa[MAXREP], tso[MAXREP], tbs[MAXREP], tas[MAXREP],
+  double tk[MAXREP], tel[MAXREP], tcd[MAXREP], tcl[MAXREP], tsc[MAXREP], tfa[MAXREP], tso[MAXREP], tbs[MAXREP], tas[MAXREP],
       tit[MAXREP];
   for (int rep = 0; rep < reps; rep++) {
     /* the Newton iteration as the solver runs it */
@@ -304,7 +310,7 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
     tit[rep] = a4 - a0;
     ds_model_restore(m);
     /* element and condensation on the sample, serial */
-    double te = 0, tc = 0;
+    double te = 0, tc = 0, tl = 0;
     for (int s = 0; s < nsample; s++) {
       const int e = (int)((long)s * ne / nsample);
       const double *pKUU, *pKUY, *pKYY, *prU, *prY;
@@ -322,7 +328,13 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
       if ((rc = ds_condense_element(cd, KUU, KUY, KYY, rU, rY, NULL, NULL, Se, rc_, NULL, Z, z, NULL, NULL)))
         die(ctx, "ds_condense_element", rc);
       tc += bench_cpu_thread() - b0;
+      memcpy(KYY, pKYY, sizeof(double) * nY * nY); /* destroyed by the factorisation */
+      b0 = bench_cpu_thread();
+      if ((rc = ds_condense_element(cdl, KUU, KUY, KYY, rU, rY, NULL, NULL, Se, rc_, NULL, Z, z, NULL, NULL)))
+        die(ctx, "ds_condense_element (LDL^T)", rc);
+      tl += bench_cpu_thread() - b0;
     }
+    tcl[rep] = tl * ne / nsample;
     tel[rep] = te * ne / nsample;
     tcd[rep] = tc * ne / nsample;
     /* global scatter of every element (the values of one condensed block) */
@@ -338,6 +350,7 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
   out->kernel = bench_median(tk, reps);
   out->element = bench_median(tel, reps);
   out->condense = bench_median(tcd, reps);
+  out->condense_ldlt = bench_median(tcl, reps);
   out->scatter = bench_median(tsc, reps);
   out->factor = bench_median(tfa, reps);
   out->solve = bench_median(tso, reps);
@@ -350,6 +363,7 @@ static void bench_mesh(ds_ctx *ctx, const char *casedir, const char *scene, cons
   for (int i = 0; i < 4; i++)
     replay_free(&rs[i]);
   ds_condense_destroy(&cd);
+  ds_condense_destroy(&cdl);
   free(r);
   free(dx);
   free(KUU);
@@ -513,7 +527,7 @@ int main(int argc, char **argv)
   }
   fprintf(f, "scene,k,mesh_param,nelem,nfree,nnz_L,threads,reps,kernel_s,element_s,condense_s,scatter_s,analyze_s,"
              "factor_s,solve_s,backsub_s,assemble_s,iteration_s,elem_per_s_serial,elem_per_s_assemble,"
-             "kernel_gflops,factor_gflops,assemble_min_s,iteration_min_s,factor_min_s\n");
+             "kernel_gflops,factor_gflops,assemble_min_s,iteration_min_s,factor_min_s,condense_ldlt_s\n");
   printf("%-6s %1s %4s %7s %7s %9s | %8s %8s %8s %8s %8s %8s %8s %8s | %8s %8s | %9s %9s %6s %6s\n", "scene", "k",
          "mesh", "elems", "dofs", "nnz(L)", "kernel", "element", "condense", "scatter", "factor", "solve", "backsub",
          "analyze", "assemble", "iter", "el/s 1c", "el/s asm", "kGF/s", "fGF/s");
@@ -533,10 +547,10 @@ int main(int argc, char **argv)
              w->factor, w->solve, w->backsub, w->analyze, w->assemble, w->iteration, eps1, easm, kgf, fgf);
       fflush(stdout);
       fprintf(f, "%s,%d,%d,%d,%d,%.0f,%d,%d,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.4g,%.4g,%.6g,%.6g,"
-              "%.6g\n",
+              "%.6g,%.6g\n",
               w->scene, w->k, w->param, w->nelem, w->nfree, w->lnz, w->threads, w->reps, w->kernel, w->element,
               w->condense, w->scatter, w->analyze, w->factor, w->solve, w->backsub, w->assemble, w->iteration, eps1,
-              easm, kgf, fgf, w->assemble_min, w->iteration_min, w->factor_min);
+              easm, kgf, fgf, w->assemble_min, w->iteration_min, w->factor_min, w->condense_ldlt);
       fflush(f);
     }
     /* fit iteration = c N^p */
@@ -550,8 +564,15 @@ int main(int argc, char **argv)
       sxy += x * y;
     }
     const double p = n > 1 ? (n * sxy - sx * sy) / (n * sxx - sx * sx) : NAN;
-    printf("  %s k=%d: time per Newton iteration ~ N^%.2f (%d meshes, %d .. %d free dofs)\n\n", ser[s].scene, ser[s].k, p,
+    printf("  %s k=%d: time per Newton iteration ~ N^%.2f (%d meshes, %d .. %d free dofs)\n", ser[s].scene, ser[s].k, p,
            n, rows[0].nfree, rows[n - 1].nfree);
+    double tcp = 0, tcl = 0;
+    for (int i = 0; i < n; i++) {
+      tcp += rows[i].condense;
+      tcl += rows[i].condense_ldlt;
+    }
+    printf("  condensation of the same blocks, all meshes: paired solve %.4f s, pivoted LDL^T %.4f s (%.2fx)\n\n", tcp,
+           tcl, tcp / tcl);
   }
   fclose(f);
   printf("kernels over all meshes: %.3g flops in %.3g s = %.2f GFlop/s on one core, %.0f %% of 1-thread DGEMM\n\n",

@@ -144,6 +144,47 @@ if(DESHELL_KERNEL_CLONES)
   endif()
 endif()
 
+# ---- scene-specialised thickness densities (derive/specialise.py, docs/performance-specialise.md) ----
+# DESHELL_SPECIALISE: a list of SPECs (law=..,field=..,kinematics=..,flat=..,K=..,KE=..,nxi=..; what
+# `deshell specialise CASE.ini` prints); each becomes one fused function compiled into the library and
+# used by every scene that matches it (model.specialise = true). Empty: only the generic path.
+set(DESHELL_SPECIALISE "" CACHE STRING "scene-specialised thickness densities: SPEC;SPEC... (deshell specialise CASE.ini)")
+file(GLOB DERIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/derive/*.py)
+function(deshell_specialise target dir symbol)
+  set(outs ${dir}/dss_registry.c)
+  set(i 0)
+  foreach(spec IN LISTS ARGN)
+    list(APPEND outs ${dir}/dss_${i}.c)
+    math(EXPR i "${i} + 1")
+  endforeach()
+  add_custom_command(OUTPUT ${outs}
+                     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/derive/specialise.py --out ${dir}
+                             --registry ${symbol} ${ARGN}
+                     DEPENDS ${DERIVE_SOURCES} COMMENT "deshell: scene-specialised densities in ${dir}" VERBATIM)
+  add_library(${target} STATIC ${outs})
+  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/runtime/kernels)
+  target_compile_options(${target} PRIVATE -Wno-unused-variable -Wno-unused-parameter -Wno-unused-but-set-variable)
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -fno-math-errno -ftree-vectorize -fvect-cost-model=dynamic)
+  else()
+    target_compile_options(${target} PRIVATE -fno-math-errno)
+  endif()
+  if(DESHELL_HAVE_TARGET_CLONES)
+    target_compile_definitions(${target} PRIVATE DSK_HAVE_TARGET_CLONES)
+  endif()
+endfunction()
+deshell_specialise(dss_scene ${CMAKE_BINARY_DIR}/specialised dss_registry ${DESHELL_SPECIALISE})
+# the densities tests/t702 compares with the generic path (its own table, not used by any scene)
+deshell_specialise(dss_test_lib ${CMAKE_BINARY_DIR}/specialised_test dss_test
+                   "law=neohooke,field=coupled,kinematics=exact,flat=0,K=2,KE=1,nxi=5"
+                   "law=mooneyrivlin,field=none,kinematics=truncated,flat=1,K=1,nxi=3"
+                   "law=arrudaboyce,field=constant,kinematics=exact,flat=1,K=2,nxi=4"
+                   "law=gent,field=coupled,kinematics=truncated,flat=0,K=3,KE=2,nxi=6")
+set_target_properties(dss_test_lib PROPERTIES EXCLUDE_FROM_ALL ON)
+if(DESHELL_SPECIALISE)
+  message(STATUS "deshell: scene-specialised densities: ${DESHELL_SPECIALISE}")
+endif()
+
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
 # the through-thickness chaining loops over a batch of points and the paired solve of the static
 # condensation (loops over right-hand sides) vectorise too (same rules as above; DSK_CLONES on
@@ -157,7 +198,7 @@ if(DESHELL_HAVE_TARGET_CLONES)
 endif()
 target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated
                            ${SUITESPARSE_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
-target_link_libraries(deshell_core PUBLIC dsk_generated ${DESHELL_GSL_LIBS} ${DESHELL_SS_LIBS}
+target_link_libraries(deshell_core PUBLIC dsk_generated dss_scene ${DESHELL_GSL_LIBS} ${DESHELL_SS_LIBS}
                       ${DESHELL_HDF5_LIBS} ${LAPACK_LIB} ${BLAS_LIB} m)
 if(OpenMP_C_FOUND)
   target_link_libraries(deshell_core PUBLIC OpenMP::OpenMP_C)
@@ -199,6 +240,9 @@ foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE deshell_core)
+  if(name STREQUAL "t702_specialised")
+    target_link_libraries(${name} PRIVATE dss_test_lib)
+  endif()
   add_dependencies(${name} deshell-gmsh)
   if(name MATCHES "^t(102_lagrange|112_mesh_gmsh)$")   # compare with / write files through the Gmsh API
     target_include_directories(${name} PRIVATE ${GMSH_INCLUDE_DIR})

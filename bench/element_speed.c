@@ -116,9 +116,10 @@ int main(int argc, char **argv)
   qsort(ce, (size_t)reps, sizeof ce[0], bench_cmp_double);
   qsort(ca, (size_t)reps, sizeof ca[0], bench_cmp_double);
   const ds_elem_space *S = ds_model_space(m);
-  printf("%s: k = %d, %d elements, nU = %d, nY = %d, %d free dofs, kernel %s, n_xi = %d\n", path,
+  const dss_density *dss = ds_thick_density(ds_model_thick(m));
+  printf("%s: k = %d, %d elements, nU = %d, nY = %d, %d free dofs, kernel %s, n_xi = %d, density %s\n", path,
          ds_elem_order(S), ne, ds_elem_nU(S), ds_elem_nY(S), nf, ds_thick_kernel(ds_model_thick(m))->name,
-         ds_thick_nxi(ds_model_thick(m)));
+         ds_thick_nxi(ds_model_thick(m)), dss ? dss->name : "generic");
   printf("median (best) of %d runs            wall ms     elements/s          elements/CPU-s\n", reps);
   printf("element evaluation (1 thread)   : %8.2f  %7.0f (%7.0f)  %7.0f (%7.0f)\n", 1e3 * te[reps / 2],
          ne / te[reps / 2], ne / te[0], ne / ce[reps / 2], ne / ce[0]);

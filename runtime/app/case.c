@@ -730,8 +730,10 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     c->pre.d2[1] = (n[2] * d1[0] - n[0] * d1[2]) / ln;
     c->pre.d2[2] = (n[0] * d1[1] - n[1] * d1[0]) / ln;
   }
+  int specialise;
+  CALL(ds_params_get_bool(ctx, p, "model.specialise", 1, DS_PARAM_DEFAULT, &specialise));
   ds_thick_opts to = {koiter ? DS_MODEL_KOITER : shell == 1 ? DS_MODEL_KL : DS_MODEL_SHELL, c->law, K, KE, efield,
-                      kin, nxi, flat, c->has_pre, c->t, c->prm, np};
+                      kin, nxi, flat, c->has_pre, c->t, c->prm, np, specialise, NULL};
   c->topt = to;
   int nthreads;
   CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
@@ -748,9 +750,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   }
   if (rc)
     goto fail;
-  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
+  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure%s%s",
          ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,
-         membrane ? "plain" : "Regge", edgem ? "plain" : "weighted");
+         membrane ? "plain" : "Regge", edgem ? "plain" : "weighted",
+         ds_thick_density(ds_model_thick(c->model)) ? ", specialised density " : "",
+         ds_thick_density(ds_model_thick(c->model)) ? ds_thick_density(ds_model_thick(c->model))->name : "");
   /* ---- the 3D counterpart (model.solid = 3d) ---- */
   {
     static const char *const solids[] = {"shell", "3d", NULL};

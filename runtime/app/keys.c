@@ -47,6 +47,7 @@ static const ds_keyspec KEYS[] = {
     {"model.nxi", DS_KEY_INT, "thickness Gauss points (default K + 3)"},
     {"model.order", DS_KEY_INT, "element order k (1..4, default 2)"},
     {"model.qdeg", DS_KEY_INT, "triangle quadrature degree (default 2k + 2)"},
+    {"model.specialise", DS_KEY_BOOL, "use a scene-specialised thickness density of this build if one matches (default true)"},
     {"model.solid", DS_KEY_CHOICE, "shell (default) | 3d: run the 3D counterpart of the scene instead (the body "
                                    "X + xi n, |xi| <= t/2, of the k = 2 shell mesh in Taylor-Hood tetrahedra, "
                                    "runtime/solid/solid.h); supports act on the midsurface line"},

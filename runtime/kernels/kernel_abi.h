@@ -101,3 +101,24 @@ static inline int dsk_sym_index(int n, int i, int j)
   }
   return i * n - i * (i - 1) / 2 + (j - i);
 }
+
+/* A scene-specialised through-thickness density (derive/specialise.py; build option DESHELL_SPECIALISE):
+ * the shell kernel `kernel` integrated over n_xi fixed thickness points with the Legendre maps of
+ * (K, K_E) written out, for a batch of np midsurface points:
+ *   prm [nprm] the kernel's constants, t thickness, V voltage,
+ *   geo [ngeo][np] (a11, a12, a22 [, b11, b12, b22]: b only if not flat), y [nunk][np] unknowns,
+ *   out [1 + nunk + nunk(nunk+1)/2 + nunk][np]: w, gradient, packed upper Hessian, d gradient / dV
+ *   (fn_wg: rows w and gradient only).
+ * Returns 0, or p+1 if midsurface point p is the first with a thickness point outside the domain. */
+typedef int (*dss_fn)(const double *restrict prm, double t, double V, int np, const double *restrict geo,
+                      const double *restrict y, double *restrict out);
+
+typedef struct dss_density {
+  const char *name;                /* e.g. "shell_neohooke_field_exact_K2_KE1_nxi5_coupled" */
+  const char *kernel;              /* the pointwise kernel it integrates (dsk_kernel.name) */
+  int K, KE, nxi;                  /* expansion orders (KE = 0 unless the field is coupled), thickness points */
+  int efield;                      /* enum ds_efield of runtime/shell/thickness.h: 0 none, 1 constant, 4 coupled */
+  int kinematics, flat;            /* as in dsk_kernel */
+  int nunk, ngeo;                  /* unknowns per point, geometric rows */
+  dss_fn fn, fn_wg;
+} dss_density;

@@ -12,6 +12,9 @@
  * i <= j, merged), the same for every thickness point, with a coefficient per thickness point.
  * Workspace (sized in ds_thick_create): geo[ngeo][cap nxi], in, out, the chained results; no
  * allocation in the evaluation.
+ * A scene-specialised density (derive/specialise.py, one fused function for a fixed kernel, K, K_E,
+ * n_xi and field) replaces kernel call and chaining when the options ask for it and one matches:
+ * ds_thick_eval_batch then only transposes its inputs and outputs.
  */
 #include "shell/thickness.h"
 #include "fe/gauss.h"
@@ -21,6 +24,8 @@
 #include <string.h>
 
 #define DS_THICK_MAX_UNK (6 + 3 * DS_THICK_MAX_K) /* E, kappa, lam_i, p_i, e_j */
+
+static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
 
 struct ds_thick {
   ds_ctx *ctx;
@@ -47,9 +52,35 @@ struct ds_thick {
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   int hidx[16][16];                  /* packed upper Hessian index of (r, s), r <= s */
+  const dss_density *dss;            /* scene-specialised density, or NULL */
+  double *sgeo, *sy, *sout;          /* its batch [row][cap] */
 };
 
-static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
+extern const dss_density dss_registry[];
+extern const int dss_registry_count;
+
+const dss_density *ds_spec_all(int *n)
+{
+  *n = dss_registry_count;
+  return dss_registry;
+}
+
+const dss_density *ds_spec_match(const dss_density *reg, int n, const ds_thick_opts *o)
+{
+  if (o->model != DS_MODEL_SHELL || o->prestretch || !o->law)
+    return NULL;
+  if (o->efield != DS_EFIELD_NONE && o->efield != DS_EFIELD_CONSTANT && o->efield != DS_EFIELD_COUPLED)
+    return NULL;
+  char name[128];
+  snprintf(name, sizeof name, "shell_%s_%s_%s%s", o->law, field_part(o->efield),
+           o->kinematics == DS_KIN_TRUNCATED ? "truncated" : "exact", o->flat ? "_flat" : "");
+  const int nxi = o->nxi == 0 ? o->K + 3 : o->nxi, KE = o->efield == DS_EFIELD_COUPLED ? o->KE : 0;
+  for (int i = 0; i < n; i++)
+    if (reg[i].kernel && !strcmp(reg[i].kernel, name) && reg[i].K == o->K && reg[i].KE == KE && reg[i].nxi == nxi &&
+        reg[i].efield == o->efield)
+      return &reg[i];
+  return NULL;
+}
 
 int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
 {
@@ -212,6 +243,34 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
             th->hc[(size_t)q * nmax + t] += th->lval[q][r][a] * th->lval[q][s2][b];
         }
   th->nterm = nt;
+  if (o->density || o->specialise) {
+    int nreg;
+    const dss_density *reg = o->density ? o->density : ds_spec_all(&nreg);
+    th->dss = ds_spec_match(reg, o->density ? 1 : nreg, &th->o);
+    if (o->density && !th->dss) {
+      ds_thick_destroy(&th);
+      return ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                      "specialised density %s (kernel %s, K = %d, KE = %d, n_xi = %d) does not match the model (kernel %s, "
+                      "K = %d, KE = %d, n_xi = %d)", o->density->name, o->density->kernel, o->density->K, o->density->KE,
+                      o->density->nxi, name, o->K, o->KE, nxi);
+    }
+  }
+  if (th->dss) {
+    const size_t cap = (size_t)th->cap, nd = (size_t)th->dss->nunk;
+    if (th->dss->nunk != th->nunk) {
+      const int nu = th->nunk;
+      ds_thick_destroy(&th);
+      return ds_error(ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__, "specialised density has %d unknowns, model %d",
+                      (int)nd, nu);
+    }
+    th->sgeo = ds_calloc(ctx, 6 * cap, sizeof(double));
+    th->sy = ds_calloc(ctx, nd * cap, sizeof(double));
+    th->sout = ds_calloc(ctx, (1 + 2 * nd + nd * (nd + 1) / 2) * cap, sizeof(double));
+    if (!th->sgeo || !th->sy || !th->sout) {
+      ds_thick_destroy(&th);
+      return DS_ERR_MEMORY;
+    }
+  }
   /* the coefficients with stride nterm */
   for (int q = 1; q < nxi; q++)
     memmove(th->hc + (size_t)q * nt, th->hc + (size_t)q * nmax, sizeof(double) * (size_t)nt);
@@ -235,6 +294,9 @@ void ds_thick_destroy(ds_thick **th)
   ds_free(ctx, (*th)->hfi);
   ds_free(ctx, (*th)->hhi);
   ds_free(ctx, (*th)->hc);
+  ds_free(ctx, (*th)->sgeo);
+  ds_free(ctx, (*th)->sy);
+  ds_free(ctx, (*th)->sout);
   ds_free(ctx, *th);
   *th = NULL;
 }
@@ -242,6 +304,7 @@ void ds_thick_destroy(ds_thick **th)
 int ds_thick_nunk(const ds_thick *th) { return th->nunk; }
 const dsk_kernel *ds_thick_kernel(const ds_thick *th) { return th->k; }
 int ds_thick_nxi(const ds_thick *th) { return th->nxi; }
+const dss_density *ds_thick_density(const ds_thick *th) { return th->dss; }
 
 void ds_thick_initial(const ds_thick *th, const double pre[4], double *y)
 {
@@ -450,13 +513,58 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
   return DS_OK;
 }
 
+/* one chunk of np <= cap midsurface points through the specialised density */
+static int spec_chunk(ds_thick *th, int np, const double *a, const double *b, double V, const double *y, double *w_,
+                      double *g_, double *H_, double *gV_)
+{
+  const dss_density *d = th->dss;
+  const int n = th->nunk, nh = n * (n + 1) / 2;
+  for (int p = 0; p < np; p++) {
+    for (int c = 0; c < 3; c++)
+      th->sgeo[c * np + p] = a[3 * p + c];
+    if (!d->flat)
+      for (int c = 0; c < 3; c++)
+        th->sgeo[(3 + c) * np + p] = b ? b[3 * p + c] : 0.0;
+    for (int j = 0; j < n; j++)
+      th->sy[j * np + p] = y[(size_t)p * n + j];
+  }
+  const int full = H_ || gV_;
+  if ((full ? d->fn : d->fn_wg)(th->prm, th->o.t, V, np, th->sgeo, th->sy, th->sout))
+    return DS_DOMAIN;
+  const double *out = th->sout;
+  for (int p = 0; p < np; p++)
+    w_[p] = out[p];
+  if (!g_)
+    return DS_OK;
+  for (int p = 0; p < np; p++)
+    for (int j = 0; j < n; j++)
+      g_[(size_t)p * n + j] = out[(size_t)(1 + j) * np + p];
+  if (H_)
+    for (int p = 0; p < np; p++) {
+      double *H = H_ + (size_t)p * n * n;
+      const double *h = out + (size_t)(1 + n) * np + p;
+      int e = 0;
+      for (int i = 0; i < n; i++)
+        for (int j = i; j < n; j++, e++)
+          H[i * n + j] = H[j * n + i] = h[(size_t)e * np];
+    }
+  if (gV_)
+    for (int p = 0; p < np; p++)
+      for (int j = 0; j < n; j++)
+        gV_[(size_t)p * n + j] = out[(size_t)(1 + n + nh + j) * np + p];
+  return DS_OK;
+}
+
 int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
                         const double *y, double *w, double *g, double *H, double *gV)
 {
   const int n = th->nunk;
   for (int p0 = 0; p0 < np; p0 += th->cap) {
     const int m = np - p0 < th->cap ? np - p0 : th->cap;
-    int rc = eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
+    int rc = th->dss ? spec_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
+                                  g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL,
+                                  gV ? gV + (size_t)p0 * n : NULL)
+             : eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
                         g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL);
     if (rc)
       return rc;

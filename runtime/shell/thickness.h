@@ -47,6 +47,8 @@ typedef struct ds_thick_opts {
   double t;           /* reference thickness [m] (> 0) */
   const double *prm;  /* material constants in the kernel's prm order (law params, then eps) */
   int nprm;           /* their number (checked against the kernel) */
+  int specialise;     /* 1: use a scene-specialised density of this build (ds_spec_all) if one matches */
+  const dss_density *density; /* a specialised density to use (must match the options), or NULL */
 } ds_thick_opts;
 
 typedef struct ds_thick ds_thick;
@@ -63,6 +65,12 @@ int ds_thick_nunk(const ds_thick *th);
 const dsk_kernel *ds_thick_kernel(const ds_thick *th);
 /* Number of thickness points in use. */
 int ds_thick_nxi(const ds_thick *th);
+/* The scene-specialised density in use (borrowed), or NULL: the generic chaining of the kernel. */
+const dss_density *ds_thick_density(const ds_thick *th);
+/* The scene-specialised densities compiled into this build (DESHELL_SPECIALISE): *n receives their number. */
+const dss_density *ds_spec_all(int *n);
+/* The specialised density of the registry `reg` [n] that matches the options (o->nxi 0: default), or NULL. */
+const dss_density *ds_spec_match(const dss_density *reg, int n, const ds_thick_opts *o);
 
 /* Evaluate w and its derivatives at one midsurface point.
  * [in]  a[3], b[3]   reference metric and curvature (covariant; b ignored when flat)

@@ -1,6 +1,6 @@
 # CMakeLists.txt: build of deshell (generated kernels + runtime library + CLI + tests + benchmarks).
 cmake_minimum_required(VERSION 3.18)
-project(deshell C)
+project(deshell VERSION 0.1.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -107,6 +107,21 @@ if(DESHELL_KERNEL_CLONES)
 endif()
 
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
+# the build's identity (deshell --version, runtime/app/version.c): version, git commit, build type, and the
+# SymPy version and input hash the committed kernels were generated with (their registry's banner)
+file(STRINGS ${CMAKE_SOURCE_DIR}/generated/registry.c KERNELS_BANNER LIMIT_COUNT 4)
+string(REGEX MATCH "SymPy ([0-9][0-9.]*[0-9])" _m "${KERNELS_BANNER}")
+set(KERNELS_SYMPY "${CMAKE_MATCH_1}")
+string(REGEX MATCH "sha256 ([0-9a-f]+)" _m "${KERNELS_BANNER}")
+set(KERNELS_HASH "${CMAKE_MATCH_1}")
+find_package(Git QUIET)
+set(DESHELL_GIT "unknown")
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} -C ${CMAKE_SOURCE_DIR} describe --always --dirty
+                  OUTPUT_VARIABLE DESHELL_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+endif()
+set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/app/version.c PROPERTIES COMPILE_DEFINITIONS
+  "DESHELL_VERSION=\"${PROJECT_VERSION}\";DESHELL_GIT=\"${DESHELL_GIT}\";DESHELL_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";DESHELL_KERNELS_SYMPY=\"${KERNELS_SYMPY}\";DESHELL_KERNELS_HASH=\"${KERNELS_HASH}\"")
 # the through-thickness chaining loops over a batch of points and the paired solve of the static
 # condensation (loops over right-hand sides) vectorise too (same rules as above; DSK_CLONES on
 # their inner functions)
@@ -127,6 +142,13 @@ endif()
 
 add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
 target_link_libraries(deshell PRIVATE deshell_core)
+
+# the man page, from the same help text as `deshell --help` and `deshell help run` (deshell help --man)
+add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/deshell.1 COMMAND deshell help --man > ${CMAKE_BINARY_DIR}/deshell.1
+                   DEPENDS deshell COMMENT "man page deshell.1")
+add_custom_target(man ALL DEPENDS ${CMAKE_BINARY_DIR}/deshell.1)
+include(GNUInstallDirs)
+install(FILES ${CMAKE_BINARY_DIR}/deshell.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)
 
 # ---- tests: one executable and one ctest per tests/t*.c ------------------------------------
 # A test source may declare, in its first 30 lines:

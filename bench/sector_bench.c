@@ -141,10 +141,10 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
   if (!r->rc) {
     /* the scene's monitors: ux_edge = mean u_x of the edge "right", uy_apex = u_y at the apex */
     const double apex[3] = {0, R0, 0.005};
-    r->rc = ds_problem_point_value(ctx, ds_case_problem(c), apex, 1, &r->uy);
+    r->rc = ds_problem_node_value(ctx, ds_case_problem(c), ds_mesh_nearest_node(ds_case_mesh(c), apex), DS_COMP_UY, &r->uy);
     const ds_mesh_label *right = ds_mesh_label_find(ds_case_mesh(c), "right");
     if (!r->rc)
-      r->rc = right ? ds_problem_edge_value(ctx, ds_case_problem(c), right, 0, &r->ux, NULL) : DS_ERR_INPUT;
+      r->rc = right ? ds_problem_edge_value(ctx, ds_case_problem(c), right, DS_COMP_UX, &r->ux, NULL) : DS_ERR_INPUT;
   }
   if (!r->rc) {
     const double w = omega_of(r->ux, r->uy);

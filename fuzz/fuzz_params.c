@@ -102,8 +102,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     ds_ctx_clear(ctx);
   }
   static const ds_keyspec table[] = {
-      {"mesh.generator", DS_KEY_CHOICE, ""}, {"material.mu", DS_KEY_DOUBLE, ""}, {"bc.*.type", DS_KEY_CHOICE, ""},
-      {"voltage.*.*", DS_KEY_DOUBLE, ""},    {"solver.steps", DS_KEY_INT, ""},
+      {"mesh.generator", DS_KEY_CHOICE, .help = ""}, {"material.mu", DS_KEY_DOUBLE, .help = ""}, {"bc.*.type", DS_KEY_CHOICE, .help = ""},
+      {"voltage.*.*", DS_KEY_DOUBLE, .help = ""},    {"solver.steps", DS_KEY_INT, .help = ""},
   };
   rc = ds_params_check_known(ctx, p, table, 5);
   if (rc != DS_OK && rc != DS_ERR_INPUT)

@@ -469,12 +469,12 @@ static void test_known(void)
 {
   printf("unknown keys:\n");
   static const ds_keyspec table[] = {
-      {"material.mu", DS_KEY_DOUBLE, "shear modulus"},
-      {"material.law", DS_KEY_CHOICE, "law"},
-      {"geometry.R", DS_KEY_DOUBLE, "radius"},
-      {"bc.*.type", DS_KEY_CHOICE, "boundary condition type"},
-      {"bc.*.value", DS_KEY_DOUBLE, "prescribed value"},
-      {"monitor.*.*", DS_KEY_STRING, "monitor points"},
+      {"material.mu", DS_KEY_DOUBLE, .help = "shear modulus"},
+      {"material.law", DS_KEY_CHOICE, .help = "law"},
+      {"geometry.R", DS_KEY_DOUBLE, .help = "radius"},
+      {"bc.*.type", DS_KEY_CHOICE, .help = "boundary condition type"},
+      {"bc.*.value", DS_KEY_DOUBLE, .help = "prescribed value"},
+      {"monitor.*.*", DS_KEY_STRING, .help = "monitor points"},
   };
   const int n = (int)(sizeof table / sizeof table[0]);
   ds_ctx *ctx = NULL;

@@ -1,8 +1,12 @@
 /* runtime/app/case.c: scene files -> mesh + model + boundary conditions + loads + solver options (the
- * scene parser of `deshell run`; the keys are in keys.c, monitors in monitors.c, the driver in run.c).
+ * scene parser of `deshell run`; the central keys are in keys.c, the pluggable parts in the registries of
+ * case_impl.h, monitors in monitors.c, the driver in run.c).
  *
- * Every key is declared once in the key table (type and one line of help); unknown keys are rejected with
- * the closest valid one, values are validated by the typed getters (errors name file, line, key).
+ * Every key is declared once (keys.c, or the registry row it belongs to) with its type, unit, default,
+ * range and help; the parser reads keys only through those declarations, so defaults and ranges live in
+ * one place. Unknown keys are rejected with the closest valid one; keys the scene does not use (those of
+ * another mesh generator, a stop_value without stop_monitor) are named in a warning. Values are validated
+ * by the typed getters (errors name file, line, key).
  * The kernel variant is the leanest that covers the scene, each choice exact (same equations, so
  * results agree with the general variant to round-off, tests/t701): flat meshes select the b = 0
  * kernels; scenes without voltage the field-free ones (also when model.efield names a field: with
@@ -12,15 +16,13 @@
  * already carries only lam_0, p_0 and no e_j. The run prints the kernel it uses.
  */
 #include "app/case_impl.h"
+#include "app/geometry.h"
 #include "kernels/kernels.h"
 #include "shell/problem_shell.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-
-const char *const ds_case_stage_names[] = {"prestretch", "gravity", "forces", "voltage", NULL};
 
 struct ds_model *ds_case_model(ds_case *c) { return c->model; }
 const struct ds_problem *ds_case_problem(const ds_case *c) { return &c->prob; }
@@ -33,34 +35,61 @@ void ds_case_destroy(ds_case **cp)
     return;
   ds_case *c = *cp;
   ds_problem_destroy(&c->prob);
+  ds_case_free_monitors(c);
   ds_model_destroy(&c->model);
   ds_solid_destroy(&c->solid);
   ds_mesh_destroy(&c->mesh);
   ds_params_destroy(&c->p);
+  ds_free(c->ctx, c->keys);
+  ds_free(c->ctx, c->vreg);
+  ds_free(c->ctx, c->pend);
   ds_free(c->ctx, c->path);
   ds_free(c->ctx, c);
   *cp = NULL;
 }
 
-/* distinct NAMEs of sections "prefix.NAME" in insertion order */
-int ds_case_sections(const ds_params *p, const char *prefix, char names[][64], int nmax)
+/* ---- helpers shared by the parser and the registries ------------------------------------------ */
+
+const char *ds_case_key(char *buf, const char *family, const char *name, const char *key)
 {
-  int n = 0;
-  size_t lp = strlen(prefix);
-  for (int i = 0; i < ds_params_count(p); i++) {
-    const char *sec, *key, *val, *org;
-    int eff;
-    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
-    if (strncmp(sec, prefix, lp) || sec[lp] != '.')
-      continue;
-    const char *nm = sec + lp + 1;
-    int found = 0;
-    for (int j = 0; j < n; j++)
-      found |= !strcmp(names[j], nm);
-    if (!found && n < nmax)
-      snprintf(names[n++], 64, "%s", nm);
-  }
-  return n;
+  snprintf(buf, DS_CASE_KEY_MAX, "%s.%s.%s", family, name, key);
+  return buf;
+}
+
+int ds_case_double(ds_case *c, const char *key, double *v) { return ds_key_double(c->ctx, c->p, c->keys, c->nkeys, key, v); }
+int ds_case_int(ds_case *c, const char *key, int *v) { return ds_key_int(c->ctx, c->p, c->keys, c->nkeys, key, v); }
+int ds_case_bool(ds_case *c, const char *key, int *v) { return ds_key_bool(c->ctx, c->p, c->keys, c->nkeys, key, v); }
+int ds_case_string(ds_case *c, const char *key, const char **v)
+{
+  return ds_key_string(c->ctx, c->p, c->keys, c->nkeys, key, v);
+}
+int ds_case_choice(ds_case *c, const char *key, const ds_named **row)
+{
+  return ds_key_choice(c->ctx, c->p, c->keys, c->nkeys, key, row);
+}
+int ds_case_list(ds_case *c, const char *key, double *v, int cap, int *n)
+{
+  return ds_key_list(c->ctx, c->p, c->keys, c->nkeys, key, v, cap, n);
+}
+int ds_case_row_double(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, double *v)
+{
+  return ds_key_double(c->ctx, c->p, keys, nkeys, key, v);
+}
+int ds_case_row_int(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, int *v)
+{
+  return ds_key_int(c->ctx, c->p, keys, nkeys, key, v);
+}
+int ds_case_row_string(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const char **v)
+{
+  return ds_key_string(c->ctx, c->p, keys, nkeys, key, v);
+}
+int ds_case_row_choice(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const ds_named **row)
+{
+  return ds_key_choice(c->ctx, c->p, keys, nkeys, key, row);
+}
+int ds_case_row_list(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, double *v, int cap, int *n)
+{
+  return ds_key_list(c->ctx, c->p, keys, nkeys, key, v, cap, n);
 }
 
 int ds_case_need_label(ds_case *c, const char *key, int dim, const ds_mesh_label **out)
@@ -69,21 +98,12 @@ int ds_case_need_label(ds_case *c, const char *key, int dim, const ds_mesh_label
   DS_CALL(c->ctx, ds_params_get_string(c->ctx, c->p, key, NULL, 0, &nm));
   const ds_mesh_label *l = ds_mesh_label_find(c->mesh, nm);
   if (!l)
-    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%s' does not exist in the mesh %s", nm,
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%.200s' does not exist in the mesh %s", nm,
                            c->mesh->source);
   if (l->dim != dim)
-    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%s' is a set of %s, not of %s", nm,
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "label '%.200s' is a set of %s, not of %s", nm,
                            l->dim == DS_MESH_EDGES ? "edges" : "elements", dim == DS_MESH_EDGES ? "edges" : "elements");
   *out = l;
-  return DS_OK;
-}
-
-int ds_case_get3(ds_case *c, const char *key, double *v)
-{
-  int n;
-  DS_CALL(c->ctx, ds_params_get_double_list(c->ctx, c->p, key, -INFINITY, INFINITY, 0, 3, v, &n));
-  if (n != 3)
-    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "expected 3 numbers, got %d", n);
   return DS_OK;
 }
 
@@ -92,7 +112,7 @@ int ds_case_get3(ds_case *c, const char *key, double *v)
  * case file, line and key. */
 int ds_case_reraise(ds_case *c, const char *name, int rc)
 {
-  char msg[1024];
+  char msg[2048];
   const char *m = ds_ctx_message(c->ctx);
   snprintf(msg, sizeof msg, "%.*s", (int)strcspn(m, "\n"), m[0] ? m : ds_status_name(rc));
   ds_ctx_clear(c->ctx);
@@ -113,165 +133,351 @@ static const char *origin_of(const ds_params *p, const char *name)
   return "";
 }
 
-/* A point key (bc/force/monitor .point) acts at the nearest node: reject points farther from every node
- * than the longest element edge (a point off the surface, usually a unit or sign slip). */
-int ds_case_check_point(ds_case *c, const char *key, const double x[3])
+/* Distance between two points. */
+static double dist(const double *a, const double *b)
+{
+  return sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+
+int ds_case_point_node(ds_case *c, const char *point_key, const char *label_key, const double x[3], int *node)
 {
   const ds_mesh *m = c->mesh;
-  double hmax = 0;
-  for (int e = 0; e < m->nelem; e++)
-    for (int a = 0; a < 3; a++) {
-      const double *p = m->x[m->elem[(size_t)e * m->nloc + a]], *q = m->x[m->elem[(size_t)e * m->nloc + (a + 1) % 3]];
-      hmax = fmax(hmax, sqrt((p[0] - q[0]) * (p[0] - q[0]) + (p[1] - q[1]) * (p[1] - q[1]) + (p[2] - q[2]) * (p[2] - q[2])));
-    }
-  int nd = ds_mesh_nearest_node(m, x);
-  if (nd < 0)
-    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT, "the mesh has no nodes");
-  const double *y = m->x[nd];
-  double d = sqrt((x[0] - y[0]) * (x[0] - y[0]) + (x[1] - y[1]) * (x[1] - y[1]) + (x[2] - y[2]) * (x[2] - y[2]));
-  if (!(d <= hmax))
-    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT,
-                           "the point is %.3g from the nearest node (%.6g, %.6g, %.6g) of the mesh %s, farther than its "
-                           "longest element edge %.3g: not on the surface", d, y[0], y[1], y[2], m->source, hmax);
-  return DS_OK;
-}
-
-/* What a boundary condition asserts on an edge: constrained displacement components and their values, the
- * edge rotation (+1 fixed, -1 free by definition (simple), 0 not said), and "nothing" (free). */
-typedef struct bc_claim {
-  int mask, alpha, free, sym_axis;
-  double v[3];
-} bc_claim;
-
-static bc_claim bc_claim_of(const ds_bc *b)
-{
-  bc_claim q = {0, 0, 0, -1, {0, 0, 0}};
-  switch (b->type) {
-  case DS_BC_CLAMPED: q.mask = 7; q.alpha = 1; break;
-  case DS_BC_SIMPLE: q.mask = 7; q.alpha = -1; break;
-  case DS_BC_SYMMETRY: q.mask = 1 << b->mask; q.alpha = 1; q.sym_axis = b->mask; break;
-  case DS_BC_FIX:
-    q.mask = b->mask;
-    q.alpha = b->fix_alpha ? 1 : 0;
-    for (int i = 0; i < 3; i++)
-      q.v[i] = b->value[i];
-    break;
-  default: q.free = 1; break;
+  const ds_mesh_label *lab = NULL;
+  int *lnodes = NULL, nl = 0;
+  if (label_key && ds_params_has(c->p, label_key)) {
+    DS_CALL(c->ctx, ds_case_need_label(c, label_key, DS_MESH_EDGES, &lab));
+    DS_CALL(c->ctx, ds_mesh_label_nodes(c->ctx, m, lab, &nl, &lnodes));
   }
-  return q;
-}
-
-/* Two [bc.*] sections whose edge labels share an edge conflict when they contradict each other there: one is
- * `free`; one keeps the rotation free (simple) and the other fixes it (clamped, symmetry, fix with
- * alpha = fixed); both prescribe a displacement component with different values; or two symmetry planes.
- * Redundant, consistent conditions (clamped and fix uz = 0, two fix sections on distinct components) pass. */
-static int check_bc_conflicts(ds_case *c, const ds_bc *bcs, char (*names)[64], int nb)
-{
-  static const char *const comp[3] = {"u_x", "u_y", "u_z"};
-  for (int a = 0; a < nb; a++)
-    for (int b = a + 1; b < nb; b++) {
-      const ds_mesh_label *la = bcs[a].label, *lb = bcs[b].label;
-      if (!la || !lb)
-        continue;
-      bc_claim qa = bc_claim_of(&bcs[a]), qb = bc_claim_of(&bcs[b]);
-      char why[160] = "";
-      if (qa.free || qb.free)
-        snprintf(why, sizeof why, "one of them is 'free'");
-      else if (qa.alpha * qb.alpha < 0)
-        snprintf(why, sizeof why, "one keeps the edge rotation free (simple), the other fixes it");
-      else if (qa.sym_axis >= 0 && qb.sym_axis >= 0 && qa.sym_axis != qb.sym_axis)
-        snprintf(why, sizeof why, "two different symmetry planes");
-      else
-        for (int i = 0; i < 3 && !why[0]; i++)
-          if ((qa.mask & qb.mask) >> i & 1 && fabs(qa.v[i] - qb.v[i]) > 1e-14 * (fabs(qa.v[i]) + fabs(qb.v[i])))
-            snprintf(why, sizeof why, "%s = %g and %s = %g", comp[i], qa.v[i], comp[i], qb.v[i]);
-      if (!why[0])
-        continue;
-      int shared = -1;
-      for (int i = 0, j = 0; i < la->n && j < lb->n && shared < 0;) /* items ascending */
-        if (la->items[i] == lb->items[j])
-          shared = la->items[i];
-        else if (la->items[i] < lb->items[j])
-          i++;
-        else
-          j++;
-      if (shared < 0)
-        continue;
-      char ka[160], kb[160];
-      snprintf(ka, sizeof ka, "bc.%s.label", names[a]);
-      snprintf(kb, sizeof kb, "bc.%s.label", names[b]);
-      const double *p = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][0]]];
-      const double *q = c->mesh->x[c->mesh->vert_node[c->mesh->edge_vert[shared][1]]];
-      return DS_PARAMS_ERROR(c->ctx, c->p, kb, DS_ERR_INPUT,
-                             "conflicting boundary conditions on edge %d ((%.6g, %.6g, %.6g)-(%.6g, %.6g, %.6g)), which is "
-                             "also in label '%s' of [bc.%s] (%s): %s",
-                             shared, p[0], p[1], p[2], q[0], q[1], q[2], la->name, names[a], origin_of(c->p, ka), why);
+  /* the nearest node (of the label) and every other node at the same distance */
+  const int n = lab ? nl : m->nnode;
+  int best = -1, ties = 0, other = -1;
+  double dbest = INFINITY;
+  const double tol = 1e-9 * c->hmax;
+  for (int i = 0; i < n; i++) {
+    const int a = lab ? lnodes[i] : i;
+    const double d = dist(x, m->x[a]);
+    if (d < dbest - tol) {
+      dbest = d;
+      best = a;
+      ties = 0;
+    } else if (d <= dbest + tol) {
+      ties++;
+      other = a;
     }
+  }
+  ds_free(c->ctx, lnodes);
+  if (best < 0)
+    return DS_PARAMS_ERROR(c->ctx, c->p, lab ? label_key : point_key, DS_ERR_INPUT, "the %s has no nodes",
+                           lab ? "label" : "mesh");
+  const double *y = m->x[best];
+  if (!(dbest <= c->hmax))
+    return DS_PARAMS_ERROR(c->ctx, c->p, point_key, DS_ERR_INPUT,
+                           "the point is %.3g from the nearest node (%.6g, %.6g, %.6g) of the mesh %s, farther than its "
+                           "longest element edge %.3g: not on the surface", dbest, y[0], y[1], y[2], m->source, c->hmax);
+  if (ties) {
+    const double *z = m->x[other];
+    if (dist(y, z) <= tol)
+      return DS_PARAMS_ERROR(c->ctx, c->p, point_key, DS_ERR_INPUT,
+                             "the nearest node is not unique: nodes %d and %d (%s%d in all) are at (%.6g, %.6g, %.6g), "
+                             "the two sides of a slit or a seam: name the edge label of the side it belongs to with %s",
+                             best, other, ties > 1 ? "" : "", ties + 1, y[0], y[1], y[2], label_key ? label_key : "a label");
+    ds_log(c->ctx, DS_LOG_WARN, "%s: the point is as far from node %d (%.6g, %.6g, %.6g) as from node %d (%.6g, %.6g, "
+           "%.6g): it acts at node %d", point_key, best, y[0], y[1], y[2], other, z[0], z[1], z[2], best);
+  }
+  *node = best;
   return DS_OK;
 }
 
-static int build_mesh(ds_case *c, int k)
+/* A generator's cell count: refuse absurd meshes before allocating them. */
+#define DS_CASE_MAX_ELEMENTS 20000000
+int ds_case_check_cells(ds_case *c, double ntri)
+{
+  if (!(ntri <= DS_CASE_MAX_ELEMENTS))
+    return DS_PARAMS_ERROR(c->ctx, c->p, c->gen == NULL ? "mesh.generator" : "mesh.generator", DS_ERR_INPUT,
+                           "%s: %.4g triangles, more than a scene may have (%d): lower the cell counts (mesh.nx, "
+                           "mesh.ny, mesh.n)", c->gen ? c->gen->id.name : "mesh", ntri, DS_CASE_MAX_ELEMENTS);
+  return DS_OK;
+}
+
+/* The sections of a family ("bc", "force", ...), refused above the limit: names[*n] (ds_free). */
+static int family_sections(ds_case *c, const char *family, int max, const char ***names, int *n)
+{
+  DS_CALL(c->ctx, ds_params_sections(c->ctx, c->p, family, names, n));
+  if (*n > max) {
+    char key[DS_CASE_KEY_MAX];
+    const char *first = (*names)[max];
+    int rc = DS_OK;
+    for (int i = 0; i < ds_params_count(c->p) && rc == DS_OK; i++) {
+      const char *sec, *k;
+      ds_params_entry(c->p, i, &sec, &k, NULL, NULL, NULL);
+      if (strlen(sec) == strlen(family) + 1 + strlen(first) && !strncmp(sec + strlen(family) + 1, first, strlen(first)))
+        rc = DS_PARAMS_ERROR(c->ctx, c->p, ds_case_key(key, family, first, k), DS_ERR_INPUT,
+                             "more than %d [%s.*] sections: a scene may have at most %d", max, family, max);
+    }
+    ds_free(c->ctx, *names);
+    *names = NULL;
+    return rc ? rc : DS_ERROR(c->ctx, DS_ERR_INPUT, "more than %d [%s.*] sections", max, family);
+  }
+  return DS_OK;
+}
+
+/* ---- the key store ------------------------------------------------------------------------------ */
+
+/* The case files (the first is the case file: mesh files are relative to it; later ones win) and the
+ * --set assignments into c->p, every key checked against the declarations. */
+static int read_store(ds_case *c, int nfile, const char *const *files, int nset, const char *const *sets)
+{
+  ds_ctx *ctx = c->ctx;
+  DS_CALL(ctx, ds_params_create(ctx, &c->p));
+  for (int i = 0; i < nfile; i++) {
+    if (i == 0) {
+      c->path = ds_strdup(ctx, files[0]);
+      DS_CHECK_ALLOC(ctx, c->path);
+    }
+    const int before = ds_params_count(c->p);
+    DS_CALL(ctx, ds_params_read_ini(ctx, c->p, files[i]));
+    DS_CHECK(ctx, ds_params_count(c->p) > before, DS_ERR_INPUT,
+             "%s: empty case file (no key = value line in any [section])", files[i]);
+  }
+  for (int i = 0; i < nset; i++)
+    DS_CALL(ctx, ds_params_set(ctx, c->p, sets[i]));
+  DS_CALL(ctx, ds_case_all_keys(ctx, &c->keys, &c->nkeys));
+  DS_CALL(ctx, ds_params_check_known(ctx, c->p, c->keys, c->nkeys));
+  return DS_OK;
+}
+
+/* Which registry rows declare key `name` ("mesh.generator = arc, sphere"), for the unused-key warning. */
+static void owners_of(const char *name, char *buf, size_t n)
+{
+  static const struct { const ds_registry *r; const char *key; } regs[4] = {
+      {&ds_case_meshgens, "mesh.generator"}, {&ds_case_bckinds, "bc.*.type"},
+      {&ds_case_loadkinds, "force.*.type"}, {&ds_case_monkinds, "monitor.*.type"}};
+  typedef struct { ds_named id; const ds_keyspec *keys; int nkeys; } row_keys;
+  buf[0] = '\0';
+  for (int r = 0; r < 4; r++) {
+    size_t w = strlen(buf);
+    int first = 1;
+    for (int i = 0; i < regs[r].r->n; i++) {
+      const row_keys *row = (const row_keys *)ds_registry_at(regs[r].r, i);
+      if (!ds_keyspec_find(row->keys, row->nkeys, name))
+        continue;
+      snprintf(buf + w, n - w, first ? "%s%s = %s" : ", %s", first ? (w ? "; " : "") : "", first ? regs[r].key : row->id.name,
+               row->id.name);
+      w = strlen(buf);
+      first = 0;
+    }
+  }
+}
+
+/* Name the keys of the scene that nothing read (at most 10, then a count). */
+static void warn_unused(ds_case *c)
+{
+  int nun = 0;
+  for (int i = 0; i < ds_params_count(c->p); i++) {
+    const char *sec, *key, *val, *org;
+    int eff;
+    ds_params_entry(c->p, i, &sec, &key, &val, &org, &eff);
+    if (!eff || ds_params_entry_read(c->p, i))
+      continue;
+    if (++nun > 10)
+      continue;
+    char name[DS_CASE_KEY_MAX], own[512];
+    snprintf(name, sizeof name, "%s.%s", sec, key);
+    owners_of(name, own, sizeof own);
+    ds_log(c->ctx, DS_LOG_WARN, "%s: %.200s is not used by this scene%s%s%s", org, name, own[0] ? " (a key of " : "",
+           own, own[0] ? ")" : "");
+  }
+  if (nun > 10)
+    ds_log(c->ctx, DS_LOG_WARN, "%d more keys are not used by this scene", nun - 10);
+}
+
+/* ---- model, law and material ---------------------------------------------------------------------- */
+
+/* The model.* choices and sizes, and the lean-variant switches of model.general. */
+typedef struct model_keys {
+  int k, shell, kin, membrane, edgem, K, KE, nxi, qdeg, koiter;
+  int gen_flat, gen_nofield, gen_efield, gen_pre;
+  const dsk_kernel *lawk;       /* the law's kernel (NULL: koiter) */
+  int has_field_load;           /* load.V or [voltage.*] */
+  int nvsec;
+  const char **vsec;            /* [voltage.*] section names (ds_free) */
+} model_keys;
+
+static int parse_model_keys(ds_case *c, model_keys *mk)
+{
+  ds_ctx *ctx = c->ctx;
+  const ds_named *row;
+  DS_CALL(ctx, ds_case_int(c, "model.order", &mk->k));
+  DS_CALL(ctx, ds_case_choice(c, "model.shell", &row));
+  mk->shell = ds_choice_value(row);
+  DS_CALL(ctx, ds_case_choice(c, "model.kinematics", &row));
+  mk->kin = ds_choice_value(row);
+  DS_CALL(ctx, ds_case_choice(c, "model.membrane", &row));
+  mk->membrane = ds_choice_value(row);
+  DS_CALL(ctx, ds_case_choice(c, "model.edge_measure", &row));
+  mk->edgem = ds_choice_value(row);
+  DS_CALL(ctx, ds_case_int(c, "model.K", &mk->K));
+  DS_CALL(ctx, ds_case_int(c, "model.KE", &mk->KE));
+  DS_CALL(ctx, ds_key_int_or(ctx, c->p, c->keys, c->nkeys, "model.nxi", 0, &mk->nxi));
+  DS_CALL(ctx, ds_key_int_or(ctx, c->p, c->keys, c->nkeys, "model.qdeg", 0, &mk->qdeg));
+  return DS_OK;
+}
+
+/* material.law: a generated law's kernel, or Koiter's law. */
+static int parse_law_name(ds_case *c, model_keys *mk)
+{
+  const char *lawname;
+  DS_CALL(c->ctx, ds_case_string(c, "material.law", &lawname));
+  mk->koiter = !strcmp(lawname, "koiter");
+  if (!mk->koiter) {
+    char kn[80];
+    snprintf(kn, sizeof kn, "law_%.70s", lawname);
+    mk->lawk = ds_kernel_find(kn);
+    if (!mk->lawk || strlen(lawname) >= sizeof c->law) {
+      char list[512] = "";
+      int nk;
+      const dsk_kernel *all = ds_kernels_all(&nk);
+      for (int i = 0; i < nk; i++)
+        if (all[i].kind == DSK_KIND_LAW && strlen(list) + strlen(all[i].law) + 3 < sizeof list) {
+          strcat(list, all[i].law);
+          strcat(list, ", ");
+        }
+      return DS_PARAMS_ERROR(c->ctx, c->p, "material.law", DS_ERR_INPUT, "unknown law '%.100s' (generated: %skoiter)",
+                             lawname, list);
+    }
+  }
+  snprintf(c->law, sizeof c->law, "%s", lawname);
+  return DS_OK;
+}
+
+/* model.efield (its default depends on whether a voltage is applied) and the model.general switches, with
+ * the field-free lean variant. */
+static int parse_field(ds_case *c, model_keys *mk)
+{
+  ds_ctx *ctx = c->ctx;
+  DS_CALL(ctx, ds_case_double(c, "load.V", &c->Vmax));
+  DS_CALL(ctx, family_sections(c, "voltage", DS_CASE_MAX_SECTIONS, &mk->vsec, &mk->nvsec));
+  mk->has_field_load = c->Vmax != 0.0 || mk->nvsec > 0;
+  const ds_named *row;
+  DS_CALL(ctx, ds_key_choice_or(ctx, c->p, c->keys, c->nkeys, "model.efield", mk->has_field_load ? "coupled" : "none",
+                                &row));
+  c->efield = ds_choice_value(row);
+  if (c->efield == DS_EFIELD_NONE && mk->has_field_load)
+    return DS_PARAMS_ERROR(ctx, c->p, "model.efield", DS_ERR_INPUT,
+                           "a voltage is applied (load.V or [voltage.*]) but the scene has no electric field");
+  /* lean variants (see the head comment) and the model.general switches */
+  const char *gs;
+  DS_CALL(ctx, ds_case_string(c, "model.general", &gs));
+  char *buf = ds_strdup(ctx, gs);
+  DS_CHECK_ALLOC(ctx, buf);
+  int rc = DS_OK;
+  for (char *sv = NULL, *tok = strtok_r(buf, ", ", &sv); tok && rc == DS_OK; tok = strtok_r(NULL, ", ", &sv)) {
+    if (!strcmp(tok, "flat"))
+      mk->gen_flat = 1;
+    else if (!strcmp(tok, "nofield"))
+      mk->gen_nofield = 1;
+    else if (!strcmp(tok, "efield"))
+      mk->gen_efield = 1;
+    else if (!strcmp(tok, "prestretch"))
+      mk->gen_pre = 1;
+    else if (strcmp(tok, "none"))
+      rc = DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT,
+                           "unknown specialisation '%.100s' (expected flat, nofield, efield, prestretch or none)", tok);
+  }
+  ds_free(ctx, buf);
+  DS_CALL(ctx, rc);
+  if ((mk->gen_flat || mk->gen_nofield || mk->gen_efield || mk->gen_pre) && mk->koiter)
+    return DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT, "the Koiter law has only one kernel");
+  if (!mk->has_field_load && c->efield != DS_EFIELD_NONE && !mk->gen_nofield) {
+    ds_log(ctx, DS_LOG_INFO, "no voltage applied: electric terms dropped (model.general = nofield keeps them)");
+    c->efield = DS_EFIELD_NONE;
+  } else if (!mk->has_field_load && c->efield == DS_EFIELD_NONE && mk->gen_nofield) {
+    c->efield = DS_EFIELD_CONSTANT; /* the field kernel with E3 = 0 */
+  }
+  return DS_OK;
+}
+
+/* The law's constants into c->prm (Koiter: t, E, nu; a generated law: its constants by the names the
+ * generator gave them, then eps with a field), and no constant of another law. */
+static int parse_constants(ds_case *c, const model_keys *mk, int *np)
 {
   ds_ctx *ctx = c->ctx;
   ds_params *p = c->p;
-  static const char *const gens[] = {"rectangle", "arc", "sphere", "file", NULL};
-  static const char *const pats[] = {"right", "left", "alternate", "crossed", NULL};
-  int gen, pat;
-  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.generator", "rectangle", DS_PARAM_DEFAULT, gens, &gen));
-  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.pattern", "right", DS_PARAM_DEFAULT, pats, &pat));
-  if (gen == 0) {
-    double lx, ly, x0, y0;
-    int nx, ny;
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.lx", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &lx));
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.ly", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &ly));
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.x0", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &x0));
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.y0", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &y0));
-    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.nx", 4, 1, 100000, DS_PARAM_DEFAULT, &nx));
-    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.ny", 4, 1, 100000, DS_PARAM_DEFAULT, &ny));
-    DS_CALL(ctx, ds_mesh_rectangle_ex(ctx, k, x0, x0 + lx, y0, y0 + ly, nx, ny, pat, &c->mesh));
-  } else if (gen == 1) {
-    double R, a, h;
-    int nx, ny;
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.R", 0.02, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &R));
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.a", 0.01, 0, R, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &a));
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.h", 0.01, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &h));
-    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.nx", 8, 1, 100000, DS_PARAM_DEFAULT, &nx));
-    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.ny", 4, 1, 100000, DS_PARAM_DEFAULT, &ny));
-    DS_CALL(ctx, ds_mesh_arc_ex(ctx, k, R, a, h, nx, ny, pat, &c->mesh));
-  } else if (gen == 2) {
-    double R;
-    int n, part;
-    static const char *const parts[] = {"quarter", "half", "full", NULL};
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.R", 0.02, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &R));
-    DS_CALL(ctx, ds_params_get_int(ctx, p, "mesh.n", 4, 1, 10000, DS_PARAM_DEFAULT, &n));
-    DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.part", "quarter", DS_PARAM_DEFAULT, parts, &part));
-    const int pv[3] = {DS_MESH_SPHERE_QUARTER, DS_MESH_SPHERE_HALF, DS_MESH_SPHERE_FULL};
-    DS_CALL(ctx, ds_mesh_sphere(ctx, k, R, pv[part], n, &c->mesh));
+  *np = 0;
+  if (mk->koiter) {
+    if (mk->shell == DS_MODEL_KL || c->efield != DS_EFIELD_NONE)
+      return DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT,
+                             "the Koiter law is a purely elastic hhj shell (no kl model, no electric field)");
+    double E, nu;
+    DS_CALL(ctx, ds_case_double(c, "material.E", &E));
+    DS_CALL(ctx, ds_case_double(c, "material.nu", &nu));
+    c->prm[(*np)++] = c->t;
+    c->prm[(*np)++] = E;
+    c->prm[(*np)++] = nu;
   } else {
-    const char *file, *opts;
-    DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.file", NULL, 0, &file));
-    if (!file[0])
-      return DS_PARAMS_ERROR(ctx, p, "mesh.file", DS_ERR_INPUT, "empty file name");
-    DS_CALL(ctx, ds_params_get_string(ctx, p, "mesh.options", "", DS_PARAM_DEFAULT, &opts));
-    char full[4096], optbuf[4096];
-    if (file[0] != '/' && c->path && strchr(c->path, '/')) {
-      int dl = (int)(strrchr(c->path, '/') - c->path);
-      snprintf(full, sizeof full, "%.*s/%s", dl, c->path, file);
-    } else {
-      snprintf(full, sizeof full, "%s", file);
+    /* each constant must be > 0, except N > 1 (Arruda-Boyce chain segments) and mu2 >= 0 (a Mooney-Rivlin
+     * law may have no I2 term) */
+    for (int j = 0; j < mk->lawk->nprm; j++) {
+      char key[80];
+      const char *pname = mk->lawk->prm_names[j];
+      snprintf(key, sizeof key, "material.%s", pname);
+      if (!strcmp(pname, "mu2"))
+        DS_CALL(ctx, ds_params_get_double(ctx, p, key, 0, 0, INFINITY, 0, &c->prm[*np]));
+      else
+        DS_CALL(ctx, ds_params_get_double(ctx, p, key, 0, !strcmp(pname, "N") ? 1.0 : 0.0, INFINITY, DS_PARAM_LO_OPEN,
+                                          &c->prm[*np]));
+      (*np)++;
     }
-    double size = 0;
-    DS_CALL(ctx, ds_params_get_double(ctx, p, "mesh.size", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &size));
-    if (size > 0)
-      snprintf(optbuf, sizeof optbuf, "size=%.17g %s", size, opts);
+    if (c->efield != DS_EFIELD_NONE)
+      DS_CALL(ctx, ds_case_double(c, "material.eps", &c->prm[(*np)++]));
+  }
+  /* a constant of another law is a mistake, not something to ignore */
+  for (int i = 0; i < ds_params_count(p); i++) {
+    const char *sec, *key;
+    ds_params_entry(p, i, &sec, &key, NULL, NULL, NULL);
+    if (strcmp(sec, "material") || !strcmp(key, "law") || !strcmp(key, "eps") || !strcmp(key, "density") ||
+        !strncmp(key, "prestretch", 10))
+      continue;
+    int ok = 0;
+    if (mk->koiter)
+      ok = !strcmp(key, "E") || !strcmp(key, "nu");
     else
-      snprintf(optbuf, sizeof optbuf, "%s", opts);
-    int rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, &c->mesh);
-    if (rc) /* the reader's message names the mesh file and entity; name the key that caused it */
-      return ds_case_reraise(c, strstr(ds_ctx_message(ctx), ": mesh option ") ? "mesh.options" : "mesh.file", rc);
+      for (int j = 0; j < mk->lawk->nprm; j++)
+        ok |= !strcmp(key, mk->lawk->prm_names[j]);
+    if (!ok) {
+      char full[96];
+      snprintf(full, sizeof full, "material.%.80s", key);
+      return DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", c->law);
+    }
   }
   return DS_OK;
 }
+
+/* material.prestretch and its direction (model.general = prestretch: the kernel with F_p = I). */
+static int parse_prestretch(ds_case *c, const model_keys *mk)
+{
+  ds_ctx *ctx = c->ctx;
+  const int has = ds_params_has(c->p, "material.prestretch");
+  if (!has && !mk->gen_pre)
+    return DS_OK;
+  double v[2] = {1.0, 1.0}, d[3] = {1, 0, 0};
+  int n;
+  if (has)
+    DS_CALL(ctx, ds_case_list(c, "material.prestretch", v, 2, &n));
+  if (ds_params_has(c->p, "material.prestretch_dir"))
+    DS_CALL(ctx, ds_case_list(c, "material.prestretch_dir", d, 3, &n));
+  const double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+  if (!(l > 0))
+    return DS_PARAMS_ERROR(ctx, c->p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
+  c->has_pre = !(v[0] == 1.0 && v[1] == 1.0) || mk->gen_pre; /* F_p = I is no pre-stretch */
+  c->pre.lp1 = v[0];
+  c->pre.lp2 = v[1];
+  for (int i = 0; i < 3; i++)
+    c->pre.d1[i] = d[i] / l;
+  return DS_OK;
+}
+
+/* ---- mesh ------------------------------------------------------------------------------------------ */
 
 /* 1 if all nodes lie in one plane (relative tolerance 1e-12) */
 static int mesh_is_flat(const ds_mesh *m)
@@ -304,15 +510,113 @@ static int mesh_is_flat(const ds_mesh *m)
   return 1;
 }
 
-/* model.solid = 3d: the 3D body of the scene (runtime/solid/solid.h) with the exact normals of the generators
- * (arc: radial from the z axis; sphere: radial; rectangle: +z), averaged ones for files. Scene parts
- * without a 3D counterpart here are rejected by key. */
-static int make_solid(ds_case *c, int efield, int koiter, int nvreg, int layers)
+/* mesh.generator's mesh of order k, its longest edge, and the thickness checks: the body X + xi n,
+ * |xi| <= t/2, must not fold (t below twice every radius of curvature), t/R and h/t in the verified range
+ * (a warning otherwise). */
+static int build_mesh(ds_case *c, int k)
+{
+  ds_ctx *ctx = c->ctx;
+  const ds_named *row;
+  DS_CALL(ctx, ds_case_choice(c, "mesh.generator", &row));
+  c->gen = (const ds_meshgen *)row;
+  DS_CALL(ctx, c->gen->build(c, k, &c->mesh));
+  const ds_mesh *m = c->mesh;
+  c->hmax = 0;
+  for (int e = 0; e < m->nelem; e++)
+    for (int a = 0; a < 3; a++)
+      c->hmax = fmax(c->hmax, dist(m->x[m->elem[(size_t)e * m->nloc + a]], m->x[m->elem[(size_t)e * m->nloc + (a + 1) % 3]]));
+  double mu_min;
+  int rc = ds_mesh_check_offset(ctx, m, c->t, &mu_min);
+  if (rc)
+    return ds_case_reraise(c, "geometry.t", rc);
+  ds_geometry_warn_range(ctx, c->t, m->manifold.name ? m->manifold.radius : 0.0, c->hmax);
+  return DS_OK;
+}
+
+/* The lean variant switches that depend on the mesh (flat kernels, the flat uncoupled field) and the
+ * pre-stretch's second direction d2 = n x d1. */
+static int mesh_variants(ds_case *c, const model_keys *mk, int *flat)
+{
+  ds_ctx *ctx = c->ctx;
+  const int mesh_flat = mesh_is_flat(c->mesh);
+  *flat = mesh_flat && !mk->gen_flat;
+  if (mk->gen_flat && !mesh_flat)
+    return DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT, "flat: the mesh is not flat (the curved kernel "
+                                                                     "is in use anyway)");
+  if (mk->gen_pre && !mesh_flat)
+    return DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT, "prestretch: pre-stretch kernels exist for flat "
+                                                                     "meshes only");
+  if (mesh_flat && !mk->gen_efield && (c->efield == DS_EFIELD_UNCOUPLED || c->efield == DS_EFIELD_UNCOUPLED_LINEAR)) {
+    ds_log(ctx, DS_LOG_INFO, "flat mesh: the uncoupled field is the constant field V/t (model.general = efield keeps "
+                             "its formula)");
+    c->efield = DS_EFIELD_CONSTANT;
+  }
+  if (c->has_pre && !*flat)
+    return DS_PARAMS_ERROR(ctx, c->p, mk->gen_flat ? "model.general" : "material.prestretch", DS_ERR_INPUT,
+                           mk->gen_flat ? "flat and a pre-stretch: there is no curved pre-stretch kernel"
+                                        : "pre-stretch needs a flat reference surface");
+  if (c->has_pre) {
+    double A[6], X[3], th[2] = {1.0 / 3.0, 1.0 / 3.0};
+    ds_mesh_eval(c->mesh, 0, th, X, A);
+    double n[3] = {A[1] * A[5] - A[2] * A[4], A[2] * A[3] - A[0] * A[5], A[0] * A[4] - A[1] * A[3]};
+    double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    double *d1 = c->pre.d1, dn = (d1[0] * n[0] + d1[1] * n[1] + d1[2] * n[2]) / ln;
+    if (fabs(dn) > 1e-8)
+      return DS_PARAMS_ERROR(ctx, c->p, "material.prestretch_dir", DS_ERR_INPUT, "direction is not in the membrane plane");
+    c->pre.d2[0] = (n[1] * d1[2] - n[2] * d1[1]) / ln;
+    c->pre.d2[1] = (n[2] * d1[0] - n[0] * d1[2]) / ln;
+    c->pre.d2[2] = (n[0] * d1[1] - n[1] * d1[0]) / ln;
+  }
+  return DS_OK;
+}
+
+/* The shell model: thickness options, kernel selection (errors name the key that selects the kernel). */
+static int make_model(ds_case *c, const model_keys *mk, int flat, int np)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_thick_opts to = {mk->koiter ? DS_MODEL_KOITER : mk->shell, c->law, mk->K, mk->KE, c->efield, mk->kin, mk->nxi,
+                      flat, c->has_pre, c->t, c->prm, np};
+  c->topt = to;
+  int nthreads;
+  DS_CALL(ctx, ds_case_int(c, "solver.threads", &nthreads));
+  ds_model_opts mo = {mk->k, mk->membrane, mk->edgem, mk->qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
+  int rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
+  if (rc == DS_ERR_INPUT) {
+    /* no kernel for this combination, or a model option it does not support: name the key that selects it */
+    const char *key = mk->shell == DS_MODEL_KL && c->efield == DS_EFIELD_COUPLED ? "model.efield"
+                      : c->has_pre                                              ? "material.prestretch"
+                      : mk->kin != DS_KIN_EXACT                                 ? "model.kinematics"
+                      : ds_params_has(c->p, "model.nxi")                        ? "model.nxi"
+                                                                                : "model.shell";
+    rc = ds_case_reraise(c, key, rc);
+  }
+  if (rc)
+    return rc;
+  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
+         ds_thick_kernel(ds_model_thick(c->model))->name, mk->K, mk->KE, ds_thick_nxi(ds_model_thick(c->model)), mk->k,
+         mk->membrane == DS_MEMBRANE_PLAIN ? "plain" : "Regge", mk->edgem == DS_EDGE_PLAIN ? "plain" : "weighted");
+  return DS_OK;
+}
+
+/* model.solid = 3d: the 3D body of the scene (runtime/solid/solid.h) with the exact normals of the mesh's
+ * surface when it has one (generators), averaged ones otherwise (files). Scene parts without a 3D
+ * counterpart here are rejected by key. */
+static int make_solid(ds_case *c, const model_keys *mk)
 {
   ds_ctx *ctx = c->ctx;
   ds_params *p = c->p;
-  char key[160] = "", fs[MAXSEC][64];
-  if (koiter)
+  const ds_named *row;
+  DS_CALL(ctx, ds_case_choice(c, "model.solid", &row));
+  DS_CALL(ctx, ds_case_int(c, "model.layers", &c->layers));
+  if (!ds_choice_value(row)) {
+    if (ds_params_has(p, "model.layers"))
+      return DS_PARAMS_ERROR(ctx, p, "model.layers", DS_ERR_INPUT, "needs model.solid = 3d");
+    return DS_OK;
+  }
+  char key[DS_CASE_KEY_MAX] = "";
+  const char **fs = NULL;
+  int nf = 0;
+  if (mk->koiter)
     snprintf(key, sizeof key, "material.law");
   else if (c->has_pre)
     snprintf(key, sizeof key, "material.prestretch");
@@ -320,93 +624,243 @@ static int make_solid(ds_case *c, int efield, int koiter, int nvreg, int layers)
     snprintf(key, sizeof key, "load.gravity");
   else if (ds_params_has(p, "load.pressure"))
     snprintf(key, sizeof key, "load.pressure");
-  else if (nvreg > 0 && ds_case_sections(p, "voltage", fs, MAXSEC) > 0)
-    snprintf(key, sizeof key, "voltage.%s.V", fs[0]);
-  else if (ds_case_sections(p, "force", fs, MAXSEC) > 0)
-    snprintf(key, sizeof key, "force.%s.type", fs[0]);
+  else if (mk->nvsec > 0)
+    ds_case_key(key, "voltage", mk->vsec[0], "V");
+  else {
+    DS_CALL(ctx, ds_params_sections(ctx, p, "force", &fs, &nf));
+    if (nf > 0)
+      ds_case_key(key, "force", fs[0], "type");
+    ds_free(ctx, fs);
+  }
   if (key[0])
     return DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT,
                            "model.solid = 3d: this part of the scene has no 3D counterpart yet (supported: a "
                            "generated law, load.V on the whole body, bc.*, monitor.*, the path methods and stages)");
-  static const char *const gens[] = {"rectangle", "arc", "sphere", "file", NULL};
-  int gen;
-  DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.generator", "rectangle", DS_PARAM_DEFAULT, gens, &gen));
   const ds_mesh *m = c->mesh;
   double(*n)[3] = NULL;
-  if (gen != 3) {
+  if (m->manifold.name) {
     n = ds_malloc(ctx, (size_t)m->nnode, sizeof *n);
     DS_CHECK_ALLOC(ctx, n);
-    for (int a = 0; a < m->nnode; a++) {
-      const double *X = m->x[a];
-      const double l = gen == 1 ? hypot(X[0], X[1]) : sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
-      n[a][0] = gen == 0 ? 0.0 : X[0] / l;
-      n[a][1] = gen == 0 ? 0.0 : X[1] / l;
-      n[a][2] = gen == 0 ? 1.0 : gen == 1 ? 0.0 : X[2] / l;
-    }
+    DS_CALL(ctx, ds_mesh_node_normals(ctx, m, 1, n));
   }
-  ds_solid_opts so = {c->law, c->prm, 0.0, efield, c->t, layers, 0, (const double(*)[3])n, 0};
-  if (efield != DS_EFIELD_NONE)
+  ds_solid_opts so = {c->law, c->prm, 0.0, c->efield, c->t, c->layers, 0, (const double(*)[3])n, 0};
+  if (c->efield != DS_EFIELD_NONE)
     so.eps = c->prm[c->topt.nprm - 1];
   int nthreads;
-  DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
+  DS_CALL(ctx, ds_case_int(c, "solver.threads", &nthreads));
   so.nthreads = nthreads;
   int rc = ds_solid_create(ctx, m, &so, &c->solid);
   ds_free(ctx, n);
   if (rc)
-    return ds_case_reraise(c, m->order != 2 ? "model.order" : efield == DS_EFIELD_UNCOUPLED_LINEAR ? "model.efield" : "model.solid", rc);
-  c->layers = layers;
+    return ds_case_reraise(c, m->order != 2 ? "model.order" : c->efield == DS_EFIELD_UNCOUPLED_LINEAR ? "model.efield" : "model.solid", rc);
   return DS_OK;
 }
 
-static int layers_of(const ds_case *c) { return c->layers; }
+/* ---- boundary conditions --------------------------------------------------------------------------- */
+
+/* What a boundary condition asserts on an edge: constrained displacement components and their values, the
+ * edge rotation (+1 fixed, -1 free by definition (simple), 0 not said), and "nothing" (free). */
+typedef struct bc_claim {
+  int mask, alpha, free, sym_axis;
+  double v[3];
+} bc_claim;
+
+static bc_claim bc_claim_of(const ds_bc *b)
+{
+  bc_claim q = {0, 0, 0, -1, {0, 0, 0}};
+  switch (b->type) {
+  case DS_BC_CLAMPED: q.mask = 7; q.alpha = 1; break;
+  case DS_BC_SIMPLE: q.mask = 7; q.alpha = -1; break;
+  case DS_BC_SYMMETRY: q.mask = 1 << b->mask; q.alpha = 1; q.sym_axis = b->mask; break;
+  case DS_BC_FIX:
+    q.mask = b->mask;
+    q.alpha = b->fix_alpha ? 1 : 0;
+    for (int i = 0; i < 3; i++)
+      q.v[i] = b->value[i];
+    break;
+  default: q.free = 1; break;
+  }
+  return q;
+}
+
+/* The first condition that claimed each part of an edge (-1: none). */
+typedef struct edge_owner {
+  int any, free, alpha[2], sym, comp[3];
+} edge_owner;
+
+/* Two [bc.*] sections whose edge labels share an edge conflict when they contradict each other there: one is
+ * `free`; one keeps the rotation free (simple) and the other fixes it (clamped, symmetry, fix with
+ * alpha = fixed); both prescribe a displacement component with different values; or two symmetry planes.
+ * Redundant, consistent conditions (clamped and fix uz = 0, two fix sections on distinct components) pass.
+ * Each edge remembers the first condition that claimed each of those parts, so the check is linear in the
+ * number of labelled edges. */
+static int check_bc_conflicts(ds_case *c, const ds_bc *bcs, const char *const *names, int nb)
+{
+  static const char *const comp[3] = {"u_x", "u_y", "u_z"};
+  const ds_mesh *m = c->mesh;
+  edge_owner *own = ds_malloc(c->ctx, (size_t)m->nedge, sizeof *own);
+  DS_CHECK_ALLOC(c->ctx, own);
+  for (int E = 0; E < m->nedge; E++)
+    own[E] = (edge_owner){-1, -1, {-1, -1}, -1, {-1, -1, -1}};
+  int rc = DS_OK;
+  for (int b = 0; b < nb && rc == DS_OK; b++) {
+    if (!bcs[b].label)
+      continue;
+    const bc_claim q = bc_claim_of(&bcs[b]);
+    for (int it = 0; it < bcs[b].label->n && rc == DS_OK; it++) {
+      const int E = bcs[b].label->items[it];
+      edge_owner *o = &own[E];
+      char why[160] = "";
+      int a = -1;
+      if (q.free && o->any >= 0)
+        a = o->any, snprintf(why, sizeof why, "one of them is 'free'");
+      else if (!q.free && o->free >= 0)
+        a = o->free, snprintf(why, sizeof why, "one of them is 'free'");
+      else if (q.alpha && o->alpha[q.alpha > 0 ? 0 : 1] >= 0)
+        a = o->alpha[q.alpha > 0 ? 0 : 1], snprintf(why, sizeof why, "one keeps the edge rotation free (simple), the "
+                                                                     "other fixes it");
+      else if (q.sym_axis >= 0 && o->sym >= 0 && bcs[o->sym].mask != q.sym_axis)
+        a = o->sym, snprintf(why, sizeof why, "two different symmetry planes");
+      else
+        for (int i = 0; i < 3 && a < 0; i++) {
+          const int oi = o->comp[i];
+          if ((q.mask >> i & 1) && oi >= 0) {
+            const double vo = bc_claim_of(&bcs[oi]).v[i];
+            if (fabs(vo - q.v[i]) > 1e-14 * (fabs(vo) + fabs(q.v[i])))
+              a = oi, snprintf(why, sizeof why, "%s = %g and %s = %g", comp[i], vo, comp[i], q.v[i]);
+          }
+        }
+      if (a >= 0) {
+        char ka[DS_CASE_KEY_MAX], kb[DS_CASE_KEY_MAX];
+        const double *p = m->x[m->vert_node[m->edge_vert[E][0]]], *r = m->x[m->vert_node[m->edge_vert[E][1]]];
+        rc = DS_PARAMS_ERROR(c->ctx, c->p, ds_case_key(kb, "bc", names[b], "label"), DS_ERR_INPUT,
+                             "conflicting boundary conditions on edge %d ((%.6g, %.6g, %.6g)-(%.6g, %.6g, %.6g)), which "
+                             "is also in label '%s' of [bc.%.100s] (%s): %s",
+                             E, p[0], p[1], p[2], r[0], r[1], r[2], bcs[a].label->name, names[a],
+                             origin_of(c->p, ds_case_key(ka, "bc", names[a], "label")), why);
+        break;
+      }
+      /* the claims this condition adds to the edge */
+      if (o->any < 0)
+        o->any = b;
+      if (q.free && o->free < 0)
+        o->free = b;
+      /* alpha[0]: the first that fixes the rotation (conflicts with a later free one), alpha[1] the reverse */
+      if (q.alpha < 0 && o->alpha[0] < 0)
+        o->alpha[0] = b;
+      if (q.alpha > 0 && o->alpha[1] < 0)
+        o->alpha[1] = b;
+      if (q.sym_axis >= 0 && o->sym < 0)
+        o->sym = b;
+      for (int i = 0; i < 3; i++)
+        if ((q.mask >> i & 1) && o->comp[i] < 0)
+          o->comp[i] = b;
+    }
+  }
+  ds_free(c->ctx, own);
+  return rc;
+}
+
+/* One [bc.NAME] section: its kind, its edge label or point (node), the kind's own keys. */
+static int parse_bc(ds_case *c, const char *sec, ds_bc *bc)
+{
+  char key[DS_CASE_KEY_MAX], lkey[DS_CASE_KEY_MAX];
+  const ds_named *row;
+  memset(bc, 0, sizeof *bc);
+  DS_CALL(c->ctx, ds_case_choice(c, ds_case_key(key, "bc", sec, "type"), &row));
+  const ds_bckind *kind = (const ds_bckind *)row;
+  bc->type = kind->type;
+  bc->name = sec;
+  if (ds_params_has(c->p, ds_case_key(key, "bc", sec, "point"))) {
+    int n;
+    bc->has_point = 1;
+    DS_CALL(c->ctx, ds_case_list(c, key, bc->point, 3, &n));
+    DS_CALL(c->ctx, ds_case_point_node(c, key, ds_case_key(lkey, "bc", sec, "label"), bc->point, &bc->node));
+  } else {
+    DS_CALL(c->ctx, ds_case_need_label(c, ds_case_key(key, "bc", sec, "label"), DS_MESH_EDGES, &bc->label));
+  }
+  return kind->parse(c, sec, bc);
+}
+
+static int parse_bcs(ds_case *c)
+{
+  ds_ctx *ctx = c->ctx;
+  const char **secs = NULL;
+  int nb = 0, rc;
+  DS_CALL(ctx, family_sections(c, "bc", DS_CASE_MAX_SECTIONS, &secs, &nb));
+  ds_bc *bcs = ds_malloc(ctx, (size_t)nb, sizeof *bcs);
+  rc = bcs ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  for (int b = 0; b < nb && rc == DS_OK; b++)
+    rc = parse_bc(c, secs[b], &bcs[b]);
+  if (rc == DS_OK)
+    rc = check_bc_conflicts(c, bcs, secs, nb);
+  for (int b = 0; b < nb && rc == DS_OK; b++) {
+    rc = ds_model_add_bc(c->model, &bcs[b]);
+    if (rc == DS_OK && c->solid && (rc = ds_solid_add_bc(c->solid, &bcs[b]))) {
+      char key[DS_CASE_KEY_MAX];
+      rc = ds_case_reraise(c, ds_case_key(key, "bc", secs[b], "type"), rc);
+    }
+  }
+  ds_free(ctx, bcs);
+  ds_free(ctx, secs);
+  return rc;
+}
+
+/* ---- loads and stages ------------------------------------------------------------------------------- */
 
 /* load.stages and load.stage_steps: the sequence of load groups; every load group the scene has must
  * be in it, and every listed group must have a load (prestretch: a pre-stretch) */
-static int parse_stages(ds_case *c, int has_forces, int has_gravity, int has_voltage)
+static int parse_stages(ds_case *c, const int has[5])
 {
   ds_ctx *ctx = c->ctx;
   ds_params *p = c->p;
   c->nstage = 0;
   if (!ds_params_has(p, "load.stages"))
     return DS_OK;
+  static const char *const what[5] = {"pre-stretch (material.prestretch)", "gravity (load.gravity)", "[force.*]",
+                                      "voltage (load.V or [voltage.*])", "follower pressure (load.pressure)"};
   const char *sv;
-  DS_CALL(ctx, ds_params_get_string(ctx, p, "load.stages", NULL, 0, &sv));
-  char buf[256];
-  snprintf(buf, sizeof buf, "%s", sv);
-  int seen[MAXSTAGE] = {0};
-  const int has[MAXSTAGE] = {c->has_pre, has_gravity, has_forces, has_voltage};
-  for (char *sp = NULL, *tok = strtok_r(buf, ", ", &sp); tok; tok = strtok_r(NULL, ", ", &sp)) {
-    int g = -1;
-    for (int i = 0; ds_case_stage_names[i]; i++)
-      if (!strcmp(tok, ds_case_stage_names[i]))
-        g = i;
+  DS_CALL(ctx, ds_case_string(c, "load.stages", &sv));
+  char *buf = ds_strdup(ctx, sv);
+  DS_CHECK_ALLOC(ctx, buf);
+  int seen[5] = {0}, rc = DS_OK;
+  for (char *sp = NULL, *tok = strtok_r(buf, ", ", &sp); tok && rc == DS_OK; tok = strtok_r(NULL, ", ", &sp)) {
+    const ds_named *row = ds_registry_find(&ds_case_stages, tok);
+    const int g = row ? ds_choice_value(row) : -1;
+    char list[200];
+    ds_registry_list(&ds_case_stages, ", ", list, sizeof list);
     if (g < 0)
-      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT,
-                             "unknown stage '%s' (expected prestretch, gravity, forces or voltage)", tok);
-    if (seen[g])
-      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s' listed twice", tok);
-    if (!has[g])
-      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s': the scene has no %s", tok,
-                             g == STAGE_PRESTRETCH ? "pre-stretch (material.prestretch)"
-                             : g == STAGE_GRAVITY  ? "gravity (load.gravity)"
-                             : g == STAGE_FORCES   ? "[force.*]"
-                                                   : "voltage (load.V or [voltage.*])");
-    seen[g] = 1;
-    c->stage_group[c->nstage++] = g;
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "unknown stage '%.100s' (expected %s)", tok, list);
+    else if (seen[g])
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s' listed twice", tok);
+    else if (!has[g])
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "stage '%s': the scene has no %s", tok, what[g]);
+    else if (c->nstage == MAXSTAGE)
+      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "more than %d stages (the checkpoint keeps %d)", MAXSTAGE,
+                           MAXSTAGE);
+    else {
+      seen[g] = 1;
+      c->stage_group[c->nstage++] = g;
+    }
   }
+  ds_free(ctx, buf);
+  DS_CALL(ctx, rc);
   if (!c->nstage)
     return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage given");
-  for (int g = 1; g < MAXSTAGE; g++)
-    if (has[g] && !seen[g])
-      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage for the scene's %s", ds_case_stage_names[g]);
+  for (int r = 0; r < ds_case_stages.n; r++) {
+    const ds_named *row = ds_registry_at(&ds_case_stages, r);
+    const int g = ds_choice_value(row);
+    if (g != STAGE_PRESTRETCH && has[g] && !seen[g])
+      return DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "no stage for the scene's %s", row->name);
+  }
   int steps;
-  DS_CALL(ctx, ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &steps));
+  DS_CALL(ctx, ds_case_int(c, "solver.steps", &steps));
   for (int s = 0; s < c->nstage; s++)
     c->stage_steps[s] = c->stage_group[s] == STAGE_PRESTRETCH ? 1 : steps;
   if (ds_params_has(p, "load.stage_steps")) {
     double v[MAXSTAGE];
     int n;
-    DS_CALL(ctx, ds_params_get_double_list(ctx, p, "load.stage_steps", 1, 1e6, 0, MAXSTAGE, v, &n));
+    DS_CALL(ctx, ds_case_list(c, "load.stage_steps", v, MAXSTAGE, &n));
     if (n != c->nstage)
       return DS_PARAMS_ERROR(ctx, p, "load.stage_steps", DS_ERR_INPUT, "%d values for %d stages", n, c->nstage);
     for (int s = 0; s < n; s++) {
@@ -418,585 +872,279 @@ static int parse_stages(ds_case *c, int has_forces, int has_gravity, int has_vol
   return DS_OK;
 }
 
-/* a load of group g: into the model now (no stages, or g is the first stage) or when its stage starts */
-static int add_load(ds_case *c, int g, const ds_load *ld)
+/* A load (or region voltage) of group g: into the model now (no stages, or g is the first stage) or when
+ * its stage starts. */
+static int add_pending(ds_case *c, const pending_load *pl)
 {
-  if (!c->nstage || c->stage_group[0] == g)
-    return ds_model_add_load(c->model, ld);
-  DS_CHECK(c->ctx, c->npend < MAXSEC + 1, DS_ERR_INPUT, "too many loads");
-  c->pend[c->npend] = *ld;
-  c->pend_group[c->npend++] = g;
+  if (c->npend % 16 == 0) {
+    pending_load *q = ds_realloc(c->ctx, c->pend, (size_t)c->npend + 16, sizeof *q);
+    DS_CHECK_ALLOC(c->ctx, q);
+    c->pend = q;
+  }
+  c->pend[c->npend++] = *pl;
   return DS_OK;
 }
 
-static int add_voltage(ds_case *c, const ds_mesh_label *reg, double V)
+static int first_stage_is(const ds_case *c, int g) { return !c->nstage || c->stage_group[0] == g; }
+
+static int add_load(ds_case *c, int g, const ds_load *ld)
 {
-  if (!c->nstage || c->stage_group[0] == STAGE_VOLTAGE)
+  if (first_stage_is(c, g))
+    return ds_model_add_load(c->model, ld);
+  const pending_load pl = {g, 0, *ld, NULL, 0.0};
+  return add_pending(c, &pl);
+}
+
+/* A voltage (region NULL: all elements) and its history column. */
+static int add_voltage(ds_case *c, const char *name, const ds_mesh_label *reg, double V)
+{
+  if (name || V != 0.0) {
+    if (c->nvreg % 16 == 0) {
+      region_voltage *q = ds_realloc(c->ctx, c->vreg, (size_t)c->nvreg + 16, sizeof *q);
+      DS_CHECK_ALLOC(c->ctx, q);
+      c->vreg = q;
+    }
+    c->vreg[c->nvreg++] = (region_voltage){name, reg, V};
+  }
+  if (first_stage_is(c, STAGE_VOLTAGE))
     return ds_model_set_voltage(c->model, reg, V);
-  DS_CHECK(c->ctx, c->nvpend < MAXSEC + 1, DS_ERR_INPUT, "too many voltage regions");
-  c->vpend_reg[c->nvpend] = reg;
-  c->vpend_V[c->nvpend++] = V;
+  const pending_load pl = {STAGE_VOLTAGE, 1, {0}, reg, V};
+  return add_pending(c, &pl);
+}
+
+static int parse_forces(ds_case *c)
+{
+  const char **secs = NULL;
+  int nf = 0, rc = DS_OK;
+  DS_CALL(c->ctx, family_sections(c, "force", DS_CASE_MAX_SECTIONS, &secs, &nf));
+  for (int b = 0; b < nf && rc == DS_OK; b++) {
+    char key[DS_CASE_KEY_MAX];
+    const ds_named *row;
+    ds_load ld;
+    memset(&ld, 0, sizeof ld);
+    rc = ds_case_choice(c, ds_case_key(key, "force", secs[b], "type"), &row);
+    if (rc == DS_OK)
+      rc = ((const ds_loadkind *)row)->parse(c, secs[b], &ld);
+    if (rc == DS_OK)
+      rc = add_load(c, STAGE_FORCES, &ld);
+  }
+  ds_free(c->ctx, secs);
+  return rc;
+}
+
+/* The loads: stages, forces, gravity, voltages (load.V and the regions), the follower pressure. */
+static int parse_loads(ds_case *c, const model_keys *mk)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  const char **fs = NULL;
+  int nf;
+  DS_CALL(ctx, ds_params_sections(ctx, p, "force", &fs, &nf));
+  ds_free(ctx, fs);
+  DS_CALL(ctx, ds_case_double(c, "load.pressure", &c->pressure));
+  const int has[5] = {c->has_pre, ds_params_has(p, "load.gravity"), nf > 0, mk->has_field_load, c->pressure != 0.0};
+  DS_CALL(ctx, parse_stages(c, has));
+  DS_CALL(ctx, parse_forces(c));
+  if (ds_params_has(p, "load.gravity")) {
+    double g[3], rho;
+    int n;
+    DS_CALL(ctx, ds_case_list(c, "load.gravity", g, 3, &n));
+    DS_CALL(ctx, ds_case_double(c, "material.density", &rho));
+    double mass = rho * c->t / (c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0);
+    ds_load ld = {DS_LOAD_SURFACE, NULL, {0, 0, 0}, {mass * g[0], mass * g[1], mass * g[2]}, 0, -1};
+    DS_CALL(ctx, add_load(c, STAGE_GRAVITY, &ld));
+  }
+  DS_CALL(ctx, add_voltage(c, NULL, NULL, c->Vmax));
+  if (c->solid && first_stage_is(c, STAGE_VOLTAGE))
+    ds_solid_set_voltage(c->solid, c->Vmax); /* a later voltage stage sets it when it starts */
+  if (c->pressure != 0.0) {
+    if (first_stage_is(c, STAGE_PRESSURE))
+      DS_CALL(ctx, ds_model_set_pressure(c->model, NULL, c->pressure));
+    /* a later pressure stage sets it when it starts (run.c) */
+  }
+  for (int b = 0; b < mk->nvsec; b++) {
+    char key[DS_CASE_KEY_MAX];
+    const ds_mesh_label *reg;
+    double V;
+    DS_CALL(ctx, ds_case_need_label(c, ds_case_key(key, "voltage", mk->vsec[b], "label"), DS_MESH_ELEMENTS, &reg));
+    DS_CALL(ctx, ds_case_double(c, ds_case_key(key, "voltage", mk->vsec[b], "V"), &V));
+    DS_CALL(ctx, add_voltage(c, mk->vsec[b], reg, V));
+  }
+  return DS_OK;
+}
+
+/* ---- solver ------------------------------------------------------------------------------------------ */
+
+/* The [solver] and [output] keys into c->sopt and the driver's settings. */
+static int parse_solver(ds_case *c)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
+  ds_solver_opts *o = &c->sopt;
+  const ds_named *row;
+  ds_solver_opts_default(o);
+  DS_CALL(ctx, ds_case_choice(c, "solver.method", &row));
+  const ds_path_method_info *method = (const ds_path_method_info *)row;
+  o->method = method->method;
+  c->arclength = method->arclength;
+  DS_CALL(ctx, ds_case_int(c, "solver.max_steps", &o->max_steps));
+  DS_CALL(ctx, ds_case_double(c, "solver.psi", &o->psi));
+  DS_CALL(ctx, ds_case_double(c, "solver.rot_scale", &o->rot_scale));
+  DS_CALL(ctx, ds_case_int(c, "solver.target_its", &o->target_its));
+  DS_CALL(ctx, ds_case_double(c, "solver.ds_max", &o->ds_max));
+  DS_CALL(ctx, ds_key_bool_or(ctx, p, c->keys, c->nkeys, "solver.inertia", !c->solid, &o->inertia));
+  if (c->solid && o->inertia)
+    /* the saddle-point tangent's inertia needs a pivoted LDLᵀ; CHOLMOD's is not pivoted */
+    return DS_PARAMS_ERROR(ctx, p, "solver.inertia", DS_ERR_INPUT, "model.solid = 3d: the inertia of the 3D "
+                           "counterpart's saddle-point tangent needs a pivoted LDLT factorisation, which this build's "
+                           "linear solver does not have (turn solver.inertia off)");
+  /* locating costs a bisection of Newton solves per inertia change: by default only on arc-length
+   * paths (load control cannot pass a limit point anyway) */
+  DS_CALL(ctx, ds_key_bool_or(ctx, p, c->keys, c->nkeys, "solver.locate", c->arclength, &o->locate));
+  DS_CALL(ctx, ds_case_double(c, "solver.locate_tol", &o->locate_tol));
+  DS_CALL(ctx, ds_case_choice(c, "solver.on_unstable", &row));
+  c->on_unstable_stop = ds_choice_value(row);
+  DS_CALL(ctx, ds_case_choice(c, "solver.branch", &row));
+  o->branch = ds_choice_value(row);
+  if (o->branch && !c->arclength)
+    return DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs an arc-length solver.method "
+                           "(crisfield or riks)");
+  if (o->branch && !(o->inertia && o->locate))
+    return DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs solver.inertia and "
+                           "solver.locate on");
+  DS_CALL(ctx, ds_case_double(c, "solver.branch_tau", &o->branch_tau));
+  const char *sm;
+  c->stop_mon = -1;
+  if (ds_params_has(p, "solver.stop_monitor")) {
+    DS_CALL(ctx, ds_case_string(c, "solver.stop_monitor", &sm));
+    for (int i = 0; i < c->nmon && sm[0]; i++)
+      if (!strcmp(c->mon[i].name, sm))
+        c->stop_mon = i;
+    if (sm[0] && c->stop_mon < 0)
+      return DS_PARAMS_ERROR(ctx, p, "solver.stop_monitor", DS_ERR_INPUT, "no monitor named '%.100s'", sm);
+    if (c->stop_mon >= 0)
+      DS_CALL(ctx, ds_case_double(c, "solver.stop_value", &c->stop_value));
+  }
+  /* a count, or on/off (the first) */
+  if (ds_case_int(c, "solver.stop_critical", &c->stop_critical)) {
+    ds_ctx_clear(ctx);
+    if (ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical)) {
+      ds_ctx_clear(ctx);
+      return DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT,
+                             "not a count of critical points (0, 1, 2, ...) nor on/off");
+    }
+  }
+  if (c->stop_critical && !(o->inertia && o->locate))
+    return DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT, "needs solver.inertia and solver.locate on");
+  DS_CALL(ctx, ds_case_int(c, "solver.steps", &o->nsteps));
+  DS_CALL(ctx, ds_case_double(c, "solver.lambda", &o->lambda_end));
+  DS_CALL(ctx, ds_case_double(c, "solver.rtol", &o->rtol));
+  DS_CALL(ctx, ds_case_double(c, "solver.atol", &o->atol));
+  DS_CALL(ctx, ds_case_double(c, "solver.xtol", &o->xtol));
+  DS_CALL(ctx, ds_case_int(c, "solver.maxit", &o->maxit));
+  DS_CALL(ctx, ds_case_int(c, "solver.max_cuts", &o->max_cuts));
+  DS_CALL(ctx, ds_case_int(c, "solver.max_total_cuts", &o->max_total_cuts));
+  DS_CALL(ctx, ds_case_int(c, "output.every", &c->every));
+  DS_CALL(ctx, ds_case_bool(c, "output.verbose", &o->verbose));
+  DS_CALL(ctx, ds_case_bool(c, "output.checkpoint", &c->checkpoint));
+  /* dof scale for the increment test: the mesh size */
+  double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  for (int i = 0; i < c->mesh->nnode; i++)
+    for (int j = 0; j < 3; j++) {
+      lo[j] = fmin(lo[j], c->mesh->x[i][j]);
+      hi[j] = fmax(hi[j], c->mesh->x[i][j]);
+    }
+  o->xscale = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
+  return DS_OK;
+}
+
+/* ---- set-up ------------------------------------------------------------------------------------------ */
+
+/* Number the dofs of the model (and the 3D counterpart) and make the problem ds_case_run solves. */
+static int setup_problem(ds_case *c)
+{
+  ds_ctx *ctx = c->ctx;
+  int rc = ds_model_setup(c->model);
+  if (rc == DS_ERR_INPUT) {
+    /* a dof-level conflict between conditions on different labels or points (a shared corner node):
+     * the model names the condition; name its section's key */
+    const char **secs = NULL;
+    int nbc = 0;
+    char kb[DS_CASE_KEY_MAX];
+    const char *key = NULL;
+    if (ds_params_sections(ctx, c->p, "bc", &secs, &nbc) == DS_OK)
+      for (int b = 0; b < nbc && !key; b++) {
+        char q[DS_CASE_KEY_MAX];
+        snprintf(q, sizeof q, "'%s'", secs[b]);
+        if (strstr(ds_ctx_message(ctx), q))
+          key = ds_case_key(kb, "bc", secs[b], "type");
+      }
+    ds_free(ctx, secs);
+    if (key)
+      rc = ds_case_reraise(c, key, rc);
+  }
+  if (rc)
+    return rc;
+  if (c->solid) {
+    DS_CALL(ctx, ds_solid_setup(c->solid));
+    ds_log(ctx, DS_LOG_INFO, "3D counterpart of %s: %d tetrahedra (P2/P1%s, %d layers), %d nodes, %d dofs (%d free)",
+           c->mesh->source, ds_solid_nelem(c->solid), c->efield == DS_EFIELD_COUPLED ? "/P2 potential" : "", c->layers,
+           ds_solid_nnode(c->solid), ds_solid_ndof(c->solid), ds_solid_nfree(c->solid));
+    DS_CALL(ctx, ds_problem_solid(ctx, c->solid, &c->prob));
+  } else {
+    DS_CALL(ctx, ds_problem_shell(ctx, c->model, &c->prob));
+  }
+  return DS_OK;
+}
+
+/* The steps of a scene, in the order their errors are found: the key store, the model keys and the law,
+ * the mesh, the model (and its 3D counterpart), boundary conditions, loads, monitors, the solver, set-up. */
+static int load_scene(ds_case *c, int nfile, const char *const *files, int nset, const char *const *sets,
+                      model_keys *mk)
+{
+  ds_ctx *ctx = c->ctx;
+  int np, flat;
+  DS_CALL(ctx, read_store(c, nfile, files, nset, sets));
+  DS_CALL(ctx, parse_model_keys(c, mk));
+  DS_CALL(ctx, parse_law_name(c, mk));
+  DS_CALL(ctx, parse_field(c, mk));
+  DS_CALL(ctx, ds_case_double(c, "geometry.t", &c->t));
+  DS_CALL(ctx, parse_constants(c, mk, &np));
+  DS_CALL(ctx, parse_prestretch(c, mk));
+  DS_CALL(ctx, build_mesh(c, mk->k));
+  DS_CALL(ctx, mesh_variants(c, mk, &flat));
+  DS_CALL(ctx, make_model(c, mk, flat, np));
+  DS_CALL(ctx, make_solid(c, mk));
+  DS_CALL(ctx, parse_bcs(c));
+  DS_CALL(ctx, parse_loads(c, mk));
+  DS_CALL(ctx, ds_case_load_monitors(c));
+  DS_CALL(ctx, parse_solver(c));
+  DS_CALL(ctx, setup_problem(c));
+  warn_unused(c);
   return DS_OK;
 }
 
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
 {
+  return ds_case_load_files(ctx, path ? 1 : 0, &path, nset, sets, out);
+}
+
+int ds_case_load_files(ds_ctx *ctx, int nfile, const char *const *files, int nset, const char *const *sets,
+                       ds_case **out)
+{
   *out = NULL;
   ds_case *c = ds_calloc(ctx, 1, sizeof *c);
-  if (!c)
-    return DS_ERR_MEMORY;
+  DS_CHECK_ALLOC(ctx, c);
   c->ctx = ctx;
-  int rc = ds_params_create(ctx, &c->p);
-  if (rc)
-    goto fail;
-  if (path) {
-    c->path = ds_strdup(ctx, path);
-    if (!c->path) {
-      rc = DS_ERR_MEMORY;
-      goto fail;
-    }
-    if ((rc = ds_params_read_ini(ctx, c->p, path)))
-      goto fail;
-    if (ds_params_count(c->p) == 0) {
-      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: empty case file (no key = value line in any [section])", path);
-      goto fail;
-    }
+  c->stop_mon = -1;
+  model_keys mk;
+  memset(&mk, 0, sizeof mk);
+  const int rc = load_scene(c, nfile, files, nset, sets, &mk);
+  ds_free(ctx, mk.vsec);
+  if (rc) {
+    ds_case_destroy(&c);
+    return rc;
   }
-  for (int i = 0; i < nset; i++)
-    if ((rc = ds_params_set(ctx, c->p, sets[i])))
-      goto fail;
-  {
-    /* the declared keys plus material.<constant> of every generated law (adding a law needs no
-     * runtime edit) */
-    int NK, nk;
-    const ds_keyspec *keys = ds_case_keys(&NK);
-    ds_keyspec *table = ds_malloc(ctx, (size_t)NK + 64, sizeof *table);
-    char names[64][80];
-    if (!table) {
-      rc = DS_ERR_MEMORY;
-      goto fail;
-    }
-    int n = NK;
-    memcpy(table, keys, sizeof *table * (size_t)NK);
-    const dsk_kernel *all = ds_kernels_all(&nk);
-    for (int i = 0; i < nk && n < NK + 64; i++) {
-      if (all[i].kind != DSK_KIND_LAW)
-        continue;
-      for (int j = 0; j < all[i].nprm && n < NK + 64; j++) {
-        snprintf(names[n - NK], sizeof names[0], "material.%s", all[i].prm_names[j]);
-        int dup = 0;
-        for (int l = 0; l < n; l++)
-          dup |= !strcmp(table[l].name, names[n - NK]);
-        if (!dup) {
-          table[n] = (ds_keyspec){names[n - NK], DS_KEY_DOUBLE, "constant of a material law"};
-          n++;
-        }
-      }
-    }
-    rc = ds_params_check_known(ctx, c->p, table, n);
-    ds_free(ctx, table);
-    if (rc)
-      goto fail;
-  }
-  ds_params *p = c->p;
-#define CALL(x)                                                                                                  \
-  do {                                                                                                           \
-    if ((rc = (x)))                                                                                              \
-      goto fail;                                                                                                 \
-  } while (0)
-  /* ---- model ---- */
-  int k, shell, efield, kin, membrane, edgem, K, KE, nxi, qdeg, law;
-  static const char *const shells[] = {"hhj", "kl", NULL};
-  static const char *const efields[] = {"none", "constant", "uncoupled", "uncoupled_linear", "coupled", NULL};
-  static const char *const kins[] = {"exact", "truncated", NULL};
-  static const char *const membs[] = {"regge", "plain", NULL};
-  static const char *const edges[] = {"weighted", "plain", NULL};
-  const char *lawname;
-  CALL(ds_params_get_int(ctx, p, "model.order", 2, 1, 4, DS_PARAM_DEFAULT, &k));
-  CALL(ds_params_get_choice(ctx, p, "model.shell", "hhj", DS_PARAM_DEFAULT, shells, &shell));
-  CALL(ds_params_get_choice(ctx, p, "model.kinematics", "exact", DS_PARAM_DEFAULT, kins, &kin));
-  CALL(ds_params_get_choice(ctx, p, "model.membrane", "regge", DS_PARAM_DEFAULT, membs, &membrane));
-  CALL(ds_params_get_choice(ctx, p, "model.edge_measure", "weighted", DS_PARAM_DEFAULT, edges, &edgem));
-  CALL(ds_params_get_int(ctx, p, "model.K", 2, 1, DS_THICK_MAX_K, DS_PARAM_DEFAULT, &K));
-  CALL(ds_params_get_int(ctx, p, "model.KE", 1, 1, DS_THICK_MAX_K, DS_PARAM_DEFAULT, &KE));
-  CALL(ds_params_get_int(ctx, p, "model.nxi", 0, 1, DS_THICK_MAX_NXI, DS_PARAM_DEFAULT, &nxi));
-  CALL(ds_params_get_int(ctx, p, "model.qdeg", 0, 1, 31, DS_PARAM_DEFAULT, &qdeg));
-  CALL(ds_params_get_string(ctx, p, "material.law", "neohooke", DS_PARAM_DEFAULT, &lawname));
-  const dsk_kernel *lawk = NULL;
-  law = !strcmp(lawname, "koiter") ? 4 : 0;
-  if (law != 4) {
-    char kn[80];
-    snprintf(kn, sizeof kn, "law_%s", lawname);
-    lawk = ds_kernel_find(kn);
-    if (!lawk || strlen(lawname) >= sizeof c->law) {
-      char list[512] = "";
-      int nk;
-      const dsk_kernel *all = ds_kernels_all(&nk);
-      for (int i = 0; i < nk; i++)
-        if (all[i].kind == DSK_KIND_LAW && strlen(list) + strlen(all[i].law) + 3 < sizeof list) {
-          strcat(list, all[i].law);
-          strcat(list, ", ");
-        }
-      rc = DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT, "unknown law '%s' (generated: %skoiter)", lawname,
-                           list);
-      goto fail;
-    }
-  }
-  CALL(ds_params_get_double(ctx, p, "load.V", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &c->Vmax));
-  char vsec[MAXSEC][64];
-  int nvreg = ds_case_sections(p, "voltage", vsec, MAXSEC);
-  int has_field_load = c->Vmax != 0.0 || nvreg > 0;
-  CALL(ds_params_get_choice(ctx, p, "model.efield", has_field_load ? "coupled" : "none", DS_PARAM_DEFAULT, efields,
-                            &efield));
-  if (efield == 0 && has_field_load) {
-    rc = DS_PARAMS_ERROR(ctx, p, "model.efield", DS_ERR_INPUT,
-                         "a voltage is applied (load.V or [voltage.*]) but the scene has no electric field");
-    goto fail;
-  }
-  /* lean variants (see the head comment) and the model.general switches */
-  int gen_flat = 0, gen_nofield = 0, gen_efield = 0, gen_pre = 0;
-  {
-    const char *gs;
-    CALL(ds_params_get_string(ctx, p, "model.general", "none", DS_PARAM_DEFAULT, &gs));
-    char buf[256];
-    snprintf(buf, sizeof buf, "%s", gs);
-    for (char *sv = NULL, *tok = strtok_r(buf, ", ", &sv); tok; tok = strtok_r(NULL, ", ", &sv)) {
-      if (!strcmp(tok, "flat"))
-        gen_flat = 1;
-      else if (!strcmp(tok, "nofield"))
-        gen_nofield = 1;
-      else if (!strcmp(tok, "efield"))
-        gen_efield = 1;
-      else if (!strcmp(tok, "prestretch"))
-        gen_pre = 1;
-      else if (strcmp(tok, "none")) {
-        rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT,
-                             "unknown specialisation '%s' (expected flat, nofield, efield, prestretch or none)", tok);
-        goto fail;
-      }
-    }
-    if ((gen_flat || gen_nofield || gen_efield || gen_pre) && law == 4) {
-      rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "the Koiter law has only one kernel");
-      goto fail;
-    }
-  }
-  if (!has_field_load && efield != DS_EFIELD_NONE && !gen_nofield) {
-    ds_log(ctx, DS_LOG_INFO, "no voltage applied: electric terms dropped (model.general = nofield keeps them)");
-    efield = DS_EFIELD_NONE;
-  } else if (!has_field_load && efield == DS_EFIELD_NONE && gen_nofield) {
-    efield = DS_EFIELD_CONSTANT; /* the field kernel with E3 = 0 */
-  }
-  CALL(ds_params_get_double(ctx, p, "geometry.t", 1e-3, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->t));
-  /* material constants */
-  int np = 0;
-  const int koiter = law == 4;
-  if (koiter) {
-    if (shell == 1 || efield != 0) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT,
-                           "the Koiter law is a purely elastic hhj shell (no kl model, no electric field)");
-      goto fail;
-    }
-    double E, nu;
-    CALL(ds_params_get_double(ctx, p, "material.E", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &E));
-    CALL(ds_params_get_double(ctx, p, "material.nu", 0.0, -1.0, 0.5, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &nu));
-    c->prm[np++] = c->t;
-    c->prm[np++] = E;
-    c->prm[np++] = nu;
-  } else {
-    /* the law's constants by the names the generator gave them: each must be > 0, except N > 1
-     * (Arruda-Boyce chain segments) and mu2 >= 0 (a Mooney-Rivlin law may have no I2 term) */
-    for (int j = 0; j < lawk->nprm; j++) {
-      char key[80];
-      const char *pname = lawk->prm_names[j];
-      snprintf(key, sizeof key, "material.%s", pname);
-      if (!strcmp(pname, "mu2"))
-        CALL(ds_params_get_double(ctx, p, key, 0, 0, INFINITY, 0, &c->prm[np]));
-      else
-        CALL(ds_params_get_double(ctx, p, key, 0, !strcmp(pname, "N") ? 1.0 : 0.0, INFINITY, DS_PARAM_LO_OPEN,
-                                  &c->prm[np]));
-      np++;
-    }
-    if (efield != 0) {
-      double eps;
-      CALL(ds_params_get_double(ctx, p, "material.eps", 4e-11, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &eps));
-      c->prm[np++] = eps;
-    }
-  }
-  snprintf(c->law, sizeof c->law, "%s", lawname);
-  /* a constant of another law is a mistake, not something to ignore */
-  for (int i = 0; i < ds_params_count(p); i++) {
-    const char *sec, *key, *val, *org;
-    int eff;
-    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
-    if (strcmp(sec, "material") || !strcmp(key, "law") || !strcmp(key, "eps") || !strcmp(key, "density") ||
-        !strncmp(key, "prestretch", 10))
-      continue;
-    int ok = 0;
-    if (koiter)
-      ok = !strcmp(key, "E") || !strcmp(key, "nu");
-    else
-      for (int j = 0; j < lawk->nprm; j++)
-        ok |= !strcmp(key, lawk->prm_names[j]);
-    if (!ok) {
-      char full[96];
-      snprintf(full, sizeof full, "material.%s", key);
-      rc = DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", lawname);
-      goto fail;
-    }
-  }
-  /* pre-stretch */
-  if (ds_params_has(p, "material.prestretch")) {
-    double v[3];
-    int n;
-    CALL(ds_params_get_double_list(ctx, p, "material.prestretch", 0, INFINITY, DS_PARAM_LO_OPEN, 2, v, &n));
-    if (n != 2) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch", DS_ERR_INPUT, "expected two stretches lp1, lp2");
-      goto fail;
-    }
-    double d[3] = {1, 0, 0};
-    if (ds_params_has(p, "material.prestretch_dir"))
-      CALL(ds_case_get3(c, "material.prestretch_dir", d));
-    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (!(l > 0)) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
-      goto fail;
-    }
-    c->has_pre = !(v[0] == 1.0 && v[1] == 1.0) || gen_pre; /* F_p = I is no pre-stretch */
-    c->pre.lp1 = v[0];
-    c->pre.lp2 = v[1];
-    for (int i = 0; i < 3; i++)
-      c->pre.d1[i] = d[i] / l;
-  } else if (gen_pre) {
-    /* the pre-stretch kernel with F_p = I (direction from material.prestretch_dir, default x) */
-    double d[3] = {1, 0, 0};
-    if (ds_params_has(p, "material.prestretch_dir"))
-      CALL(ds_case_get3(c, "material.prestretch_dir", d));
-    double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    if (!(l > 0)) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "zero direction");
-      goto fail;
-    }
-    c->has_pre = 1;
-    c->pre.lp1 = c->pre.lp2 = 1.0;
-    for (int i = 0; i < 3; i++)
-      c->pre.d1[i] = d[i] / l;
-  }
-  /* ---- mesh ---- */
-  CALL(build_mesh(c, k));
-  const int mesh_flat = mesh_is_flat(c->mesh);
-  int flat = mesh_flat && !gen_flat;
-  if (gen_flat && !mesh_flat) {
-    rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "flat: the mesh is not flat (the curved kernel "
-                                                                 "is in use anyway)");
-    goto fail;
-  }
-  if (gen_pre && !mesh_flat) {
-    rc = DS_PARAMS_ERROR(ctx, p, "model.general", DS_ERR_INPUT, "prestretch: pre-stretch kernels exist for flat "
-                                                                 "meshes only");
-    goto fail;
-  }
-  if (mesh_flat && !gen_efield && (efield == DS_EFIELD_UNCOUPLED || efield == DS_EFIELD_UNCOUPLED_LINEAR)) {
-    ds_log(ctx, DS_LOG_INFO, "flat mesh: the uncoupled field is the constant field V/t (model.general = efield keeps "
-                             "its formula)");
-    efield = DS_EFIELD_CONSTANT;
-  }
-  if (c->has_pre && !flat) {
-    rc = DS_PARAMS_ERROR(ctx, p, gen_flat ? "model.general" : "material.prestretch", DS_ERR_INPUT,
-                         gen_flat ? "flat and a pre-stretch: there is no curved pre-stretch kernel"
-                                  : "pre-stretch needs a flat reference surface");
-    goto fail;
-  }
-  if (c->has_pre) {
-    /* d2 = n x d1 with the mesh normal */
-    double A[6], X[3], th[2] = {1.0 / 3.0, 1.0 / 3.0};
-    ds_mesh_eval(c->mesh, 0, th, X, A);
-    double n[3] = {A[1] * A[5] - A[2] * A[4], A[2] * A[3] - A[0] * A[5], A[0] * A[4] - A[1] * A[3]};
-    double ln = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-    double *d1 = c->pre.d1, dn = (d1[0] * n[0] + d1[1] * n[1] + d1[2] * n[2]) / ln;
-    if (fabs(dn) > 1e-8) {
-      rc = DS_PARAMS_ERROR(ctx, p, "material.prestretch_dir", DS_ERR_INPUT, "direction is not in the membrane plane");
-      goto fail;
-    }
-    c->pre.d2[0] = (n[1] * d1[2] - n[2] * d1[1]) / ln;
-    c->pre.d2[1] = (n[2] * d1[0] - n[0] * d1[2]) / ln;
-    c->pre.d2[2] = (n[0] * d1[1] - n[1] * d1[0]) / ln;
-  }
-  ds_thick_opts to = {koiter ? DS_MODEL_KOITER : shell == 1 ? DS_MODEL_KL : DS_MODEL_SHELL, c->law, K, KE, efield,
-                      kin, nxi, flat, c->has_pre, c->t, c->prm, np};
-  c->topt = to;
-  int nthreads;
-  CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
-  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
-  rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
-  if (rc == DS_ERR_INPUT) {
-    /* no kernel for this combination, or a model option it does not support: name the key that selects it */
-    const char *key = shell == 1 && efield == DS_EFIELD_COUPLED ? "model.efield"
-                      : c->has_pre                              ? "material.prestretch"
-                      : kin                                     ? "model.kinematics"
-                      : ds_params_has(p, "model.nxi")           ? "model.nxi"
-                                                                : "model.shell";
-    rc = ds_case_reraise(c, key, rc);
-  }
-  if (rc)
-    goto fail;
-  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
-         ds_thick_kernel(ds_model_thick(c->model))->name, K, KE, ds_thick_nxi(ds_model_thick(c->model)), k,
-         membrane ? "plain" : "Regge", edgem ? "plain" : "weighted");
-  /* ---- the 3D counterpart (model.solid = 3d) ---- */
-  {
-    static const char *const solids[] = {"shell", "3d", NULL};
-    int solid, layers;
-    CALL(ds_params_get_choice(ctx, p, "model.solid", "shell", DS_PARAM_DEFAULT, solids, &solid));
-    CALL(ds_params_get_int(ctx, p, "model.layers", 2, 1, 1000, DS_PARAM_DEFAULT, &layers));
-    if (!solid && ds_params_has(p, "model.layers")) {
-      rc = DS_PARAMS_ERROR(ctx, p, "model.layers", DS_ERR_INPUT, "needs model.solid = 3d");
-      goto fail;
-    }
-    if (solid)
-      CALL(make_solid(c, efield, koiter, nvreg, layers));
-  }
-  /* ---- boundary conditions ---- */
-  char secs[MAXSEC][64];
-  ds_bc bcs[MAXSEC];
-  int nb = ds_case_sections(p, "bc", secs, MAXSEC);
-  for (int b = 0; b < nb; b++) {
-    char key[160];
-    static const char *const types[] = {"clamped", "simple", "symmetry", "fix", "free", NULL};
-    static const char *const axes[] = {"x", "y", "z", NULL};
-    static const char *const alph[] = {"free", "fixed", NULL};
-    const int tmap[5] = {DS_BC_CLAMPED, DS_BC_SIMPLE, DS_BC_SYMMETRY, DS_BC_FIX, DS_BC_FREE};
-    ds_bc bc;
-    memset(&bc, 0, sizeof bc);
-    int t;
-    snprintf(key, sizeof key, "bc.%s.type", secs[b]);
-    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, types, &t));
-    bc.type = tmap[t];
-    bc.name = secs[b];
-    snprintf(key, sizeof key, "bc.%s.point", secs[b]);
-    if (ds_params_has(p, key)) {
-      bc.has_point = 1;
-      CALL(ds_case_get3(c, key, bc.point));
-      CALL(ds_case_check_point(c, key, bc.point));
-    } else {
-      snprintf(key, sizeof key, "bc.%s.label", secs[b]);
-      CALL(ds_case_need_label(c, key, DS_MESH_EDGES, &bc.label));
-    }
-    if (bc.type == DS_BC_SYMMETRY) {
-      snprintf(key, sizeof key, "bc.%s.axis", secs[b]);
-      CALL(ds_params_get_choice(ctx, p, key, NULL, 0, axes, &bc.mask));
-    }
-    if (bc.type == DS_BC_FIX) {
-      const char *cn[3] = {"ux", "uy", "uz"};
-      for (int i = 0; i < 3; i++) {
-        snprintf(key, sizeof key, "bc.%s.%s", secs[b], cn[i]);
-        if (ds_params_has(p, key)) {
-          bc.mask |= 1 << i;
-          CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &bc.value[i]));
-        }
-      }
-      int a;
-      snprintf(key, sizeof key, "bc.%s.alpha", secs[b]);
-      CALL(ds_params_get_choice(ctx, p, key, "free", DS_PARAM_DEFAULT, alph, &a));
-      bc.fix_alpha = a;
-      if (!bc.mask && !bc.fix_alpha) {
-        rc = DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT, "bc '%s' of type fix constrains nothing (give ux, uy or uz)",
-                             secs[b]);
-        goto fail;
-      }
-    }
-    bcs[b] = bc;
-  }
-  CALL(check_bc_conflicts(c, bcs, secs, nb));
-  for (int b = 0; b < nb; b++) {
-    CALL(ds_model_add_bc(c->model, &bcs[b]));
-    if (c->solid && (rc = ds_solid_add_bc(c->solid, &bcs[b]))) {
-      char key[160];
-      snprintf(key, sizeof key, "bc.%s.type", secs[b]);
-      rc = ds_case_reraise(c, key, rc);
-      goto fail;
-    }
-  }
-  /* ---- loads ---- */
-  nb = ds_case_sections(p, "force", secs, MAXSEC);
-  CALL(parse_stages(c, nb > 0, ds_params_has(p, "load.gravity"), c->Vmax != 0.0 || nvreg > 0));
-  for (int b = 0; b < nb; b++) {
-    char key[160];
-    static const char *const types[] = {"point", "edge", "moment", "surface", NULL};
-    ds_load ld;
-    memset(&ld, 0, sizeof ld);
-    snprintf(key, sizeof key, "force.%s.type", secs[b]);
-    CALL(ds_params_get_choice(ctx, p, key, NULL, 0, types, &ld.type));
-    snprintf(key, sizeof key, "force.%s.value", secs[b]);
-    if (ld.type == DS_LOAD_EDGE_MOMENT) {
-      int n;
-      CALL(ds_params_get_double_list(ctx, p, key, -INFINITY, INFINITY, 0, 1, &ld.value, &n));
-    } else {
-      CALL(ds_case_get3(c, key, ld.vec));
-    }
-    if (ld.type == DS_LOAD_POINT) {
-      snprintf(key, sizeof key, "force.%s.point", secs[b]);
-      CALL(ds_case_get3(c, key, ld.point));
-      CALL(ds_case_check_point(c, key, ld.point));
-    } else if (ld.type != DS_LOAD_SURFACE) {
-      snprintf(key, sizeof key, "force.%s.label", secs[b]);
-      CALL(ds_case_need_label(c, key, DS_MESH_EDGES, &ld.label));
-    }
-    CALL(add_load(c, STAGE_FORCES, &ld));
-  }
-  if (ds_params_has(p, "load.gravity")) {
-    double g[3], rho;
-    CALL(ds_case_get3(c, "load.gravity", g));
-    CALL(ds_params_get_double(ctx, p, "material.density", 0, 0, INFINITY, DS_PARAM_LO_OPEN, &rho));
-    double mass = rho * c->t / (c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0);
-    ds_load ld = {DS_LOAD_SURFACE, NULL, {0, 0, 0}, {mass * g[0], mass * g[1], mass * g[2]}, 0};
-    CALL(add_load(c, STAGE_GRAVITY, &ld));
-  }
-  CALL(add_voltage(c, NULL, c->Vmax));
-  if (c->solid && (!c->nstage || c->stage_group[0] == STAGE_VOLTAGE))
-    ds_solid_set_voltage(c->solid, c->Vmax); /* a later voltage stage sets it when it starts */
-  {
-    double pr = 0.0;
-    CALL(ds_params_get_double(ctx, p, "load.pressure", 0.0, -INFINITY, INFINITY, DS_PARAM_DEFAULT, &pr));
-    if (pr != 0.0 && c->nstage) {
-      rc = DS_PARAMS_ERROR(ctx, p, "load.stages", DS_ERR_INPUT, "a follower pressure (load.pressure) cannot be held "
-                                                                 "between stages: remove load.stages or the pressure");
-      goto fail;
-    }
-    if (pr != 0.0)
-      CALL(ds_model_set_pressure(c->model, NULL, pr));
-  }
-  for (int b = 0; b < nvreg; b++) {
-    char key[160];
-    const ds_mesh_label *reg;
-    double V;
-    snprintf(key, sizeof key, "voltage.%s.label", vsec[b]);
-    CALL(ds_case_need_label(c, key, DS_MESH_ELEMENTS, &reg));
-    snprintf(key, sizeof key, "voltage.%s.V", vsec[b]);
-    CALL(ds_params_get_double(ctx, p, key, 0, -INFINITY, INFINITY, 0, &V));
-    CALL(add_voltage(c, reg, V));
-  }
-  /* ---- monitors ---- */
-  CALL(ds_case_load_monitors(c));
-  /* ---- solver and output ---- */
-  ds_solver_opts_default(&c->sopt);
-  static const char *const methods[] = {"load", "crisfield", "riks", NULL};
-  static const char *const branches[] = {"off", "plus", "minus", NULL};
-  int method, branch;
-  CALL(ds_params_get_choice(ctx, p, "solver.method", "load", DS_PARAM_DEFAULT, methods, &method));
-  c->sopt.method = method; /* the choice order is enum ds_path_method */
-  CALL(ds_params_get_int(ctx, p, "solver.max_steps", 500, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.max_steps));
-  CALL(ds_params_get_double(ctx, p, "solver.psi", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.psi));
-  CALL(ds_params_get_double(ctx, p, "solver.rot_scale", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.rot_scale));
-  CALL(ds_params_get_int(ctx, p, "solver.target_its", 5, 1, 100, DS_PARAM_DEFAULT, &c->sopt.target_its));
-  CALL(ds_params_get_double(ctx, p, "solver.ds_max", 4.0, 1, INFINITY, DS_PARAM_DEFAULT, &c->sopt.ds_max));
-  CALL(ds_params_get_bool(ctx, p, "solver.inertia", !c->solid, DS_PARAM_DEFAULT, &c->sopt.inertia));
-  if (c->solid && c->sopt.inertia) {
-    /* the saddle-point tangent's inertia needs a pivoted LDLᵀ; CHOLMOD's is not pivoted */
-    rc = DS_PARAMS_ERROR(ctx, p, "solver.inertia", DS_ERR_INPUT, "model.solid = 3d: the inertia of the 3D "
-                         "counterpart's saddle-point tangent needs a pivoted LDLT factorisation, which this build's "
-                         "linear solver does not have (turn solver.inertia off)");
-    goto fail;
-  }
-  /* locating costs a bisection of Newton solves per inertia change: by default only on arc-length
-   * paths (load control cannot pass a limit point anyway) */
-  CALL(ds_params_get_bool(ctx, p, "solver.locate", method != DS_PATH_LOAD, DS_PARAM_DEFAULT, &c->sopt.locate));
-  CALL(ds_params_get_double(ctx, p, "solver.locate_tol", 1e-6, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
-                            &c->sopt.locate_tol));
-  CALL(ds_params_get_choice(ctx, p, "solver.branch", "off", DS_PARAM_DEFAULT, branches, &branch));
-  c->sopt.branch = branch == 0 ? 0 : (branch == 1 ? 1 : -1);
-  if (branch && method == DS_PATH_LOAD) {
-    rc = DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs solver.method = crisfield or riks");
-    goto fail;
-  }
-  if (branch && !(c->sopt.inertia && c->sopt.locate)) {
-    rc = DS_PARAMS_ERROR(ctx, p, "solver.branch", DS_ERR_INPUT, "branch switching needs solver.inertia and solver.locate on");
-    goto fail;
-  }
-  CALL(ds_params_get_double(ctx, p, "solver.branch_tau", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.branch_tau));
-  {
-    const char *sm = NULL;
-    CALL(ds_params_get_string(ctx, p, "solver.stop_monitor", "", DS_PARAM_DEFAULT, &sm));
-    c->stop_mon = -1;
-    if (sm && sm[0]) {
-      for (int i = 0; i < c->nmon; i++)
-        if (!strcmp(c->mon[i].name, sm))
-          c->stop_mon = i;
-      if (c->stop_mon < 0) {
-        rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_monitor", DS_ERR_INPUT, "no monitor named '%s'", sm);
-        goto fail;
-      }
-      CALL(ds_params_get_double(ctx, p, "solver.stop_value", 0.0, -INFINITY, INFINITY, 0, &c->stop_value));
-    }
-  }
-  /* a count, or on/off (the first) */
-  if (ds_params_get_int(ctx, p, "solver.stop_critical", 0, 0, 1000000, DS_PARAM_DEFAULT, &c->stop_critical)) {
-    ds_ctx_clear(ctx);
-    if (ds_params_get_bool(ctx, p, "solver.stop_critical", 0, DS_PARAM_DEFAULT, &c->stop_critical)) {
-      ds_ctx_clear(ctx);
-      rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT,
-                           "not a count of critical points (0, 1, 2, ...) nor on/off");
-      goto fail;
-    }
-  }
-  if (c->stop_critical && !(c->sopt.inertia && c->sopt.locate)) {
-    rc = DS_PARAMS_ERROR(ctx, p, "solver.stop_critical", DS_ERR_INPUT, "needs solver.inertia and solver.locate on");
-    goto fail;
-  }
-  CALL(ds_params_get_int(ctx, p, "solver.steps", 10, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.nsteps));
-  CALL(ds_params_get_double(ctx, p, "solver.lambda", 1.0, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
-                            &c->sopt.lambda_end));
-  CALL(ds_params_get_double(ctx, p, "solver.rtol", 1e-9, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->sopt.rtol));
-  CALL(ds_params_get_double(ctx, p, "solver.atol", 1e-13, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.atol));
-  CALL(ds_params_get_double(ctx, p, "solver.xtol", 1e-9, 0, 1, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &c->sopt.xtol));
-  CALL(ds_params_get_int(ctx, p, "solver.maxit", 25, 1, 1000, DS_PARAM_DEFAULT, &c->sopt.maxit));
-  CALL(ds_params_get_int(ctx, p, "solver.max_cuts", 10, 0, 60, DS_PARAM_DEFAULT, &c->sopt.max_cuts));
-  CALL(ds_params_get_int(ctx, p, "solver.max_total_cuts", 200, 0, 100000000, DS_PARAM_DEFAULT,
-                         &c->sopt.max_total_cuts));
-  CALL(ds_params_get_int(ctx, p, "output.every", 1, 0, 1000000, DS_PARAM_DEFAULT, &c->every));
-  CALL(ds_params_get_bool(ctx, p, "output.verbose", 0, DS_PARAM_DEFAULT, &c->sopt.verbose));
-  CALL(ds_params_get_bool(ctx, p, "output.checkpoint", 1, DS_PARAM_DEFAULT, &c->checkpoint));
-  /* dof scale for the increment test: the mesh size */
-  {
-    double lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
-    for (int i = 0; i < c->mesh->nnode; i++)
-      for (int j = 0; j < 3; j++) {
-        lo[j] = fmin(lo[j], c->mesh->x[i][j]);
-        hi[j] = fmax(hi[j], c->mesh->x[i][j]);
-      }
-    c->sopt.xscale = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
-  }
-  rc = ds_model_setup(c->model);
-  if (rc == DS_ERR_INPUT) {
-    /* a dof-level conflict between conditions on different labels or points (a shared corner node):
-     * the model names the condition; name its section's key */
-    const char *key = NULL;
-    char kb[160];
-    int nbc = ds_case_sections(p, "bc", secs, MAXSEC);
-    for (int b = 0; b < nbc && !key; b++) {
-      char q[80];
-      snprintf(q, sizeof q, "'%s'", secs[b]);
-      snprintf(kb, sizeof kb, "bc.%s.type", secs[b]);
-      if (strstr(ds_ctx_message(ctx), q))
-        key = kb;
-    }
-    if (key)
-      rc = ds_case_reraise(c, key, rc);
-  }
-  if (rc)
-    goto fail;
-  if (c->solid) {
-    CALL(ds_solid_setup(c->solid));
-    ds_log(ctx, DS_LOG_WARN, "3D counterpart of %s: %d tetrahedra (P2/P1%s, %d layers), %d nodes, %d dofs (%d free)",
-           c->mesh->source, ds_solid_nelem(c->solid), efield == DS_EFIELD_COUPLED ? "/P2 potential" : "", layers_of(c),
-           ds_solid_nnode(c->solid), ds_solid_ndof(c->solid), ds_solid_nfree(c->solid));
-    CALL(ds_problem_solid(ctx, c->solid, &c->prob));
-  } else {
-    CALL(ds_problem_shell(ctx, c->model, &c->prob));
-  }
-#undef CALL
   *out = c;
   return DS_OK;
-fail:
-  ds_case_destroy(&c);
-  return rc;
 }

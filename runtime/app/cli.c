@@ -9,6 +9,7 @@
 #include "kernels/kernels.h"
 #include "core/params.h"
 #include "app/reference.h"
+#include "core/registry.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -17,34 +18,362 @@
 
 enum { EXIT_OK = 0, EXIT_FATAL = 1, EXIT_INPUT = 2, EXIT_NUMERIC = 3 };
 
-static const char *const efield_label[] = {"coupled", "uncoupled", "constant"};
+
+/* The commands, options and exit codes: one text for `deshell --help` and the man page. */
+static const struct {
+  const char *synopsis, *help;
+} COMMANDS[] = {
+    {"deshell run CASE.ini [--case MORE.ini]... [--set section.key=value]... [--out DIR] [--restart DIR] [-v|-q]",
+     "follow the load path of a scene; writes DIR/history.csv, DIR/solution.h5 and DIR/solution.xdmf (default DIR: "
+     "out) and the checkpoint DIR/restart.bin; --restart DIR continues the killed (or given-up) run in DIR with the "
+     "same case"},
+    {"deshell reference sector [--case FILE.ini]... [--set section.key=value]...",
+     "the exact plane-strain dielectric sector (FORMULATION 8)"},
+    {"deshell reference plate [--case FILE.ini]... [--set section.key=value]...",
+     "the pull-in of a free flat plate (FORMULATION 8)"},
+    {"deshell kernels", "list the generated kernels"},
+    {"deshell help [run [--markdown] | reference]", "this text; the keys of scene files (as Markdown: "
+                                                    "docs/scene-reference.md) or of the references"},
+    {"deshell --version", "the version and the build's options"},
+};
+static const struct {
+  const char *opt, *help;
+} OPTIONS[] = {
+    {"--set section.key=value", "set a case key (repeatable; wins over the files)"},
+    {"--case FILE.ini", "read more case keys from an INI file (repeatable; a later file wins over an earlier one, "
+                        "the case file of run comes first)"},
+    {"--out DIR", "run: the output folder (default out)"},
+    {"--restart DIR", "run: continue the run in DIR from its checkpoint"},
+    {"-v, --verbose", "more log output (every message with its source location, the call trace of an error)"},
+    {"-q, --quiet", "no log output, errors only"},
+};
+static const struct {
+  int code;
+  const char *brief, *help;
+} EXITS[] = {
+    {0, "ok", "the run completed (a warning says so if it passed an unstable state, solver.on_unstable = warn)"},
+    {2, "bad input", "bad input: usage, an unknown key, a bad value, a mesh that cannot be used"},
+    {3, "numerical failure", "numerical failure: the solver gave up (the converged steps are kept), or solver.on_unstable = stop"},
+    {1, "other errors", "any other error (memory, I/O, a library, an internal error)"},
+};
+#define NELEM(a) ((int)(sizeof(a) / sizeof((a)[0])))
+
+static void wrap(FILE *f, const char *s, int indent, int width, int col);
 
 static void usage(FILE *f)
 {
-  fputs("usage:\n"
-        "  deshell reference sector [options]   plane-strain dielectric sector (FORMULATION 8)\n"
-        "  deshell reference plate  [options]   pull-in of a free flat plate (FORMULATION 8)\n"
-        "  deshell kernels                      list the generated kernels\n"
-        "  deshell run CASE.ini [--set section.key=value]... [--out DIR] [--restart DIR] [-v|-q]\n"
-        "                                       follow the load path of a scene; writes DIR/history.csv,\n"
-        "                                       DIR/solution.h5 and DIR/solution.xdmf (default DIR: out)\n"
-        "                                       and the checkpoint DIR/restart.bin; --restart DIR continues\n"
-        "                                       the killed (or given-up) run in DIR with the same case\n"
-        "  deshell --help | help [reference | run]\n"
-        "options:\n"
-        "  --set section.key=value   set a case key (repeatable; overrides --case files)\n"
-        "  --case FILE.ini           read case keys from an INI file (repeatable)\n"
-        "  -v, --verbose             more log output and full error traces\n"
-        "  -q, --quiet               no log output\n"
-        "exit status: 0 ok, 2 bad input, 3 numerical failure, 1 other errors\n",
-        f);
+  fputs("usage:\n", f);
+  for (int i = 0; i < NELEM(COMMANDS); i++) {
+    fprintf(f, "  %s\n", COMMANDS[i].synopsis);
+    wrap(f, COMMANDS[i].help, 6, 100, 0);
+  }
+  fputs("options:\n", f);
+  for (int i = 0; i < NELEM(OPTIONS); i++) {
+    fprintf(f, "  %-24s ", OPTIONS[i].opt);
+    wrap(f, OPTIONS[i].help, 27, 100, 27);
+  }
+  fputs("exit status:", f);
+  for (int i = 0; i < NELEM(EXITS); i++)
+    fprintf(f, "%s %d %s", i ? "," : "", EXITS[i].code, EXITS[i].brief);
+  fputs("\n", f);
+}
+
+/* ---- help texts: every key from its declaration (core/params.h ds_keyspec) ------------------------- */
+
+static const char *type_name(const ds_keyspec *k)
+{
+  switch (k->type) {
+  case DS_KEY_DOUBLE: return "number";
+  case DS_KEY_INT: return "integer";
+  case DS_KEY_STRING: return "text";
+  case DS_KEY_CHOICE: return "choice";
+  case DS_KEY_DOUBLE_LIST: return "numbers";
+  default: return "on/off";
+  }
+}
+
+/* "3 numbers", "1 to 4 numbers", "numbers" */
+static void type_text(const ds_keyspec *k, char *buf, size_t n)
+{
+  if (k->type != DS_KEY_DOUBLE_LIST)
+    snprintf(buf, n, "%s", type_name(k));
+  else if (k->nmin == k->nmax)
+    snprintf(buf, n, "%d number%s", k->nmin, k->nmin == 1 ? "" : "s");
+  else
+    snprintf(buf, n, "%d to %d numbers", k->nmin, k->nmax);
+}
+
+/* "default 1e-3", "default: K + 3", "" */
+static void default_text(const ds_keyspec *k, char *buf, size_t n)
+{
+  if (k->def)
+    snprintf(buf, n, "%s", k->def[0] ? k->def : "(empty)");
+  else if (k->def_doc)
+    snprintf(buf, n, "%s", k->def_doc);
+  else
+    buf[0] = '\0';
+}
+
+/* Text s, words wrapped before column width, lines from column indent; col: the column the cursor is at
+ * (below indent: the first line is indented from there). */
+static void wrap(FILE *f, const char *s, int indent, int width, int col)
+{
+  int start = 1; /* nothing on this line after the indent yet */
+  if (col < indent)
+    col += fprintf(f, "%*s", indent - col, "");
+  while (*s) {
+    const int w = (int)strcspn(s, " ");
+    if (!start && col + 1 + w > width) {
+      fputc('\n', f);
+      col = fprintf(f, "%*s", indent, "");
+      start = 1;
+    }
+    if (!start)
+      col += fprintf(f, " ");
+    col += fprintf(f, "%.*s", w, s);
+    start = 0;
+    s += w;
+    while (*s == ' ')
+      s++;
+  }
+  fputc('\n', f);
+}
+
+/* One key in the text help: name, type, unit, range or choices, default, then the help on the next line. */
+static void print_key(FILE *f, const ds_keyspec *k)
+{
+  char ty[64], def[256], choices[512] = "";
+  type_text(k, ty, sizeof ty);
+  default_text(k, def, sizeof def);
+  if (k->choices)
+    ds_registry_list(k->choices, " | ", choices, sizeof choices);
+  fprintf(f, "  %-24s %s%s%s%s%s%s%s%s%s%s\n", k->name, ty, k->unit ? " [" : "", k->unit ? k->unit : "",
+          k->unit ? "]" : "", k->range ? " " : "", k->range ? k->range : "", choices[0] ? ": " : "", choices,
+          def[0] ? "; default " : k->def_doc ? "" : "", def);
+  wrap(f, k->help, 27, 100, 0);
 }
 
 static void print_keys(FILE *f, const char *title, const ds_keyspec *keys, int n)
 {
   fprintf(f, "keys of %s:\n", title);
   for (int i = 0; i < n; i++)
-    fprintf(f, "  %-16s %s\n", keys[i].name, keys[i].help);
+    print_key(f, &keys[i]);
+}
+
+/* The laws of the kernel registry with their constants (material.law = NAME, material.<constant>). */
+static void print_laws(FILE *f, int markdown)
+{
+  int nk;
+  const dsk_kernel *all = ds_kernels_all(&nk);
+  fputs(markdown ? "\n## Material laws\n\nmaterial.law = NAME selects a law; its constants are "
+                   "material.<constant> (each required):\n\n"
+                 : "material laws (material.law = NAME; constants material.<constant>, each required):\n",
+        f);
+  for (int i = 0; i < nk; i++) {
+    if (all[i].kind != DSK_KIND_LAW)
+      continue;
+    fprintf(f, markdown ? "- `%s`:" : "  %-14s", all[i].law);
+    for (int j = 0; j < all[i].nprm; j++)
+      fprintf(f, markdown ? " `material.%s`%s" : " material.%s%s", all[i].prm_names[j], j + 1 < all[i].nprm ? "," : "");
+    fputc('\n', f);
+  }
+  fputs(markdown ? "- `koiter`: `material.E`, `material.nu` (an elastic Koiter shell; no field)\n"
+                 : "  koiter         material.E, material.nu (an elastic Koiter shell; no field)\n",
+        f);
+}
+
+/* The scene keys: the central ones, then each registry row's own. */
+static void help_run(FILE *f)
+{
+  ds_keygroup g[64];
+  const int ng = ds_case_key_groups(g, 64);
+  wrap(f, "scene files ('deshell run'): [section] lines and key = value lines, or --set section.key=value; SI "
+          "units throughout. A point key acts at the mesh node nearest to the point, within the longest element "
+          "edge (the two sides of a slit: name the side's edge label with the section's label key); ur and urho "
+          "are measured about the origin and the z axis of the mesh coordinates. The full reference: "
+          "docs/scene-reference.md.", 0, 100, 0);
+  for (int i = 0; i < ng; i++) {
+    if (!g[i].key)
+      print_keys(f, "every scene", g[i].keys, g[i].nkeys);
+    else if (g[i].nkeys) {
+      fprintf(f, "keys of %s = %s (%s):\n", g[i].key, g[i].value, g[i].help);
+      for (int j = 0; j < g[i].nkeys; j++)
+        print_key(f, &g[i].keys[j]);
+    }
+  }
+  print_laws(f, 0);
+}
+
+/* Markdown: a table cell (| and newlines escaped). */
+static void md_cell(FILE *f, const char *s)
+{
+  for (; s && *s; s++) {
+    if (*s == '|')
+      fputs("\\|", f);
+    else if (*s == '\n')
+      fputc(' ', f);
+    else
+      fputc(*s, f);
+  }
+}
+
+static void md_table(FILE *f, const ds_keyspec *keys, int n)
+{
+  fputs("| key | type | unit | range | default | meaning |\n|---|---|---|---|---|---|\n", f);
+  for (int i = 0; i < n; i++) {
+    const ds_keyspec *k = &keys[i];
+    char ty[64], def[256];
+    type_text(k, ty, sizeof ty);
+    default_text(k, def, sizeof def);
+    fprintf(f, "| `%s` | %s | ", k->name, ty);
+    md_cell(f, k->unit ? k->unit : "");
+    fputs(" | ", f);
+    md_cell(f, k->range ? k->range : "");
+    fputs(" | ", f);
+    md_cell(f, def);
+    fputs(" | ", f);
+    md_cell(f, k->help);
+    if (k->choices) {
+      fputs(": ", f);
+      for (int c = 0; c < k->choices->n; c++) {
+        const ds_named *row = ds_registry_at(k->choices, c);
+        fprintf(f, "%s`%s`", c ? "; " : "", row->name);
+        if (row->help) {
+          fputs(" (", f);
+          md_cell(f, row->help);
+          fputs(")", f);
+        }
+      }
+    }
+    fputs(" |\n", f);
+  }
+}
+
+/* roff text: backslashes and hyphens escaped, a leading '.' or '\'' guarded. */
+static void roff(FILE *f, const char *s)
+{
+  if (*s == '.' || *s == '\'')
+    fputs("\\&", f);
+  for (; *s; s++) {
+    if (*s == '\\')
+      fputs("\\e", f);
+    else if (*s == '-')
+      fputs("\\-", f);
+    else
+      fputc(*s, f);
+  }
+}
+
+/* The man page deshell.1 (deshell help --man): the usage, options and exit codes above and every scene key. */
+static void help_man(FILE *f)
+{
+  fprintf(f, ".TH DESHELL 1 \"\" \"deshell %s\" \"User Commands\"\n.SH NAME\ndeshell \\- finite elements for "
+          "thin dielectric elastomer shells\n.SH SYNOPSIS\n", ds_version());
+  for (int i = 0; i < NELEM(COMMANDS); i++) {
+    fputs(".TP\n.B ", f);
+    roff(f, COMMANDS[i].synopsis);
+    fputs("\n", f);
+    roff(f, COMMANDS[i].help);
+    fputs("\n", f);
+  }
+  fputs(".SH OPTIONS\n", f);
+  for (int i = 0; i < NELEM(OPTIONS); i++) {
+    fputs(".TP\n.B ", f);
+    roff(f, OPTIONS[i].opt);
+    fputs("\n", f);
+    roff(f, OPTIONS[i].help);
+    fputs("\n", f);
+  }
+  fputs(".SH EXIT STATUS\n", f);
+  for (int i = 0; i < NELEM(EXITS); i++) {
+    fprintf(f, ".TP\n.B %d\n", EXITS[i].code);
+    roff(f, EXITS[i].help);
+    fputs("\n", f);
+  }
+  fputs(".SH SCENE KEYS\n", f);
+  ds_keygroup g[64];
+  const int ng = ds_case_key_groups(g, 64);
+  for (int i = 0; i < ng; i++) {
+    if (!g[i].nkeys)
+      continue;
+    if (g[i].key) {
+      fputs(".SS ", f);
+      roff(f, g[i].key);
+      fputs(" = ", f);
+      roff(f, g[i].value);
+      fputs("\n", f);
+    }
+    for (int j = 0; j < g[i].nkeys; j++) {
+      const ds_keyspec *k = &g[i].keys[j];
+      char ty[64], def[256], choices[512] = "";
+      type_text(k, ty, sizeof ty);
+      default_text(k, def, sizeof def);
+      if (k->choices)
+        ds_registry_list(k->choices, " | ", choices, sizeof choices);
+      fputs(".TP\n.B ", f);
+      roff(f, k->name);
+      fputs("\n", f);
+      roff(f, k->help);
+      fprintf(f, " (%s", ty);
+      if (k->unit) {
+        fputs(" [", f);
+        roff(f, k->unit);
+        fputs("]", f);
+      }
+      if (k->range) {
+        fputs(" ", f);
+        roff(f, k->range);
+      }
+      if (choices[0]) {
+        fputs(": ", f);
+        roff(f, choices);
+      }
+      if (def[0]) {
+        fputs("; default ", f);
+        roff(f, def);
+      }
+      fputs(")\n", f);
+    }
+  }
+  fputs(".SH FILES\nDIR/history.csv (one row per step), DIR/solution.h5 and DIR/solution.xdmf (fields, for "
+        "ParaView), DIR/restart.bin (the checkpoint).\n.SH SEE ALSO\ndocs/scene-reference.md, docs/monitors.md "
+        "and README.md in the source tree.\n",
+        f);
+}
+
+/* docs/scene-reference.md */
+static void help_run_markdown(FILE *f)
+{
+  ds_keygroup g[64];
+  const int ng = ds_case_key_groups(g, 64);
+  fputs("# Scene reference\n\n"
+        "<!-- Generated by `deshell help run --markdown` from the runtime's key declarations (runtime/app/keys.c and "
+        "the registry rows of runtime/app/); do not edit: tests/t605_scene_reference.sh fails when this file is "
+        "stale. -->\n\n"
+        "A scene is an INI file of `[section]` lines and `key = value` lines; any key can also be given on the "
+        "command line as `--set section.key=value`, which wins over the file. Units are SI. Families of "
+        "sections (`[bc.NAME]`, `[force.NAME]`, `[voltage.NAME]`, `[monitor.NAME]`) take any NAME; a monitor's "
+        "NAME is its history column. A key that the scene does not use (one of another mesh generator, say) "
+        "is named in a warning.\n\n"
+        "Point keys (`bc.*.point`, `force.*.point`, `monitor.*.point`) act at the mesh node nearest to the "
+        "point, within the longest element edge; where two nodes coincide (the two sides of a slit) the point "
+        "is refused unless the section's `label` names the edge label of the side it belongs to. The radial "
+        "components are measured about the origin of the mesh coordinates (`ur`: spherical, u . X/|X|) and "
+        "about the z axis (`urho`: cylindrical).\n",
+        f);
+  for (int i = 0; i < ng; i++) {
+    if (!g[i].key) {
+      fputs("\n## Keys of every scene\n\n", f);
+      md_table(f, g[i].keys, g[i].nkeys);
+      continue;
+    }
+    fprintf(f, "\n## `%s = %s`\n\n", g[i].key, g[i].value);
+    md_cell(f, g[i].help);
+    fputs(g[i].nkeys ? ".\n\n" : ". No keys of its own.\n", f);
+    if (g[i].nkeys)
+      md_table(f, g[i].keys, g[i].nkeys);
+  }
+  print_laws(f, 1);
 }
 
 static void help_reference(FILE *f)
@@ -121,7 +450,7 @@ static int cmd_sector(ds_ctx *ctx, const ds_params *p)
   DS_CALL(ctx, ds_reference_sector_from_params(ctx, p, &in));
   DS_CALL(ctx, ds_reference_sector(ctx, &in, &out));
   printf("law = %s\n", in.mat.law->law);
-  printf("efield = %s\n", efield_label[in.efield]);
+  printf("efield = %s\n", ds_reference_efield_name(in.efield));
   put("R", in.R);
   put("t", in.t);
   put("a_half", in.a_half);
@@ -195,27 +524,36 @@ static int cmd_kernels(void)
   return DS_OK;
 }
 
-/* deshell run CASE.ini [--set k=v]... [--out DIR] [--restart DIR] [-v|-q] */
+/* deshell run CASE.ini [--case MORE.ini]... [--set k=v]... [--out DIR] [--restart DIR] [-v|-q] */
 static int cmd_run(int argc, char **argv)
 {
-  const char *casefile = NULL, *outdir = NULL, *restart = NULL;
-  const char **sets = malloc(sizeof(char *) * (size_t)argc);
-  int nset = 0, verb = DS_LOG_INFO;
-  if (!sets) {
+  const char *outdir = NULL, *restart = NULL;
+  const char **sets = malloc(sizeof(char *) * (size_t)argc), **files = malloc(sizeof(char *) * (size_t)argc);
+  int nset = 0, nfile = 0, verb = DS_LOG_INFO;
+  if (!sets || !files) {
     fputs("deshell: error: out of memory\n", stderr);
+    free(sets);
+    free(files);
     return EXIT_FATAL;
   }
+  files[nfile++] = NULL; /* the case file, first */
   for (int i = 2; i < argc; i++) {
     const char *a = argv[i];
-    if ((strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--restart") == 0) && i + 1 >= argc) {
+    if ((strcmp(a, "--set") == 0 || strcmp(a, "--out") == 0 || strcmp(a, "--restart") == 0 ||
+         strcmp(a, "--case") == 0) && i + 1 >= argc) {
       fprintf(stderr, "deshell: error: %s needs an argument\n", a);
       free(sets);
+      free(files);
       return EXIT_INPUT;
     }
     if (strcmp(a, "--set") == 0)
       sets[nset++] = argv[++i];
     else if (strncmp(a, "--set=", 6) == 0)
       sets[nset++] = a + 6;
+    else if (strcmp(a, "--case") == 0)
+      files[nfile++] = argv[++i];
+    else if (strncmp(a, "--case=", 7) == 0)
+      files[nfile++] = a + 7;
     else if (strcmp(a, "--out") == 0)
       outdir = argv[++i];
     else if (strncmp(a, "--out=", 6) == 0)
@@ -228,22 +566,27 @@ static int cmd_run(int argc, char **argv)
       verb++;
     else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0)
       verb = DS_LOG_QUIET;
-    else if (a[0] == '-' || casefile) {
-      fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--set k=v]... [--out DIR] [--restart DIR])\n", a);
+    else if (a[0] == '-' || files[0]) {
+      fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--case MORE.ini]... "
+              "[--set k=v]... [--out DIR] [--restart DIR])\n", a);
       free(sets);
+      free(files);
       return EXIT_INPUT;
     } else
-      casefile = a;
+      files[0] = a;
   }
+  const char *casefile = files[0];
   if (restart && outdir && strcmp(restart, outdir) != 0) {
     fprintf(stderr, "deshell: error: --restart %s continues the run in that directory; --out %s names another one\n",
             restart, outdir);
     free(sets);
+    free(files);
     return EXIT_INPUT;
   }
   if (restart && !restart[0]) {
     fputs("deshell: error: --restart needs the output directory of the run to continue\n", stderr);
     free(sets);
+    free(files);
     return EXIT_INPUT;
   }
   if (!outdir)
@@ -251,17 +594,19 @@ static int cmd_run(int argc, char **argv)
   if (!casefile) {
     fputs("deshell: error: deshell run needs a case file (deshell run CASE.ini [--set k=v]... [--out DIR])\n", stderr);
     free(sets);
+    free(files);
     return EXIT_INPUT;
   }
   ds_ctx *ctx = NULL;
   if (ds_ctx_create(&ctx) != DS_OK) {
     fputs("deshell: error: out of memory creating the context\n", stderr);
     free(sets);
+    free(files);
     return EXIT_FATAL;
   }
   ds_ctx_set_verbosity(ctx, verb);
   ds_case *c = NULL;
-  int st = ds_case_load(ctx, casefile, nset, sets, &c);
+  int st = ds_case_load_files(ctx, nfile, files, nset, sets, &c);
   if (st == DS_OK)
     st = ds_case_run(ctx, c, outdir, restart != NULL);
   int code = EXIT_OK;
@@ -274,6 +619,7 @@ static int cmd_run(int argc, char **argv)
   ds_case_destroy(&c);
   ds_ctx_destroy(&ctx);
   free(sets);
+  free(files);
   return code;
 }
 
@@ -284,15 +630,32 @@ int main(int argc, char **argv)
     return EXIT_INPUT;
   }
   const char *cmd = argv[1];
+  if (strcmp(cmd, "--version") == 0 || strcmp(cmd, "-V") == 0) {
+    char info[2048];
+    ds_build_info(info, sizeof info);
+    fputs(info, stdout);
+    return EXIT_OK;
+  }
+  if (strcmp(cmd, "help") == 0 && argc == 3 && strcmp(argv[2], "--man") == 0) {
+    help_man(stdout);
+    return EXIT_OK;
+  }
   if (strcmp(cmd, "--help") == 0 || strcmp(cmd, "-h") == 0 || strcmp(cmd, "help") == 0) {
-    usage(stdout);
-    if (argc > 2 && strcmp(argv[2], "reference") == 0)
-      help_reference(stdout);
-    if (argc > 2 && strcmp(argv[2], "run") == 0) {
-      int n;
-      const ds_keyspec *k = ds_case_keys(&n);
-      print_keys(stdout, "scene files ('deshell run')", k, n);
+    const char *topic = argc > 2 ? argv[2] : NULL, *fmt = argc > 3 ? argv[3] : NULL;
+    if (argc > 4 || (topic && strcmp(topic, "run") && strcmp(topic, "reference")) ||
+        (fmt && (strcmp(fmt, "--markdown") || strcmp(topic, "run")))) {
+      fprintf(stderr, "deshell: error: usage: deshell help [run [--markdown] | reference]\n");
+      return EXIT_INPUT;
     }
+    if (fmt) {
+      help_run_markdown(stdout);
+      return EXIT_OK;
+    }
+    usage(stdout);
+    if (topic && !strcmp(topic, "reference"))
+      help_reference(stdout);
+    else if (topic)
+      help_run(stdout);
     return EXIT_OK;
   }
   if (strcmp(cmd, "run") == 0)

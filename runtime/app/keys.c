@@ -1,123 +1,310 @@
-/* runtime/app/keys.c: the table of every scene key (type and one line of help) that `deshell run` reads;
- * the parser checks a scene against it and `deshell help run` prints it. Law constants
- * (material.<name>) are added from the kernel registry by the parser.
+/* runtime/app/keys.c: the central table of the scene keys `deshell run` reads (type, unit, default, range,
+ * choices and one line of help each) and the fixed choice lists they use. Keys that belong to one
+ * pluggable part (a mesh generator, a boundary-condition, load or monitor kind) are declared next to it
+ * (its registry row); ds_case_all_keys joins them all, with material.<constant> of every generated law,
+ * into the one table the parser checks a scene against and `deshell help run` prints.
  */
 #include "app/case_impl.h"
+#include "app/geometry.h"
+#include "kernels/kernels.h"
+#include <stdio.h>
+#include <string.h>
+
+#define STR_(x) #x
+#define STR(x) STR_(x)
+
+/* ---- fixed choices ------------------------------------------------------------------------- */
+
+static const ds_choice SHELLS[] = {
+    {{"hhj", "the 3D-stretch shell (HHJ moments, thickness stretch and field expansions), or Koiter's law"},
+     DS_MODEL_SHELL},
+    {{"kl", "the Kirchhoff-Love comparison model (plane stress, no thickness unknowns)"}, DS_MODEL_KL},
+};
+static const ds_registry SHELL_R = DS_REGISTRY_ROWS("shell model", SHELLS);
+
+static const ds_choice EFIELDS[] = {
+    {{"none", "no electric field"}, DS_EFIELD_NONE},
+    {{"constant", "the nominal field V/t"}, DS_EFIELD_CONSTANT},
+    {{"uncoupled", "the field of the undeformed shell, charge-conserving through the thickness"}, DS_EFIELD_UNCOUPLED},
+    {{"uncoupled_linear", "its linearisation (V/t)(1 + 2 H xi)"}, DS_EFIELD_UNCOUPLED_LINEAR},
+    {{"coupled", "the field solved with the deformation (model.KE terms)"}, DS_EFIELD_COUPLED},
+};
+static const ds_registry EFIELD_R = DS_REGISTRY_ROWS("electric field", EFIELDS);
+
+static const ds_choice KINS[] = {
+    {{"exact", "exact through-thickness kinematics"}, DS_KIN_EXACT},
+    {{"truncated", "kinematics truncated at first order in the thickness coordinate"}, DS_KIN_TRUNCATED},
+};
+static const ds_registry KIN_R = DS_REGISTRY_ROWS("kinematics", KINS);
+
+static const ds_choice MEMBRANES[] = {
+    {{"regge", "the membrane strain interpolated in the Regge space (locking-free)"}, DS_MEMBRANE_REGGE},
+    {{"plain", "the membrane strain of the displacement"}, DS_MEMBRANE_PLAIN},
+};
+static const ds_registry MEMBRANE_R = DS_REGISTRY_ROWS("membrane strain", MEMBRANES);
+
+static const ds_choice EDGEMS[] = {
+    {{"weighted", "edge terms weighted by the thickness measure"}, DS_EDGE_WEIGHTED},
+    {{"plain", "unweighted edge terms"}, DS_EDGE_PLAIN},
+};
+static const ds_registry EDGEM_R = DS_REGISTRY_ROWS("edge measure", EDGEMS);
+
+static const ds_choice SOLIDS[] = {
+    {{"shell", "the shell model"}, 0},
+    {{"3d", "the 3D counterpart of the scene: the body X + xi n, |xi| <= t/2, of the k = 2 shell mesh in "
+            "Taylor-Hood tetrahedra (runtime/solid/solid.h); supports act on the midsurface line"},
+     1},
+};
+static const ds_registry SOLID_R = DS_REGISTRY_ROWS("model", SOLIDS);
+
+static const ds_choice BRANCHES[] = {
+    {{"off", "stay on the path"}, 0},
+    {{"plus", "switch to u_c + tau phi at the first bifurcation"}, 1},
+    {{"minus", "switch to u_c - tau phi"}, -1},
+};
+static const ds_registry BRANCH_R = DS_REGISTRY_ROWS("branch", BRANCHES);
+
+static const ds_choice UNSTABLE[] = {
+    {{"warn", "finish the path; the summary and the history (column unstable) say where it was unstable"}, 0},
+    {{"stop", "stop at the first unstable step (exit status 3)"}, 1},
+};
+static const ds_registry UNSTABLE_R = DS_REGISTRY_ROWS("unstable policy", UNSTABLE);
+
+static const ds_choice STAGES[] = {
+    {{"prestretch", "no load: one step to the equilibrium of the pre-stretched reference"}, STAGE_PRESTRETCH},
+    {{"gravity", "load.gravity"}, STAGE_GRAVITY},
+    {{"forces", "the [force.*] loads (prescribed displacements ramp with the first stage)"}, STAGE_FORCES},
+    {{"pressure", "the follower pressure load.pressure"}, STAGE_PRESSURE},
+    {{"voltage", "load.V and the [voltage.*] regions"}, STAGE_VOLTAGE},
+};
+const ds_registry ds_case_stages = DS_REGISTRY_ROWS("load stage", STAGES);
+
+static const ds_choice COMPS[] = {
+    {{"ux", "displacement u_x"}, DS_COMP_UX},
+    {{"uy", "displacement u_y"}, DS_COMP_UY},
+    {{"uz", "displacement u_z"}, DS_COMP_UZ},
+    {{"ur", "spherical radial displacement u . X/|X| about the origin of the mesh coordinates"}, DS_COMP_UR},
+    {{"urho", "cylindrical radial displacement about the z axis, (u_x X + u_y Y)/sqrt(X^2 + Y^2)"}, DS_COMP_URHO},
+    {{"lam", "thickness stretch (point monitors)"}, DS_MONITOR_LAM},
+};
+const ds_registry ds_case_comps = DS_REGISTRY_ROWS("monitor component", COMPS);
+/* the displacement components alone (edge monitors) */
+const ds_registry ds_case_disp_comps = {"displacement component", COMPS, sizeof COMPS[0], 5};
+
+/* ---- the central keys ---------------------------------------------------------------------- */
 
 static const ds_keyspec KEYS[] = {
-    {"mesh.generator", DS_KEY_CHOICE, "rectangle | arc | sphere | file (default rectangle)"},
-    {"mesh.file", DS_KEY_STRING, "Gmsh .msh or .geo file (generator = file), relative to the case file"},
-    {"mesh.nx", DS_KEY_INT, "cells along x / theta (rectangle, arc)"},
-    {"mesh.ny", DS_KEY_INT, "cells along y / z (rectangle, arc)"},
-    {"mesh.n", DS_KEY_INT, "element edges along a quarter circle (sphere)"},
-    {"mesh.part", DS_KEY_CHOICE, "quarter | half | full hemisphere (sphere)"},
-    {"mesh.pattern", DS_KEY_CHOICE, "right | left | alternate | crossed cell split"},
-    {"mesh.size", DS_KEY_DOUBLE, "Gmsh Mesh.MeshSizeMax for .geo files [m]"},
-    {"mesh.options", DS_KEY_STRING, "extra reader options (see ds_mesh_read_gmsh)"},
-    {"geometry.t", DS_KEY_DOUBLE, "reference thickness [m]"},
-    {"geometry.R", DS_KEY_DOUBLE, "radius of the arc / sphere midsurface [m]"},
-    {"geometry.a", DS_KEY_DOUBLE, "half chord of the arc [m]"},
-    {"geometry.h", DS_KEY_DOUBLE, "height of the arc along z [m]"},
-    {"geometry.lx", DS_KEY_DOUBLE, "rectangle length along x [m]"},
-    {"geometry.ly", DS_KEY_DOUBLE, "rectangle width along y [m]"},
-    {"geometry.x0", DS_KEY_DOUBLE, "rectangle origin x [m] (default 0)"},
-    {"geometry.y0", DS_KEY_DOUBLE, "rectangle origin y [m] (default 0)"},
-    {"material.law", DS_KEY_CHOICE, "a generated law (deshell kernels: law_*) or koiter; its constants are "
-                                    "material.<name> (neohooke: mu; mooneyrivlin: mu1, mu2; arrudaboyce: mu, N; "
-                                    "gent: mu, Jm)"},
-    {"material.E", DS_KEY_DOUBLE, "Young's modulus of the Koiter law [Pa]"},
-    {"material.nu", DS_KEY_DOUBLE, "Poisson's ratio of the Koiter law"},
-    {"material.eps", DS_KEY_DOUBLE, "permittivity [F/m] (default 4e-11)"},
-    {"material.density", DS_KEY_DOUBLE, "mass density [kg/m^3]"},
-    {"material.prestretch", DS_KEY_DOUBLE_LIST, "pre-stretch lp1, lp2 along prestretch_dir and its in-plane normal"},
-    {"material.prestretch_dir", DS_KEY_DOUBLE_LIST, "pre-stretch direction d1 (default 1,0,0)"},
-    {"model.shell", DS_KEY_CHOICE, "hhj (3D-stretch shell or Koiter) | kl (Kirchhoff-Love comparison model)"},
-    {"model.K", DS_KEY_INT, "terms of the thickness stretch and pressure expansions (default 2)"},
-    {"model.KE", DS_KEY_INT, "terms of the coupled field expansion (default 1)"},
-    {"model.efield", DS_KEY_CHOICE, "none | constant | uncoupled | uncoupled_linear | coupled"},
-    {"model.kinematics", DS_KEY_CHOICE, "exact | truncated"},
-    {"model.membrane", DS_KEY_CHOICE, "regge | plain"},
-    {"model.edge_measure", DS_KEY_CHOICE, "weighted | plain"},
-    {"model.nxi", DS_KEY_INT, "thickness Gauss points (default K + 3)"},
-    {"model.order", DS_KEY_INT, "element order k (1..4, default 2)"},
-    {"model.qdeg", DS_KEY_INT, "triangle quadrature degree (default 2k + 2)"},
-    {"model.solid", DS_KEY_CHOICE, "shell (default) | 3d: run the 3D counterpart of the scene instead (the body "
-                                   "X + xi n, |xi| <= t/2, of the k = 2 shell mesh in Taylor-Hood tetrahedra, "
-                                   "runtime/solid/solid.h); supports act on the midsurface line"},
-    {"model.layers", DS_KEY_INT, "3d: element layers through the thickness (default 2)"},
-    {"model.general", DS_KEY_STRING, "lean specialisations to switch off, comma-separated (default none): flat "
-                                     "(curved kernel with b = 0 on a flat mesh), nofield (field kernel with E3 = 0 "
-                                     "when no voltage is applied), efield (the uncoupled field formula on a flat "
-                                     "mesh instead of the equal constant field), prestretch (pre-stretch kernel "
-                                     "with F_p = I, flat meshes); results agree with the lean run to round-off"},
-    {"bc.*.type", DS_KEY_CHOICE, "clamped | simple | symmetry | fix | free"},
-    {"bc.*.label", DS_KEY_STRING, "edge label the condition acts on"},
-    {"bc.*.point", DS_KEY_DOUBLE_LIST, "point constraint at the nearest node: x, y, z [m]"},
-    {"bc.*.axis", DS_KEY_CHOICE, "x | y | z: normal of the symmetry plane"},
-    {"bc.*.ux", DS_KEY_DOUBLE, "prescribed u_x per unit load factor [m] (fix)"},
-    {"bc.*.uy", DS_KEY_DOUBLE, "prescribed u_y [m] (fix)"},
-    {"bc.*.uz", DS_KEY_DOUBLE, "prescribed u_z [m] (fix)"},
-    {"bc.*.alpha", DS_KEY_CHOICE, "free | fixed: the edge rotation (fix)"},
-    {"load.V", DS_KEY_DOUBLE, "voltage at load factor 1 [V] (all elements)"},
-    {"load.pressure", DS_KEY_DOUBLE, "follower pressure on the midsurface at load factor 1 [Pa] (all elements; "
-                                     "along the element normal)"},
-    {"load.gravity", DS_KEY_DOUBLE_LIST, "gravity vector gx, gy, gz [m/s^2] (mass rho t / det F_p)"},
-    {"load.stages", DS_KEY_STRING, "load groups applied one after another, comma-separated; each stage ramps its "
-                                   "group with lambda 0 -> 1 while the earlier ones stay applied: prestretch (no load: "
-                                   "one step to the equilibrium of the pre-stretched reference), gravity, forces "
-                                   "([force.*]; prescribed displacements ramp with the first stage), voltage (load.V, "
-                                   "[voltage.*]); every load of the scene must be in a stage (default: all at once)"},
-    {"load.stage_steps", DS_KEY_DOUBLE_LIST, "solver.steps of each stage (default solver.steps; prestretch: 1)"},
-    {"force.*.type", DS_KEY_CHOICE, "point | edge | moment | surface"},
-    {"force.*.label", DS_KEY_STRING, "edge label (edge, moment)"},
-    {"force.*.point", DS_KEY_DOUBLE_LIST, "point of a point force [m]"},
-    {"force.*.value", DS_KEY_DOUBLE_LIST, "force [N], line force [N/m], surface load [N/m^2] (3 comps) or moment [N]"},
-    {"voltage.*.label", DS_KEY_STRING, "element region label"},
-    {"voltage.*.V", DS_KEY_DOUBLE, "voltage of the region at load factor 1 [V]"},
-    {"solver.steps", DS_KEY_INT, "load levels (default 10)"},
-    {"solver.lambda", DS_KEY_DOUBLE, "final load factor (default 1)"},
-    {"solver.rtol", DS_KEY_DOUBLE, "relative residual tolerance (default 1e-9)"},
-    {"solver.atol", DS_KEY_DOUBLE, "absolute residual [N] below which a step is accepted early if the energy of the "
-                                 "next correction is below rtol^2 of the step's too, or nothing drives the step (default 1e-13)"},
-    {"solver.xtol", DS_KEY_DOUBLE, "relative increment tolerance (default 1e-9)"},
-    {"solver.maxit", DS_KEY_INT, "Newton iterations per step (default 25)"},
-    {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
-    {"solver.max_total_cuts", DS_KEY_INT, "step halvings in the whole run before giving up (default 200; 0: no limit)"},
-    {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting) | crisfield (arc-length, spherical "
-                                     "constraint) | riks (arc-length, linearised constraint)"},
-    {"solver.max_steps", DS_KEY_INT, "arc-length: steps before giving up (default 500)"},
-    {"solver.psi", DS_KEY_DOUBLE, "arc-length: load weight of the constraint [m] (default: from the first step)"},
-    {"solver.rot_scale", DS_KEY_DOUBLE, "arc-length: length that makes edge rotations displacements [m] (default: model size)"},
-    {"solver.target_its", DS_KEY_INT, "Newton iterations the step adaptation aims for (default 5; load control: a cut step grows back while a step takes at most this many)"},
-    {"solver.ds_max", DS_KEY_DOUBLE, "arc-length: largest arc length as a multiple of the first (default 4)"},
-    {"solver.inertia", DS_KEY_BOOL, "negative eigenvalues of the tangent after every step (history neg_eig; default on)"},
-    {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on for crisfield and "
-                                   "riks, off for load)"},
-    {"solver.locate_tol", DS_KEY_DOUBLE, "relative load tolerance of the location (default 1e-6)"},
-    {"solver.branch", DS_KEY_CHOICE, "off | plus | minus: switch to the bifurcated branch u_c +- tau phi at the first "
-                                     "bifurcation (arc-length; default off)"},
-    {"solver.branch_tau", DS_KEY_DOUBLE, "branch perturbation length tau [m] (default: the current arc length)"},
-    {"solver.stop_monitor", DS_KEY_STRING, "monitor whose crossing of stop_value completes the path"},
-    {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
-    {"solver.stop_critical", DS_KEY_INT, "N: the N-th located critical point of the path (of the load stage) completes "
-                                         "it (on = 1; default off = 0)"},
-    {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
-                                   "are bitwise independent of it"},
-    {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
-    {"monitor.*.label", DS_KEY_STRING, "edge label (edge_mean, edge_max)"},
-    {"monitor.*.point", DS_KEY_DOUBLE_LIST, "reference point (point) [m]"},
-    {"monitor.*.comp", DS_KEY_CHOICE, "ux | uy | uz | ur (spherical radial) | urho (cylindrical radial) | lam"},
-    {"monitor.*.scale", DS_KEY_DOUBLE, "the monitor is offset + scale * value (default 1)"},
-    {"monitor.*.offset", DS_KEY_DOUBLE, "see scale (default 0)"},
-    {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only); sub-steps after a "
-                                 "cut, critical points and the last step are always saved"},
-    {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},
-    {"output.checkpoint", DS_KEY_BOOL, "write the solver state to restart.bin after every step, for deshell run --restart "
-                                       "(default on)"},
+    {"mesh.generator", DS_KEY_CHOICE, .help = "how the mesh is made (each generator's own keys: below)", .def = "rectangle",
+     .choices = &ds_case_meshgens},
+    DS_KEY_GEOMETRY_T,
+
+    {"material.law", DS_KEY_STRING, .help = "a generated law (deshell kernels: law_*; its constants material.<name> are "
+                                    "listed below) or koiter", .def = "neohooke"},
+    {"material.E", DS_KEY_DOUBLE, .help = "Young's modulus of the Koiter law", .unit = "Pa", .range = "> 0"},
+    {"material.nu", DS_KEY_DOUBLE, .help = "Poisson's ratio of the Koiter law", .def = "0", .range = "(-1, 0.5]"},
+    {"material.eps", DS_KEY_DOUBLE, .help = "permittivity", .unit = "F/m", .def = "4e-11", .range = "> 0"},
+    {"material.density", DS_KEY_DOUBLE, .help = "mass density (needed by load.gravity)", .unit = "kg/m^3", .range = "> 0"},
+    {"material.prestretch", DS_KEY_DOUBLE_LIST, .help = "pre-stretch lp1, lp2 along prestretch_dir and its in-plane normal "
+                                                "(flat meshes)", .range = "> 0", .def_doc = "none", .nmin = 2, .nmax = 2},
+    {"material.prestretch_dir", DS_KEY_DOUBLE_LIST, .help = "pre-stretch direction d1, in the membrane plane",
+     .def_doc = "1, 0, 0", .nmin = 3, .nmax = 3},
+
+    {"model.shell", DS_KEY_CHOICE, .help = "shell model", .def = "hhj", .choices = &SHELL_R},
+    {"model.K", DS_KEY_INT, .help = "terms of the thickness stretch and pressure expansions", .def = "2",
+     .range = "[1, " STR(DS_THICK_MAX_K) "]"},
+    {"model.KE", DS_KEY_INT, .help = "terms of the coupled field expansion", .def = "1", .range = "[1, " STR(DS_THICK_MAX_K) "]"},
+    {"model.efield", DS_KEY_CHOICE, .help = "electric field through the thickness",
+     .def_doc = "coupled when a voltage is applied (load.V or [voltage.*]), else none", .choices = &EFIELD_R},
+    {"model.kinematics", DS_KEY_CHOICE, .help = "through-thickness kinematics", .def = "exact", .choices = &KIN_R},
+    {"model.membrane", DS_KEY_CHOICE, .help = "membrane strain", .def = "regge", .choices = &MEMBRANE_R},
+    {"model.edge_measure", DS_KEY_CHOICE, .help = "measure of the edge terms", .def = "weighted", .choices = &EDGEM_R},
+    {"model.nxi", DS_KEY_INT, .help = "thickness Gauss points", .def_doc = "K + 3", .range = "[1, " STR(DS_THICK_MAX_NXI) "]"},
+    {"model.order", DS_KEY_INT, .help = "element order k", .def = "2", .range = "[1, 4]"},
+    {"model.qdeg", DS_KEY_INT, .help = "triangle quadrature degree", .def_doc = "2k + 2", .range = "[1, 31]"},
+    {"model.solid", DS_KEY_CHOICE, .help = "what is solved", .def = "shell", .choices = &SOLID_R},
+    {"model.layers", DS_KEY_INT, .help = "3d: element layers through the thickness", .def = "2", .range = "[1, 1000]"},
+    {"model.general", DS_KEY_STRING, .help = "lean specialisations to switch off, comma-separated: flat (curved kernel with "
+                                     "b = 0 on a flat mesh), nofield (field kernel with E3 = 0 when no voltage is "
+                                     "applied), efield (the uncoupled field formula on a flat mesh instead of the "
+                                     "equal constant field), prestretch (pre-stretch kernel with F_p = I, flat meshes); "
+                                     "results agree with the lean run to round-off", .def = "none"},
+
+    {"bc.*.type", DS_KEY_CHOICE, .help = "kind of the boundary condition (each kind's own keys: below)",
+     .choices = &ds_case_bckinds},
+    {"bc.*.label", DS_KEY_STRING, .help = "edge label the condition acts on; with bc.*.point: the edge label the point's "
+                                  "node belongs to (tells the sides of a slit apart)"},
+    {"bc.*.point", DS_KEY_DOUBLE_LIST, .help = "a point constraint instead of an edge: it acts at the mesh node nearest to the "
+                                       "point (3D: at the midsurface node)", .unit = "m", .def_doc = "none (an edge label)",
+     .nmin = 3, .nmax = 3},
+
+    {"load.V", DS_KEY_DOUBLE, .help = "voltage of all elements at load factor 1", .unit = "V", .def = "0"},
+    {"load.pressure", DS_KEY_DOUBLE, .help = "follower pressure on the midsurface at load factor 1, along the element normal "
+                                     "(outward on a closed surface: inflation)", .unit = "Pa", .def = "0"},
+    {"load.gravity", DS_KEY_DOUBLE_LIST, .help = "gravity vector gx, gy, gz (mass density * t / det F_p per unit area)",
+     .unit = "m/s^2", .def_doc = "none", .nmin = 3, .nmax = 3},
+    {"load.stages", DS_KEY_STRING, .help = "load groups applied one after another, comma-separated: prestretch, gravity, "
+                                   "forces, pressure, voltage; each stage ramps its group with lambda 0 -> 1 while "
+                                   "the earlier ones stay applied; every load of the scene must be in a stage (at most " STR(MAXSTAGE) " stages)",
+     .def_doc = "all loads at once"},
+    {"load.stage_steps", DS_KEY_DOUBLE_LIST, .help = "solver.steps of each stage", .range = "[1, 1000000]",
+     .def_doc = "solver.steps (prestretch: 1)", .nmin = 1, .nmax = MAXSTAGE},
+
+    {"force.*.type", DS_KEY_CHOICE, .help = "kind of the load (each kind's own keys: below)", .choices = &ds_case_loadkinds},
+
+    {"voltage.*.label", DS_KEY_STRING, .help = "element region label"},
+    {"voltage.*.V", DS_KEY_DOUBLE, .help = "voltage of the region at load factor 1 (history column V_<name>)", .unit = "V"},
+
+    {"solver.steps", DS_KEY_INT, .help = "load levels (arc-length: lambda / steps is the first step)", .def = "10",
+     .range = "[1, 1000000]"},
+    {"solver.lambda", DS_KEY_DOUBLE, .help = "final load factor", .def = "1", .range = "> 0"},
+    {"solver.rtol", DS_KEY_DOUBLE, .help = "relative residual tolerance", .def = "1e-9", .range = "(0, 1]"},
+    {"solver.atol", DS_KEY_DOUBLE, .help = "absolute residual below which a step is accepted early if the energy of the next "
+                                   "correction is below rtol^2 of the step's too, or nothing drives the step",
+     .unit = "N", .def = "1e-13", .range = ">= 0"},
+    {"solver.xtol", DS_KEY_DOUBLE, .help = "relative increment tolerance", .def = "1e-9", .range = "(0, 1]"},
+    {"solver.maxit", DS_KEY_INT, .help = "Newton iterations per step", .def = "25", .range = "[1, 1000]"},
+    {"solver.max_cuts", DS_KEY_INT, .help = "successive step halvings before giving up", .def = "10", .range = "[0, 60]"},
+    {"solver.max_total_cuts", DS_KEY_INT, .help = "step halvings in the whole run before giving up (0: no limit)", .def = "200",
+     .range = "[0, 100000000]"},
+    {"solver.method", DS_KEY_CHOICE, .help = "path method", .def = "load", .choices = &ds_path_methods},
+    {"solver.max_steps", DS_KEY_INT, .help = "arc-length: steps before giving up", .def = "500", .range = "[1, 1000000]"},
+    {"solver.psi", DS_KEY_DOUBLE, .help = "arc-length: load weight of the constraint (0: from the first step)", .unit = "m",
+     .def = "0", .range = ">= 0"},
+    {"solver.rot_scale", DS_KEY_DOUBLE, .help = "arc-length: length that makes edge rotations displacements (0: the model "
+                                        "size)", .unit = "m", .def = "0", .range = ">= 0"},
+    {"solver.target_its", DS_KEY_INT, .help = "Newton iterations the step adaptation aims for (load control: a cut step grows "
+                                      "back while a step takes at most this many)", .def = "5", .range = "[1, 100]"},
+    {"solver.ds_max", DS_KEY_DOUBLE, .help = "arc-length: largest arc length as a multiple of the first", .def = "4",
+     .range = ">= 1"},
+    {"solver.inertia", DS_KEY_BOOL, .help = "negative eigenvalues of the tangent after every step (history neg_eig)",
+     .def_doc = "on (off for model.solid = 3d)"},
+    {"solver.locate", DS_KEY_BOOL, .help = "locate critical points where the inertia changes",
+     .def_doc = "on for the arc-length methods, off for load control"},
+    {"solver.locate_tol", DS_KEY_DOUBLE, .help = "relative load tolerance of the location", .def = "1e-6", .range = "(0, 1]"},
+    {"solver.on_unstable", DS_KEY_CHOICE, .help = "a path that reaches an unstable state (neg_eig > 0) without locating a "
+                                          "critical point (load control)", .def = "warn", .choices = &UNSTABLE_R},
+    {"solver.branch", DS_KEY_CHOICE, .help = "branch switching at the first bifurcation (arc-length)", .def = "off",
+     .choices = &BRANCH_R},
+    {"solver.branch_tau", DS_KEY_DOUBLE, .help = "branch perturbation length tau (0: the current arc length)", .unit = "m",
+     .def = "0", .range = ">= 0"},
+    {"solver.stop_monitor", DS_KEY_STRING, .help = "monitor whose crossing of stop_value completes the path", .def_doc = "none"},
+    {"solver.stop_value", DS_KEY_DOUBLE, .help = "value of stop_monitor that completes the path (in the monitor's unit)"},
+    {"solver.stop_critical", DS_KEY_INT, .help = "N: the N-th located critical point of the path (of the load stage) completes "
+                                         "it (on = 1, off = 0)", .def = "0", .range = "[0, 1000000]"},
+    {"solver.threads", DS_KEY_INT, .help = "threads of the element loop (0: OMP_NUM_THREADS or all cores, at most one per 64 "
+                                   "elements); results are bitwise independent of it", .def = "0", .range = "[0, 64]"},
+
+    {"monitor.*.type", DS_KEY_CHOICE, .help = "kind of the monitor, a history column named after the section (each kind's "
+                                      "own keys: below; docs/monitors.md)", .choices = &ds_case_monkinds},
+    {"monitor.*.scale", DS_KEY_DOUBLE, .help = "the column is offset + scale * value", .def = "1"},
+    {"monitor.*.offset", DS_KEY_DOUBLE, .help = "see scale (in the column's unit)", .def = "0"},
+
+    {"output.every", DS_KEY_INT, .help = "save fields every n-th load level (0: last only); sub-steps after a cut, critical "
+                                 "points and the last step are always saved", .def = "1", .range = "[0, 1000000]"},
+    {"output.verbose", DS_KEY_BOOL, .help = "log every Newton iteration", .def = "off"},
+    {"output.checkpoint", DS_KEY_BOOL, .help = "write the solver state to restart.bin after every step, for deshell run "
+                                       "--restart", .def = "on"},
 };
 
-const ds_keyspec *ds_case_keys(int *n)
+const ds_keyspec *ds_case_central_keys(int *n)
 {
   *n = (int)(sizeof KEYS / sizeof KEYS[0]);
   return KEYS;
+}
+
+/* ---- the whole table ------------------------------------------------------------------------ */
+
+/* Append the keys of every row of a registry of rows whose head is followed by (keys, nkeys) (all the
+ * implementation registries of case_impl.h start so). */
+typedef struct row_keys {
+  ds_named id;
+  const ds_keyspec *keys;
+  int nkeys;
+} row_keys;
+
+static int append_row_keys(const ds_registry *r, ds_keyspec *out, int n, int cap)
+{
+  for (int i = 0; i < r->n; i++) {
+    const row_keys *row = (const row_keys *)ds_registry_at(r, i);
+    for (int j = 0; j < row->nkeys; j++) {
+      int dup = 0;
+      for (int l = 0; l < n && !dup; l++)
+        dup = !strcmp(out[l].name, row->keys[j].name);
+      if (!dup && n < cap)
+        out[n++] = row->keys[j];
+    }
+  }
+  return n;
+}
+
+int ds_case_all_keys(ds_ctx *ctx, ds_keyspec **keys, int *n)
+{
+  int nc, nk;
+  const ds_keyspec *central = ds_case_central_keys(&nc);
+  const dsk_kernel *all = ds_kernels_all(&nk);
+  int cap = nc + 64;
+  const ds_registry *regs[] = {&ds_case_meshgens, &ds_case_bckinds, &ds_case_loadkinds, &ds_case_monkinds};
+  for (size_t r = 0; r < sizeof regs / sizeof regs[0]; r++)
+    for (int i = 0; i < regs[r]->n; i++)
+      cap += ((const row_keys *)ds_registry_at(regs[r], i))->nkeys;
+  for (int i = 0; i < nk; i++)
+    if (all[i].kind == DSK_KIND_LAW)
+      cap += all[i].nprm;
+  size_t nbytes = 0;
+  for (int i = 0; i < nk; i++)
+    for (int j = 0; all[i].kind == DSK_KIND_LAW && j < all[i].nprm; j++)
+      nbytes += strlen(all[i].prm_names[j]) + sizeof "material.";
+  /* one block: the declarations, then the names of the law constants they point at */
+  ds_keyspec *t = ds_malloc(ctx, (size_t)cap * sizeof *t + nbytes, 1);
+  DS_CHECK_ALLOC(ctx, t);
+  char *names = (char *)(t + cap);
+  int m = nc;
+  memcpy(t, central, sizeof *t * (size_t)nc);
+  for (size_t r = 0; r < sizeof regs / sizeof regs[0]; r++)
+    m = append_row_keys(regs[r], t, m, cap);
+  /* material.<constant> of every generated law (adding a law needs no runtime edit) */
+  for (int i = 0; i < nk; i++) {
+    if (all[i].kind != DSK_KIND_LAW)
+      continue;
+    for (int j = 0; j < all[i].nprm && m < cap; j++) {
+      const int w = sprintf(names, "material.%s", all[i].prm_names[j]);
+      int dup = 0;
+      for (int l = 0; l < m && !dup; l++)
+        dup = !strcmp(t[l].name, names);
+      if (!dup) {
+        t[m++] = (ds_keyspec){names, DS_KEY_DOUBLE, .help = "constant of a material law"};
+        names += w + 1;
+      }
+    }
+  }
+  *keys = t;
+  *n = m;
+  return DS_OK;
+}
+
+/* The key table (for help output): the central keys. */
+const ds_keyspec *ds_case_keys(int *n)
+{
+  return ds_case_central_keys(n);
+}
+
+int ds_case_key_groups(ds_keygroup *g, int max)
+{
+  int n = 0, nc;
+  const ds_keyspec *central = ds_case_central_keys(&nc);
+  if (n < max)
+    g[n++] = (ds_keygroup){NULL, NULL, "scene keys", central, nc};
+  static const struct {
+    const ds_registry *r;
+    const char *key;
+  } regs[] = {{&ds_case_meshgens, "mesh.generator"},
+              {&ds_case_bckinds, "bc.*.type"},
+              {&ds_case_loadkinds, "force.*.type"},
+              {&ds_case_monkinds, "monitor.*.type"}};
+  for (size_t r = 0; r < sizeof regs / sizeof regs[0]; r++)
+    for (int i = 0; i < regs[r].r->n && n < max; i++) {
+      const row_keys *row = (const row_keys *)ds_registry_at(regs[r].r, i);
+      g[n++] = (ds_keygroup){regs[r].key, row->id.name, row->id.help, row->keys, row->nkeys};
+    }
+  return n;
 }

@@ -37,6 +37,8 @@
  * as DS_DOMAIN with the invariant); no convergence gives DS_NOT_CONVERGED.
  */
 #include "app/reference.h"
+#include "app/geometry.h"
+#include "core/keys.h"
 
 #include <float.h>
 #include <gsl/gsl_errno.h>
@@ -54,34 +56,52 @@
 #define ROOT_MAX_ITER 300
 #define MULTIROOT_MAX_ITER 200
 
-static const char *const efield_names[] = {"coupled", "uncoupled", "constant", NULL};
 
 /* ---- keys ---------------------------------------------------------------------------------- */
 
 #define MATERIAL_KEYS                                                                                    \
-  {"material.law", DS_KEY_CHOICE, "material law: neohooke | mooneyrivlin | arrudaboyce | gent (default neohooke)"}, \
-  {"material.mu", DS_KEY_DOUBLE, "shear modulus mu [Pa] of neohooke, arrudaboyce, gent (default 1e5)"},             \
-  {"material.mu1", DS_KEY_DOUBLE, "Mooney-Rivlin mu1 [Pa] (required by mooneyrivlin)"},                             \
-  {"material.mu2", DS_KEY_DOUBLE, "Mooney-Rivlin mu2 [Pa] (required by mooneyrivlin)"},                             \
-  {"material.N", DS_KEY_DOUBLE, "Arruda-Boyce chain parameter N [-] (required by arrudaboyce)"},                    \
-  {"material.Jm", DS_KEY_DOUBLE, "Gent locking parameter Jm [-] (required by gent)"},                               \
-  {"material.eps", DS_KEY_DOUBLE, "permittivity eps [F/m] (default 4e-11)"}
+  {"material.law", DS_KEY_CHOICE, .help = "material law: neohooke | mooneyrivlin | arrudaboyce | gent (default neohooke)"}, \
+  {"material.mu", DS_KEY_DOUBLE, .help = "shear modulus mu [Pa] of neohooke, arrudaboyce, gent (default 1e5)"},             \
+  {"material.mu1", DS_KEY_DOUBLE, .help = "Mooney-Rivlin mu1 [Pa] (required by mooneyrivlin)"},                             \
+  {"material.mu2", DS_KEY_DOUBLE, .help = "Mooney-Rivlin mu2 [Pa] (required by mooneyrivlin)"},                             \
+  {"material.N", DS_KEY_DOUBLE, .help = "Arruda-Boyce chain parameter N [-] (required by arrudaboyce)"},                    \
+  {"material.Jm", DS_KEY_DOUBLE, .help = "Gent locking parameter Jm [-] (required by gent)"},                               \
+  {"material.eps", DS_KEY_DOUBLE, .help = "permittivity eps [F/m] (default 4e-11)"}
 
-static const ds_keyspec sector_keys[] = {
-    {"geometry.R", DS_KEY_DOUBLE, "reference midsurface radius R_mid [m] (default 0.02)"},
-    {"geometry.t", DS_KEY_DOUBLE, "reference thickness t [m] (default 0.001)"},
-    {"geometry.a", DS_KEY_DOUBLE, "half chord a [m], Theta0 = asin(a/R) (default 0.01)"},
-    MATERIAL_KEYS,
-    {"load.V", DS_KEY_DOUBLE, "voltage between the faces [V] (default 25000)"},
-    {"model.efield", DS_KEY_CHOICE, "electric field: coupled | uncoupled | constant (default coupled)"},
+static const ds_choice EFIELDS[] = {
+    {{"coupled", "e = V / (r ln(b/a)): Gauss's law in the deformed body"}, DS_REF_COUPLED},
+    {{"uncoupled", "e = lambda_theta V / (R ln(B/A)): the undeformed body's field"}, DS_REF_UNCOUPLED},
+    {{"constant", "e = lambda_theta V / (B - A): the nominal field V/t"}, DS_REF_CONSTANT},
 };
+static const ds_registry EFIELD_R = DS_REGISTRY_ROWS("electric field", EFIELDS);
+
+/* the geometric keys are the scene's (app/geometry.h): the same defaults and validity rules */
+static const ds_keyspec sector_keys[] = {
+    DS_KEY_GEOMETRY_R,
+    DS_KEY_GEOMETRY_T,
+    DS_KEY_GEOMETRY_A,
+    MATERIAL_KEYS,
+    {"load.V", DS_KEY_DOUBLE, .help = "voltage between the faces", .unit = "V", .def = "25000", .range = ">= 0"},
+    {"model.efield", DS_KEY_CHOICE, .help = "electric field", .def = "coupled", .choices = &EFIELD_R},
+};
+#define NSECTOR ((int)(sizeof sector_keys / sizeof sector_keys[0]))
+
+const char *ds_reference_efield_name(int v)
+{
+  for (int i = 0; i < EFIELD_R.n; i++)
+    if (ds_choice_value(ds_registry_at(&EFIELD_R, i)) == v)
+      return ds_registry_at(&EFIELD_R, i)->name;
+  return "?";
+}
 
 static const ds_keyspec plate_keys[] = {
-    {"geometry.t", DS_KEY_DOUBLE, "reference thickness t [m] (default 0.001)"},
+    DS_KEY_GEOMETRY_T,
     MATERIAL_KEYS,
-    {"load.V", DS_KEY_DOUBLE, "voltage [V] (optional: report the stretches s_lower, s_upper)"},
-    {"load.stretch", DS_KEY_DOUBLE, "in-plane stretch s >= 1 (optional: report V(s))"},
+    {"load.V", DS_KEY_DOUBLE, .help = "voltage: report the stretches s_lower, s_upper", .unit = "V", .range = ">= 0",
+     .def_doc = "none"},
+    {"load.stretch", DS_KEY_DOUBLE, .help = "in-plane stretch: report V(s)", .range = ">= 1", .def_doc = "none"},
 };
+#define NPLATE ((int)(sizeof plate_keys / sizeof plate_keys[0]))
 
 const ds_keyspec *ds_reference_sector_keys(int *n)
 {
@@ -437,16 +457,15 @@ int ds_reference_plate_from_params(ds_ctx *ctx, const ds_params *p, ds_plate_in 
   DS_CHECK(ctx, p && in, DS_ERR_INTERNAL, "ds_reference_plate_from_params: NULL argument");
   memset(in, 0, sizeof *in);
   DS_CALL(ctx, ds_reference_material_from_params(ctx, p, &in->mat));
-  DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.t", 0.001, 0.0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN,
-                                    &in->t));
+  DS_CALL(ctx, ds_key_double(ctx, p, plate_keys, NPLATE, "geometry.t", &in->t));
   if (load) {
     memset(load, 0, sizeof *load);
     load->has_V = ds_params_has(p, "load.V");
     if (load->has_V)
-      DS_CALL(ctx, ds_params_get_double(ctx, p, "load.V", 0.0, 0.0, INFINITY, 0, &load->V));
+      DS_CALL(ctx, ds_key_double_or(ctx, p, plate_keys, NPLATE, "load.V", 0.0, &load->V));
     load->has_stretch = ds_params_has(p, "load.stretch");
     if (load->has_stretch)
-      DS_CALL(ctx, ds_params_get_double(ctx, p, "load.stretch", 1.0, 1.0, INFINITY, 0, &load->stretch));
+      DS_CALL(ctx, ds_key_double_or(ctx, p, plate_keys, NPLATE, "load.stretch", 1.0, &load->stretch));
   }
   return DS_OK;
 }
@@ -896,7 +915,7 @@ static int solve_sector(ds_ctx *ctx, const ds_sector_in *in, sector_ws *w, int w
   return DS_ERROR(ctx, rc,
                   "sector reference (%s field, law %s, V = %g): %s solve failed from the start value and by "
                   "continuation in V (up to 64 steps): %s",
-                  efield_names[in->efield], in->mat.law->law, in->V, which ? "stationarity" : "equilibrium", fi.why);
+                  ds_reference_efield_name(in->efield), in->mat.law->law, in->V, which ? "stationarity" : "equilibrium", fi.why);
 }
 
 /* Moment int_a^b sigma_tt r dr (scaled by mu0 t R_mid) with sigma_rr from a nested quadrature, and
@@ -1008,18 +1027,15 @@ int ds_reference_sector_from_params(ds_ctx *ctx, const ds_params *p, ds_sector_i
   DS_CHECK(ctx, p && in, DS_ERR_INTERNAL, "ds_reference_sector_from_params: NULL argument");
   memset(in, 0, sizeof *in);
   DS_CALL(ctx, ds_reference_material_from_params(ctx, p, &in->mat));
-  const int pos = DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN;
-  DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.R", 0.02, 0.0, INFINITY, pos, &in->R));
-  DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.t", 0.001, 0.0, INFINITY, pos, &in->t));
-  DS_CALL(ctx, ds_params_get_double(ctx, p, "geometry.a", 0.01, 0.0, INFINITY, pos, &in->a_half));
-  DS_CALL(ctx, ds_params_get_double(ctx, p, "load.V", 25000.0, 0.0, INFINITY, DS_PARAM_DEFAULT, &in->V));
-  DS_CALL(ctx, ds_params_get_choice(ctx, p, "model.efield", "coupled", DS_PARAM_DEFAULT, efield_names, &in->efield));
-  if (!(in->t < 2.0 * in->R))
-    return DS_PARAMS_ERROR(ctx, p, "geometry.t", DS_ERR_INPUT, "must be < 2 geometry.R = %g (inner radius > 0)",
-                           2.0 * in->R);
-  if (!(in->a_half <= in->R))
-    return DS_PARAMS_ERROR(ctx, p, "geometry.a", DS_ERR_INPUT,
-                           "the half chord must be <= geometry.R = %g (Theta0 = asin(a/R))", in->R);
+  const ds_named *ef;
+  DS_CALL(ctx, ds_key_double(ctx, p, sector_keys, NSECTOR, "geometry.R", &in->R));
+  DS_CALL(ctx, ds_key_double(ctx, p, sector_keys, NSECTOR, "geometry.t", &in->t));
+  DS_CALL(ctx, ds_key_double(ctx, p, sector_keys, NSECTOR, "geometry.a", &in->a_half));
+  DS_CALL(ctx, ds_key_double(ctx, p, sector_keys, NSECTOR, "load.V", &in->V));
+  DS_CALL(ctx, ds_key_choice(ctx, p, sector_keys, NSECTOR, "model.efield", &ef));
+  in->efield = ds_choice_value(ef);
+  DS_CALL(ctx, ds_geometry_check_curved(ctx, p, in->t, in->R, in->a_half, "geometry.a"));
+  ds_geometry_warn_range(ctx, in->t, in->R, 0.0);
   in->nquad = NQUAD_DEFAULT;
   return DS_OK;
 }

@@ -27,6 +27,9 @@ enum ds_ref_efield {
   DS_REF_CONSTANT = 2    /* e = lambda_theta V / (B - A): nominal field V/t */
 };
 
+/* The key value of an electric-field variant ("coupled", ...). */
+const char *ds_reference_efield_name(int efield);
+
 /* Material of a reference problem. */
 typedef struct ds_ref_material {
   const dsk_kernel *law;             /* law kernel (kind DSK_KIND_LAW), borrowed from the registry */

@@ -30,16 +30,19 @@ typedef struct runstate {
   int stop;          /* the stop condition ended the path */
 } runstate;
 
-/* the voltage at load factor lambda of the current stage [V] */
+/* The history's V at load factor lambda of the current stage [V]: the voltage of load.V, or without it
+ * of the [voltage.*] region with the largest |V| (each region has its own column V_<name> too). */
 static double run_voltage(const runstate *s, double lambda)
 {
   const ds_case *c = s->c;
-  if (!c->nstage)
-    return lambda * c->Vmax;
-  for (int i = 0; i < s->stage; i++)
-    if (c->stage_group[i] == STAGE_VOLTAGE)
-      return c->Vmax;
-  return c->stage_group[s->stage] == STAGE_VOLTAGE ? lambda * c->Vmax : 0.0;
+  int ref = -1;
+  for (int r = 0; r < c->nvreg && ref < 0; r++)
+    if (!c->vreg[r].name)
+      ref = r;
+  for (int r = 0; r < c->nvreg && (ref < 0 || c->vreg[ref].name); r++)
+    if (ref < 0 || fabs(c->vreg[r].V) > fabs(c->vreg[ref].V))
+      ref = r;
+  return ref < 0 ? 0.0 : ds_case_region_voltage(c, ref, s->stage, lambda);
 }
 
 static double wall(void)
@@ -205,12 +208,15 @@ static int start_stage(ds_case *c, int i)
   const ds_problem *p = &c->prob;
   const int g = c->stage_group[i];
   DS_CALL(ctx, p->ops->hold_loads(p->data));
-  for (int l = 0; l < c->npend; l++)
-    if (c->pend_group[l] == g)
-      DS_CALL(ctx, p->ops->add_load(p->data, &c->pend[l]));
-  if (g == STAGE_VOLTAGE)
-    for (int l = 0; l < c->nvpend; l++)
-      DS_CALL(ctx, p->ops->set_voltage(p->data, c->vpend_reg[l], c->vpend_V[l]));
+  for (int l = 0; l < c->npend; l++) {
+    const pending_load *pl = &c->pend[l];
+    if (pl->group != g)
+      continue;
+    if (pl->is_voltage)
+      DS_CALL(ctx, p->ops->set_voltage(p->data, pl->reg, pl->V));
+    else
+      DS_CALL(ctx, p->ops->add_load(p->data, &pl->ld));
+  }
   return DS_OK;
 }
 
@@ -250,7 +256,11 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
     s->stage = i;
     if (!ps)
       s->level = 0;
-    ds_log(ctx, DS_LOG_INFO, "stage %d: %s", i + 1, ds_case_stage_names[g]);
+    const ds_named *gn = NULL;
+    for (int r = 0; r < ds_case_stages.n && !gn; r++)
+      if (ds_choice_value(ds_registry_at(&ds_case_stages, r)) == g)
+        gn = ds_registry_at(&ds_case_stages, r);
+    ds_log(ctx, DS_LOG_INFO, "stage %d: %s", i + 1, gn ? gn->name : "?");
     ds_solve_stats si;
     rc = ds_solve_path_resume(ctx, p, &o, on_step, on_checkpoint, s, ps, &si);
     s->step_off += ps ? si.steps + ps->step : si.steps;
@@ -285,15 +295,16 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   ds_restart r;
   memset(&r, 0, sizeof r);
   int have = 0;
+  const char **names = NULL;
   ds_output_mesh om;
   int rc = p->ops->output_mesh(p->data, &om);
   if (rc)
     goto done;
-  const char *names[MAXMON];
-  for (int i = 0; i < c->nmon; i++)
+  names = ds_calloc(ctx, (size_t)(c->nmon + 1), sizeof *names);
+  for (int i = 0; names && i < c->nmon; i++)
     names[i] = c->mon[i].name;
   s.mon = ds_calloc(ctx, (size_t)(c->nmon + 1), sizeof(double));
-  if (!s.mon) {
+  if (!s.mon || !names) {
     rc = DS_ERR_MEMORY;
     goto done;
   }
@@ -360,5 +371,6 @@ done:;
   ds_restart_free(ctx, &r);
   ds_free(ctx, s.params);
   ds_free(ctx, s.mon);
+  ds_free(ctx, names);
   return rc;
 }

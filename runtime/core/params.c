@@ -1,8 +1,11 @@
 /* runtime/core/params.c: the case-key store: INI reader, --set assignments, typed validated getters, unknown-key check.
  *
  * Entries live in one growing array; each entry's strings sit in a single allocation
- * (section\0key\0value\0origin\0[arg\0]). Lookups scan the array (a case has tens of keys) and
- * pick the effective entry by the precedence rule of params.h. Nothing here prints.
+ * (section\0key\0value\0origin\0[arg\0]). A hash index over "section.key" (open addressing, FNV-1a)
+ * holds for every distinct name its effective entry (the precedence rule of params.h) and its latest
+ * entry from a file (the duplicate check), so reading a case, looking a key up and listing sections
+ * cost time linear in the number of entries, whatever their number (up to DS_PARAMS_MAX_ENTRIES).
+ * Nothing here prints.
  */
 #include "core/params.h"
 
@@ -10,6 +13,7 @@
 #include <errno.h>
 #include <limits.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
@@ -25,15 +29,26 @@ typedef struct entry {
   const char *value;
   const char *origin;  /* "path:line" or "--set" */
   const char *arg;     /* --set: the argument as given; file: NULL */
+  size_t sec_n;        /* strlen(section) */
+  uint64_t hash;       /* hash of "section.key" (name_hash) */
   int from_set;        /* 1: --set */
+  int read;            /* 1 once a typed getter returned this entry's value (ds_params_entry_read) */
   int source;          /* id of the ds_params_read_ini call (0 for --set) */
   int line;            /* file line, 0 for --set */
 } entry;
+
+/* One distinct name "section.key" of the hash index. */
+typedef struct slot {
+  int eff;             /* its effective entry (index into e), -1: empty slot */
+  int last_file;       /* its latest entry from a file, -1 if none */
+} slot;
 
 struct ds_params {
   ds_ctx *ctx;         /* borrowed: allocations */
   entry *e;            /* [cap] */
   int n, cap;
+  slot *slots;         /* [nslot] hash index of the names, nslot a power of 2 >= 2 n (or 0) */
+  int nslot, nname;    /* slots, distinct names in them */
   int n_sources;       /* ds_params_read_ini calls so far */
   char *last_file;     /* path of the last INI file read (owned; NULL if none): named in messages about
                           keys that are absent from it */
@@ -48,11 +63,82 @@ int ds_params_create(ds_ctx *ctx, ds_params **p)
   return DS_OK;
 }
 
+/* FNV-1a of the section (sec_n bytes), a dot and the key: the name the getters are called with. */
+static uint64_t name_hash(const char *sec, size_t sec_n, const char *key)
+{
+  uint64_t h = 1469598103934665603ull;
+  for (size_t i = 0; i < sec_n; i++)
+    h = (h ^ (unsigned char)sec[i]) * 1099511628211ull;
+  h = (h ^ (unsigned char)'.') * 1099511628211ull;
+  for (; *key; key++)
+    h = (h ^ (unsigned char)*key) * 1099511628211ull;
+  return h;
+}
+
+static int entry_is(const entry *e, uint64_t h, const char *sec, size_t sec_n, const char *key)
+{
+  return e->hash == h && e->sec_n == sec_n && memcmp(e->section, sec, sec_n) == 0 && strcmp(e->key, key) == 0;
+}
+
+/* The slot of name (sec, key) with hash h: the one holding it, or the empty one where it would go. */
+static slot *find_slot(const ds_params *p, uint64_t h, const char *sec, size_t sec_n, const char *key)
+{
+  if (!p->nslot)
+    return NULL;
+  const size_t mask = (size_t)p->nslot - 1;
+  for (size_t i = (size_t)h & mask;; i = (i + 1) & mask) {
+    slot *s = &p->slots[i];
+    if (s->eff < 0 || entry_is(&p->e[s->eff], h, sec, sec_n, key))
+      return s;
+  }
+}
+
+/* Record entry i in the index (which has room): it becomes the effective entry of its name unless the
+ * effective one is from --set and i is from a file (any --set beats any file; otherwise the last wins). */
+static void index_entry(ds_params *p, int i)
+{
+  const entry *e = &p->e[i];
+  slot *s = find_slot(p, e->hash, e->section, e->sec_n, e->key);
+  if (s->eff < 0) {
+    s->eff = i;
+    s->last_file = -1;
+    p->nname++;
+  } else if (e->from_set || !p->e[s->eff].from_set) {
+    s->eff = i;
+  }
+  if (!e->from_set)
+    s->last_file = i;
+}
+
+/* (Re)build the index with nslot slots from the entries. */
+static int index_build(ds_params *p, int nslot)
+{
+  slot *s = ds_malloc(p->ctx, (size_t)nslot, sizeof *s);
+  DS_CHECK_ALLOC(p->ctx, s);
+  for (int i = 0; i < nslot; i++)
+    s[i].eff = s[i].last_file = -1;
+  ds_free(p->ctx, p->slots);
+  p->slots = s;
+  p->nslot = nslot;
+  p->nname = 0;
+  for (int i = 0; i < p->n; i++)
+    index_entry(p, i);
+  return DS_OK;
+}
+
 static void truncate_entries(ds_params *p, int n)
 {
   while (p->n > n) {
     p->n--;
     ds_free(p->ctx, p->e[p->n].mem);
+  }
+  /* the index shrinks in place: same slot count, which fits the fewer names (cannot fail) */
+  if (p->nslot) {
+    for (int i = 0; i < p->nslot; i++)
+      p->slots[i].eff = p->slots[i].last_file = -1;
+    p->nname = 0;
+    for (int i = 0; i < p->n; i++)
+      index_entry(p, i);
   }
 }
 
@@ -62,6 +148,7 @@ void ds_params_destroy(ds_params **p)
     return;
   ds_params *q = *p;
   truncate_entries(q, 0);
+  ds_free(q->ctx, q->slots);
   ds_free(q->ctx, q->e);
   ds_free(q->ctx, q->last_file);
   ds_free(q->ctx, q);
@@ -118,8 +205,7 @@ static int split_name(const char *name, size_t *sec_len, const char **key)
   return 1;
 }
 
-/* Optimal-string-alignment edit distance (insert, delete, substitute, transpose adjacent). */
-static int edit_distance(const char *a, const char *b)
+int ds_edit_distance(const char *a, const char *b)
 {
   int m = (int)strlen(a), n = (int)strlen(b);
   if (m > NAME_MAX_DIST)
@@ -198,9 +284,13 @@ static int add_entry(ds_ctx *ctx, ds_params *p, const char *sec, size_t sec_n, c
                      const char *val, size_t val_n, const char *origin, const char *arg, int from_set, int source,
                      int line)
 {
+  DS_CHECK(ctx, p->n < DS_PARAMS_MAX_ENTRIES, DS_ERR_INPUT,
+           "%s: more than %d case keys (DS_PARAMS_MAX_ENTRIES): not a scene a run can use", origin,
+           DS_PARAMS_MAX_ENTRIES);
+  if (2 * (p->nname + 1) > p->nslot)
+    DS_CALL(ctx, index_build(p, p->nslot ? 2 * p->nslot : 64));
   if (p->n == p->cap) {
     int cap = p->cap ? 2 * p->cap : 16;
-    DS_CHECK(ctx, cap > p->cap, DS_ERR_MEMORY, "too many case keys");
     entry *e = ds_realloc(ctx, p->e, (size_t)cap, sizeof *e);
     DS_CHECK_ALLOC(ctx, e);
     p->e = e;
@@ -233,9 +323,13 @@ static int add_entry(ds_ctx *ctx, ds_params *p, const char *sec, size_t sec_n, c
     e->arg = w;
   }
   e->mem = mem;
+  e->sec_n = sec_n;
+  e->hash = name_hash(e->section, sec_n, e->key);
   e->from_set = from_set;
+  e->read = 0;
   e->source = source;
   e->line = line;
+  index_entry(p, p->n);
   p->n++;
   return DS_OK;
 }
@@ -243,15 +337,8 @@ static int add_entry(ds_ctx *ctx, ds_params *p, const char *sec, size_t sec_n, c
 /* The effective entry of "section.key" (sec_n bytes of section, then key), or NULL. */
 static const entry *find_entry(const ds_params *p, const char *sec, size_t sec_n, const char *key)
 {
-  const entry *best = NULL;
-  for (int i = 0; i < p->n; i++) {
-    const entry *e = &p->e[i];
-    if (strlen(e->section) != sec_n || strncmp(e->section, sec, sec_n) != 0 || strcmp(e->key, key) != 0)
-      continue;
-    if (!best || e->from_set || !best->from_set)
-      best = e;
-  }
-  return best;
+  const slot *s = find_slot(p, name_hash(sec, sec_n, key), sec, sec_n, key);
+  return s && s->eff >= 0 ? &p->e[s->eff] : NULL;
 }
 
 static const entry *lookup(const ds_params *p, const char *name)
@@ -395,18 +482,16 @@ static int parse_line(ds_ctx *ctx, ds_params *p, const char *path, int lineno, c
     }
   }
   trim(&val, &val_n);
-  /* duplicate inside this file */
+  /* duplicate inside this file: its entries are the ones from first_new on */
   char keybuf[LINE_MAX_BYTES + 1];
   memcpy(keybuf, key, key_n);
   keybuf[key_n] = '\0';
   size_t sec_n = strlen(cur_sec);
-  for (int i = first_new; i < p->n; i++) {
-    const entry *e = &p->e[i];
-    if (e->source == source && strcmp(e->section, cur_sec) == 0 && strcmp(e->key, keybuf) == 0)
-      return ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
-                      "%s:%d: duplicate key '%s' in section [%s] (first set at line %d)", path, lineno, keybuf,
-                      cur_sec, e->line);
-  }
+  const slot *sl = find_slot(p, name_hash(cur_sec, sec_n, keybuf), cur_sec, sec_n, keybuf);
+  if (sl && sl->eff >= 0 && sl->last_file >= first_new && p->e[sl->last_file].source == source)
+    return ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                    "%s:%d: duplicate key '%s' in section [%s] (first set at line %d)", path, lineno, keybuf,
+                    cur_sec, p->e[sl->last_file].line);
   char origin[LINE_MAX_BYTES + 64];
   snprintf(origin, sizeof origin, "%s:%d", path, lineno);
   DS_CALL(ctx, add_entry(ctx, p, cur_sec, sec_n, key, key_n, val, val_n, origin, NULL, 0, source, lineno));
@@ -516,8 +601,11 @@ static int get_entry(ds_ctx *ctx, const ds_params *p, const char *name, int flag
                     name ? name : "(null)");
   *e = find_entry(p, name, sec_n, key);
   *use_def = 0;
-  if (*e)
+  if (*e) {
+    /* the store's entries are not const (only the caller's view is): record the read */
+    p->e[*e - p->e].read = 1;
     return DS_OK;
+  }
   if (flags & DS_PARAM_DEFAULT) {
     *use_def = 1;
     return DS_OK;
@@ -676,7 +764,7 @@ int ds_params_get_choice(ds_ctx *ctx, const ds_params *p, const char *name, cons
       *index = i;
       return DS_OK;
     }
-    int d = edit_distance(v, choices[i]);
+    int d = ds_edit_distance(v, choices[i]);
     if (d < best_d) {
       best_d = d;
       best = i;
@@ -763,16 +851,87 @@ static int match_spec(const char *pat, const char *sec, const char *key, char *c
   return 0;
 }
 
+/* FNV-1a of a NUL-terminated string. */
+static uint64_t str_hash(const char *s)
+{
+  uint64_t h = 1469598103934665603ull;
+  for (; *s; s++)
+    h = (h ^ (unsigned char)*s) * 1099511628211ull;
+  return h;
+}
+
+/* Is name one of the table's names? set[nset] (a power of 2) holds table indices by str_hash, -1 empty. */
+static int in_spec_set(const int *set, int nset, const ds_keyspec *table, const char *name)
+{
+  const size_t mask = (size_t)nset - 1;
+  for (size_t i = (size_t)str_hash(name) & mask; set[i] >= 0; i = (i + 1) & mask)
+    if (strcmp(table[set[i]].name, name) == 0)
+      return 1;
+  return 0;
+}
+
+/* Is entry (sec, key) declared? The patterns that can match it are "sec.key", "sec.*", and for every
+ * prefix of sec that ends at a dot, "prefix*.key" and "prefix*.*" (match_spec's families), each looked
+ * up in the set: a few lookups per entry whatever the size of the table. */
+static int entry_known(const int *set, int nset, const ds_keyspec *table, const char *sec, size_t sec_n,
+                       const char *key, char *buf, size_t buf_n)
+{
+  if (sec_n + strlen(key) + 4 > buf_n)
+    return 0; /* longer than any declared name */
+  snprintf(buf, buf_n, "%s.%s", sec, key);
+  if (in_spec_set(set, nset, table, buf))
+    return 1;
+  snprintf(buf, buf_n, "%s.*", sec);
+  if (in_spec_set(set, nset, table, buf))
+    return 1;
+  for (size_t i = 0; i + 1 < sec_n; i++) {
+    if (sec[i] != '.')
+      continue;
+    snprintf(buf, buf_n, "%.*s*.%s", (int)(i + 1), sec, key);
+    if (in_spec_set(set, nset, table, buf))
+      return 1;
+    snprintf(buf, buf_n, "%.*s*.*", (int)(i + 1), sec);
+    if (in_spec_set(set, nset, table, buf))
+      return 1;
+  }
+  return 0;
+}
+
+int ds_key_matches(const char *pattern, const char *name)
+{
+  size_t sec_n;
+  const char *key;
+  if (!pattern || !name || !split_name(name, &sec_n, &key) || sec_n > LINE_MAX_BYTES)
+    return 0;
+  char sec[LINE_MAX_BYTES + 1];
+  memcpy(sec, name, sec_n);
+  sec[sec_n] = '\0';
+  return match_spec(pattern, sec, key, NULL, 0);
+}
+
 int ds_params_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *table, int n)
 {
   DS_CHECK(ctx, p && (table || n == 0), DS_ERR_INTERNAL, "ds_params_check_known: NULL argument");
+  int nset = 16;
+  while (nset < 2 * n)
+    nset *= 2;
+  int *set = ds_malloc(ctx, (size_t)nset, sizeof *set);
+  DS_CHECK_ALLOC(ctx, set);
+  for (int i = 0; i < nset; i++)
+    set[i] = -1;
+  for (int j = 0; j < n; j++) {
+    const size_t mask = (size_t)nset - 1;
+    size_t i = (size_t)str_hash(table[j].name) & mask;
+    while (set[i] >= 0)
+      i = (i + 1) & mask;
+    set[i] = j;
+  }
+  char buf[2 * LINE_MAX_BYTES + 16];
   for (int i = 0; i < p->n; i++) {
     const entry *e = &p->e[i];
-    int known = 0;
-    for (int j = 0; j < n && !known; j++)
-      known = match_spec(table[j].name, e->section, e->key, NULL, 0);
-    if (known)
+    if (entry_known(set, nset, table, e->section, e->sec_n, e->key, buf, sizeof buf))
       continue;
+    ds_free(ctx, set);
     /* unknown: the closest valid key (computed only now, it is most of the cost of the check) */
     char full[2 * NAME_MAX_DIST + 2], cand[2 * NAME_MAX_DIST + 2], best[2 * NAME_MAX_DIST + 2];
     snprintf(full, sizeof full, "%s.%s", e->section, e->key);
@@ -781,7 +940,7 @@ int ds_params_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *tab
     for (int j = 0; j < n; j++) {
       if (match_spec(table[j].name, e->section, e->key, cand, sizeof cand))
         continue; /* not reached: no pattern matched above */
-      int d = edit_distance(full, cand);
+      int d = ds_edit_distance(full, cand);
       if (d < best_d) {
         best_d = d;
         snprintf(best, sizeof best, "%s", cand);
@@ -791,10 +950,59 @@ int ds_params_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *tab
       return entry_error(ctx, e, __func__, "unknown key %s (closest valid key: %s)", full, best);
     return entry_error(ctx, e, __func__, "unknown key %s", full);
   }
+  ds_free(ctx, set);
+  return DS_OK;
+}
+
+int ds_params_sections(ds_ctx *ctx, const ds_params *p, const char *prefix, const char ***names, int *n)
+{
+  *names = NULL;
+  *n = 0;
+  const size_t lp = strlen(prefix);
+  int cnt = 0;
+  for (int i = 0; i < p->n; i++)
+    cnt += p->e[i].sec_n > lp + 1 && p->e[i].section[lp] == '.' && memcmp(p->e[i].section, prefix, lp) == 0;
+  if (!cnt)
+    return DS_OK;
+  int nset = 16;
+  while (nset < 2 * cnt)
+    nset *= 2;
+  int *set = ds_malloc(ctx, (size_t)nset, sizeof *set);
+  const char **out = ds_malloc(ctx, (size_t)cnt, sizeof *out);
+  if (!set || !out) {
+    ds_free(ctx, set);
+    ds_free(ctx, out);
+    return ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  }
+  for (int i = 0; i < nset; i++)
+    set[i] = -1;
+  const size_t mask = (size_t)nset - 1;
+  int k = 0;
+  for (int i = 0; i < p->n; i++) {
+    const entry *e = &p->e[i];
+    if (!(e->sec_n > lp + 1 && e->section[lp] == '.' && memcmp(e->section, prefix, lp) == 0))
+      continue;
+    const char *nm = e->section + lp + 1;
+    size_t j = (size_t)str_hash(nm) & mask;
+    while (set[j] >= 0 && strcmp(out[set[j]], nm) != 0)
+      j = (j + 1) & mask;
+    if (set[j] < 0) {
+      set[j] = k;
+      out[k++] = nm;
+    }
+  }
+  ds_free(ctx, set);
+  *names = out;
+  *n = k;
   return DS_OK;
 }
 
 /* ---- iteration ------------------------------------------------------------------------------ */
+
+int ds_params_entry_read(const ds_params *p, int i)
+{
+  return p && i >= 0 && i < p->n && p->e[i].read;
+}
 
 int ds_params_count(const ds_params *p)
 {

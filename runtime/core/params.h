@@ -27,6 +27,9 @@
 
 typedef struct ds_params ds_params;
 
+/* Most entries a store takes (a scene with more is refused with DS_ERR_INPUT naming this limit). */
+#define DS_PARAMS_MAX_ENTRIES 1000000
+
 /* Flags of the typed getters (the `flags` argument; passing 1/0 means "has default"/"required"). */
 enum ds_params_flag {
   DS_PARAM_DEFAULT = 1,  /* the key may be absent: *out = def */
@@ -45,11 +48,24 @@ enum ds_key_type {
 };
 
 /* One declared key. name is "section.key"; the section may end in ".*" for a family of sections
- * ("bc.*.type" accepts bc.left.type, bc.top.type, ...) and the key may be "*" (any key). */
+ * ("bc.*.type" accepts bc.left.type, bc.top.type, ...) and the key may be "*" (any key). The first three
+ * fields are all a key needs to be known (ds_params_check_known); the others make the declaration the
+ * one source of the key's unit, default, range and choices, read by the table-driven getters
+ * (core/keys.h) and the generated scene reference (`deshell help run`). */
+struct ds_registry;
 typedef struct ds_keyspec {
-  const char *name;  /* "section.key" */
-  int type;          /* enum ds_key_type */
-  const char *help;  /* one line: meaning, unit, default */
+  const char *name;   /* "section.key" */
+  int type;           /* enum ds_key_type */
+  const char *help;   /* one line: what the key sets (its unit, default and range are the fields below) */
+  const char *unit;   /* SI unit of a number or list item ("m", "Pa", "V", "N/m"); NULL: dimensionless or text */
+  const char *def;    /* the default as it would be written in a scene ("1e-3", "on", "rectangle"); NULL: none */
+  const char *def_doc; /* with def NULL: a default that depends on other keys, in words ("K + 3"), which the
+                          parser computes; NULL: required, or optional without a default (help says which) */
+  const char *range;  /* numbers and list items: "> 0", ">= 1", "< 0.5", "[0, 1)", "(-1, 0.5]"; NULL: any
+                         finite number */
+  const struct ds_registry *choices; /* DS_KEY_CHOICE: the valid names (core/registry.h); NULL: listed by
+                                        the reader (help says where) */
+  int nmin, nmax;     /* DS_KEY_DOUBLE_LIST: number of items, nmin..nmax (0, 0: any) */
 } ds_keyspec;
 
 /* Create an empty store. [out] *p owned by the caller (ds_params_destroy). The store keeps ctx
@@ -95,6 +111,10 @@ int ds_params_get_choice(ds_ctx *ctx, const ds_params *p, const char *name, cons
 int ds_params_get_double_list(ds_ctx *ctx, const ds_params *p, const char *name, double lo, double hi, int flags,
                               int nmax, double *vals, int *n);
 
+/* 1 if the key name "section.key" matches the declared name pattern (exactly, or as a member of a family
+ * "bc.*.type", or any key of "sec.*"), else 0. */
+int ds_key_matches(const char *pattern, const char *name);
+
 /* Reject the first entry whose name is not in table[n]: the error names its origin and the closest
  * valid key (edit distance). Returns DS_OK or DS_ERR_INPUT. */
 int ds_params_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *table, int n);
@@ -106,6 +126,18 @@ int ds_params_error(ds_ctx *ctx, const ds_params *p, const char *name, int code,
                     const char *func, const char *fmt, ...) __attribute__((format(printf, 8, 9)));
 #define DS_PARAMS_ERROR(ctx, p, name, code, ...) \
   ds_params_error((ctx), (p), (name), (code), __FILE__, __LINE__, __func__, __VA_ARGS__)
+
+/* The distinct NAMEs of the sections "prefix.NAME" that have entries, in order of first appearance:
+ * [out] *names[*n] (the array is owned by the caller, ds_free; the strings are borrowed from the store,
+ * valid until it is next modified). Linear in the number of entries. Returns DS_OK or DS_ERR_MEMORY. */
+int ds_params_sections(ds_ctx *ctx, const ds_params *p, const char *prefix, const char ***names, int *n);
+
+/* Optimal-string-alignment edit distance of a and b (insert, delete, substitute, transpose adjacent;
+ * on at most the first 255 bytes of each): the "closest valid" suggestions. */
+int ds_edit_distance(const char *a, const char *b);
+
+/* 1 if a typed getter has returned the value of entry i (a key the reader used), else 0. */
+int ds_params_entry_read(const ds_params *p, int i);
 
 /* Number of stored entries (all origins, overridden ones included). */
 int ds_params_count(const ds_params *p);

@@ -46,6 +46,17 @@ typedef struct ds_mesh_label {
   int *items;   /* [n] edge or element ids, ascending and distinct; owned */
 } ds_mesh_label;
 
+/* The exact surface a generator meshed (deal.II's manifold): what the mesh knows of its geometry beyond
+ * the nodes. The 3D counterpart takes the exact normals from it, the thickness checks the radius. */
+typedef struct ds_manifold {
+  const char *name;     /* "plane", "cylinder", "sphere"; NULL: none (a mesh file: only its nodes are known) */
+  /* the exact unit normal at a point X of the surface, on the side of the mesh's normals */
+  void (*normal)(const struct ds_manifold *mf, const double X[3], double n[3]);
+  double c[3];          /* plane: the unit normal; cylinder: a point of the axis (axis along z); sphere: the centre */
+  double radius;        /* smallest radius of curvature [m], 0 for a plane */
+  int outward;          /* cylinder, sphere: +1 normals point away from the axis / centre, -1 towards it */
+} ds_manifold;
+
 /* A conforming mesh of curved triangles of order k. Fields marked "topology" are derived from x and elem
  * by ds_mesh_build(). */
 typedef struct ds_mesh {
@@ -84,7 +95,12 @@ typedef struct ds_mesh {
 
   int nlabel;           /* number of labels */
   ds_mesh_label *label; /* [nlabel] named edge sets and element regions; owned */
+
+  ds_manifold manifold; /* the generator's exact surface (manifold.name NULL: none) */
 } ds_mesh;
+
+/* The exact normal of m's surface at X into n: 1 if m has a manifold, else 0 (n untouched). */
+int ds_mesh_exact_normal(const ds_mesh *m, const double X[3], double n[3]);
 
 /* ---- construction -------------------------------------------------------------------------- */
 
@@ -186,6 +202,20 @@ int ds_mesh_check_ex(ds_ctx *ctx, const ds_mesh *m, int flags, int *n_unlabelled
 /* ds_mesh_check_ex with DS_MESH_CHECK_LABELS_WARN. */
 int ds_mesh_check(ds_ctx *ctx, const ds_mesh *m);
 
+/* ---- thickness offset (runtime/mesh/mesh_offset.c) ----------------------------------------------- */
+
+/* Unit normals at the nodes, n[nnode][3]: the exact ones of the mesh's manifold when exact = 1 and it has
+ * one, else the normalised sum of the unit element normals at the node (each element evaluated at its own
+ * nodes, elements in order). Returns DS_OK or DS_ERR_INPUT (a node whose normal vanishes). */
+int ds_mesh_node_normals(ds_ctx *ctx, const ds_mesh *m, int exact, double (*n)[3]);
+
+/* The body X + xi n, |xi| <= t/2, of the midsurface with the node normals above (exact when known) must not
+ * fold: its area factor mu(xi) (the shifter det(I - xi b) of the interpolated geometry) stays > 0 at the
+ * nodes and 4 interior points of every element. [out] *mu_min (may be NULL): the smallest area factor found
+ * (1 for a plane; a measure of how thick the shell is for its curvature). Returns DS_OK or DS_ERR_INPUT
+ * naming the element, the point and the limit on t. */
+int ds_mesh_check_offset(ds_ctx *ctx, const ds_mesh *m, double t, double *mu_min);
+
 /* ---- generators (runtime/mesh/mesh_gen.c) -------------------------------------------------------- *
  * Nodes are placed on the exact surface at the images of each element's Lagrange points under the exact
  * parametrisation, so the isoparametric map interpolates the exact surface. Every boundary edge is labelled.
@@ -268,8 +298,12 @@ int ds_mesh_sphere(ds_ctx *ctx, int k, double R, int part, int n, ds_mesh **m);
  * initialised; DS_ERR_MEMORY. */
 int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **m);
 
-/* Monitor quantities of a nodal displacement field (mesh_monitor.c). comp: 0, 1, 2 = x, y, z component,
- * 3 = spherical radial (u . X/|X|), 4 = cylindrical radial about z. */
+/* Monitor quantities of a nodal displacement field (mesh_monitor.c): the components of a displacement. */
+enum ds_mesh_comp {
+  DS_COMP_UX = 0, DS_COMP_UY = 1, DS_COMP_UZ = 2,
+  DS_COMP_UR = 3,   /* spherical radial about the origin: u . X/|X| */
+  DS_COMP_URHO = 4  /* cylindrical radial about the z axis: (u_x X + u_y Y)/sqrt(X^2 + Y^2) */
+};
 /* comp of a displacement u[3] at the reference point X[3]. */
 double ds_mesh_comp_value(const double X[3], const double u[3], int comp);
 /* Mean (length-weighted, 4-point Gauss per edge on the P^k interpolation) and nodal maximum of comp of a

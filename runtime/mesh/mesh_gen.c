@@ -1,5 +1,8 @@
 /* runtime/mesh/mesh_gen.c: built-in mesh generators with exact geometry: flat rectangle, cylindrical arc, parts of a hemisphere.
  *
+ * Each generated mesh keeps its exact surface (ds_manifold: plane, cylinder about z, sphere) with the
+ * exact normal function, for the 3D counterpart and the thickness checks.
+ *
  * All generators share one builder. A generator describes straight triangles on an integer parametric
  * lattice (lattice units chosen so that every Lagrange point of order k of every triangle is a lattice
  * point), a map from lattice points to the exact surface, an outward direction and a classifier that names
@@ -34,6 +37,41 @@ struct gen_spec {
   double p[6];               /* geometry parameters of the generator */
   int part;                  /* sphere: number of octants */
 };
+
+/* ---- exact surfaces (ds_manifold) ----------------------------------------------------------- */
+
+static void plane_normal(const ds_manifold *mf, const double X[3], double n[3])
+{
+  (void)X;
+  for (int i = 0; i < 3; i++)
+    n[i] = mf->c[i];
+}
+
+/* cylinder about the z axis through c: radial */
+static void cylinder_normal(const ds_manifold *mf, const double X[3], double n[3])
+{
+  const double x = X[0] - mf->c[0], y = X[1] - mf->c[1], l = hypot(x, y);
+  n[0] = mf->outward * x / l;
+  n[1] = mf->outward * y / l;
+  n[2] = 0.0;
+}
+
+/* sphere about c: radial */
+static void sphere_normal(const ds_manifold *mf, const double X[3], double n[3])
+{
+  const double x = X[0] - mf->c[0], y = X[1] - mf->c[1], z = X[2] - mf->c[2], l = sqrt(x * x + y * y + z * z);
+  n[0] = mf->outward * x / l;
+  n[1] = mf->outward * y / l;
+  n[2] = mf->outward * z / l;
+}
+
+int ds_mesh_exact_normal(const ds_mesh *m, const double X[3], double n[3])
+{
+  if (!m || !m->manifold.name || !m->manifold.normal)
+    return 0;
+  m->manifold.normal(&m->manifold, X, n);
+  return 1;
+}
 
 /* ---- builder ----------------------------------------------------------------------------- */
 
@@ -272,6 +310,7 @@ int ds_mesh_rectangle_ex(ds_ctx *ctx, int k, double x0, double x1, double y0, do
   ds_free(ctx, g.tri);
   if (rc != DS_OK)
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+  (*m)->manifold = (ds_manifold){"plane", plane_normal, {0.0, 0.0, 1.0}, 0.0, 1};
   return DS_OK;
 }
 
@@ -336,6 +375,7 @@ int ds_mesh_arc_ex(ds_ctx *ctx, int k, double R, double a, double h, int ntheta,
   ds_free(ctx, g.tri);
   if (rc != DS_OK)
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+  (*m)->manifold = (ds_manifold){"cylinder", cylinder_normal, {0.0, 0.0, 0.0}, R, 1};
   return DS_OK;
 }
 
@@ -460,5 +500,6 @@ int ds_mesh_sphere(ds_ctx *ctx, int k, double R, int part, int n, ds_mesh **m)
   ds_free(ctx, g.tri);
   if (rc != DS_OK)
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+  (*m)->manifold = (ds_manifold){"sphere", sphere_normal, {0.0, 0.0, 0.0}, R, 1};
   return DS_OK;
 }

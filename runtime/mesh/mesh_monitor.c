@@ -7,9 +7,9 @@
 
 double ds_mesh_comp_value(const double X[3], const double u[3], int comp)
 {
-  if (comp < 3)
+  if (comp == DS_COMP_UX || comp == DS_COMP_UY || comp == DS_COMP_UZ)
     return u[comp];
-  if (comp == 3) {
+  if (comp == DS_COMP_UR) {
     double l = sqrt(X[0] * X[0] + X[1] * X[1] + X[2] * X[2]);
     return l > 0 ? (u[0] * X[0] + u[1] * X[1] + u[2] * X[2]) / l : 0.0;
   }

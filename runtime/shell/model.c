@@ -14,6 +14,7 @@
 #include "shell/condense.h"
 #include "core/threads.h"
 #include "solve/assemble.h"
+#include <limits.h>
 #include <math.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -80,10 +81,10 @@ struct ds_model {
   /* OpenBLAS's thread control (NULL for another BLAS): its own threads are switched off while the
    * (already parallel) element loop runs its many small BLAS-3 / LAPACK calls */
   ds_blas_threads blas;
-  int nbc;
-  ds_bc bc[64];
-  int nload;
-  ds_load load[64];
+  int nbc, capbc;
+  ds_bc *bc;           /* [nbc] boundary conditions (grown as added) */
+  int nload, capload;
+  ds_load *load;       /* [nload] loads per unit lambda (grown as added) */
 };
 
 static int alloc_all(ds_model *m);
@@ -211,6 +212,8 @@ void ds_model_destroy(ds_model **mp)
     ds_ctx_destroy(&w->ctx);
   }
   ds_free(c, m->tw);
+  ds_free(c, m->bc);
+  ds_free(c, m->load);
   ds_free(c, m->pressure);
   ds_pressure_destroy(&m->press);
   ds_sparse_destroy(&m->A);
@@ -238,9 +241,23 @@ const ds_mesh *ds_model_mesh(const ds_model *m) { return m->mesh; }
 ds_thick *ds_model_thick(ds_model *m) { return m->th; }
 double ds_model_lambda(const ds_model *m) { return m->lambda; }
 
+/* Room for one more item in a growing array (*cap doubles). */
+static int grow(ds_ctx *ctx, void **arr, int n, int *cap, size_t size)
+{
+  if (n < *cap)
+    return DS_OK;
+  DS_CHECK(ctx, *cap < INT_MAX / 2, DS_ERR_MEMORY, "more than %d items", INT_MAX / 2);
+  const int nc = *cap ? 2 * *cap : 16;
+  void *a = ds_realloc(ctx, *arr, (size_t)nc, size);
+  DS_CHECK_ALLOC(ctx, a);
+  *arr = a;
+  *cap = nc;
+  return DS_OK;
+}
+
 int ds_model_add_bc(ds_model *m, const ds_bc *bc)
 {
-  DS_CHECK(m->ctx, m->nbc < 64, DS_ERR_INPUT, "too many boundary conditions (max 64)");
+  DS_CALL(m->ctx, grow(m->ctx, (void **)&m->bc, m->nbc, &m->capbc, sizeof *m->bc));
   m->bc[m->nbc++] = *bc;
   return DS_OK;
 }
@@ -249,7 +266,7 @@ static int add_fext(ds_model *m, const ds_load *ld);
 
 int ds_model_add_load(ds_model *m, const ds_load *ld)
 {
-  DS_CHECK(m->ctx, m->nload < 64, DS_ERR_INPUT, "too many loads (max 64)");
+  DS_CALL(m->ctx, grow(m->ctx, (void **)&m->load, m->nload, &m->capload, sizeof *m->load));
   m->load[m->nload++] = *ld;
   /* after ds_model_setup (a later load stage): into f_ext at once */
   if (m->tw)
@@ -335,8 +352,8 @@ static int apply_bcs(ds_model *m)
     if (bc->type == DS_BC_FREE)
       continue;
     if (bc->has_point) {
-      int nd = ds_mesh_nearest_node(me, bc->point);
-      DS_CHECK(m->ctx, nd >= 0, DS_ERR_INPUT, "bc '%s': no node near the point", nm);
+      const int nd = bc->node;
+      DS_CHECK(m->ctx, nd >= 0 && nd < me->nnode, DS_ERR_INPUT, "bc '%s': node %d is not a node of the mesh", nm, nd);
       for (int i = 0; i < 3; i++)
         if (bc->type == DS_BC_FIX ? (bc->mask >> i) & 1 : 1)
           DS_CALL(m->ctx, constrain(m, 3 * nd + i, bc->type == DS_BC_FIX ? bc->value[i] : 0.0, nm));
@@ -398,7 +415,8 @@ static int add_fext(ds_model *m, const ds_load *ld)
 {
   const ds_mesh *me = m->mesh;
   if (ld->type == DS_LOAD_POINT) {
-    int nd = ds_mesh_nearest_node(me, ld->point);
+    const int nd = ld->node;
+    DS_CHECK(m->ctx, nd >= 0 && nd < me->nnode, DS_ERR_INPUT, "point load: node %d is not a node of the mesh", nd);
     for (int i = 0; i < 3; i++)
       m->fext[3 * nd + i] += ld->vec[i];
   } else if (ld->type == DS_LOAD_SURFACE) {

@@ -29,8 +29,9 @@ enum ds_bc_type {
 typedef struct ds_bc {
   int type;            /* enum ds_bc_type */
   const ds_mesh_label *label; /* edge label (NULL for a point constraint) */
-  int has_point;       /* 1: the constraint acts on the node nearest to point */
-  double point[3];
+  int has_point;       /* 1: the constraint acts on mesh node `node` (the one a point key means, app/) */
+  double point[3];     /* the point as given (messages) */
+  int node;            /* has_point: the mesh node */
   int mask;            /* DS_BC_FIX: bit i fixes component i; DS_BC_SYMMETRY: axis normal to the plane */
   double value[3];     /* DS_BC_FIX: prescribed displacement per unit lambda [m] */
   int fix_alpha;       /* DS_BC_FIX: also alpha = 0 */
@@ -38,18 +39,19 @@ typedef struct ds_bc {
 } ds_bc;
 
 enum ds_load_type {
-  DS_LOAD_POINT = 0,       /* force vec [N] at the node nearest to point */
+  DS_LOAD_POINT = 0,       /* force vec [N] at mesh node `node` */
   DS_LOAD_EDGE_FORCE = 1,  /* line force vec [N/m] on an edge label */
   DS_LOAD_EDGE_MOMENT = 2, /* edge moment value [N] (per unit length) on an edge label */
   DS_LOAD_SURFACE = 3      /* surface load vec [N/m^2] per unit reference area on all elements (gravity) */
 };
 
 typedef struct ds_load {
-  int type;
-  const ds_mesh_label *label;
-  double point[3];
-  double vec[3];
-  double value;
+  int type;                   /* enum ds_load_type */
+  const ds_mesh_label *label; /* DS_LOAD_EDGE_*: the edge label */
+  double point[3];            /* DS_LOAD_POINT: the point as given (messages) */
+  double vec[3];              /* force [N], line force [N/m] or surface load [N/m^2] */
+  double value;               /* DS_LOAD_EDGE_MOMENT [N] */
+  int node;                   /* DS_LOAD_POINT: the mesh node it acts at */
 } ds_load;
 
 typedef struct ds_model_opts {

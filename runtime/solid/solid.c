@@ -456,8 +456,8 @@ int ds_solid_add_bc(ds_solid *s, const ds_bc *bc)
     j1 = s->nlev - 1;
   }
   if (bc->has_point) {
-    const int a = ds_mesh_nearest_node(s->sh, bc->point);
-    DS_CHECK(ctx, a >= 0, DS_ERR_INPUT, "bc '%s': empty mesh", who);
+    const int a = bc->node;
+    DS_CHECK(ctx, a >= 0 && a < s->sh->nnode, DS_ERR_INPUT, "bc '%s': node %d is not a node of the mesh", who, a);
     return fix_node(s, a, j0, j1, mask, value, who);
   }
   DS_CHECK(ctx, bc->label && bc->label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "bc '%s' needs an edge label", who);

@@ -1,13 +1,13 @@
 /* runtime/solve/problem.c: the monitor quantities of a problem through its interface (solve/problem.h):
- * a displacement component or the thickness stretch at the midsurface node nearest to a point, and the
+ * a displacement component or the thickness stretch at a midsurface node, and the
  * mean or maximum of a component over an edge label. */
 #include "solve/problem.h"
 
-int ds_problem_point_value(ds_ctx *ctx, const ds_problem *p, const double pt[3], int comp, double *v)
+int ds_problem_node_value(ds_ctx *ctx, const ds_problem *p, int node, int comp, double *v)
 {
   const ds_mesh *m = p->ops->mesh(p->data);
-  const int a = ds_mesh_nearest_node(m, pt);
-  DS_CHECK(ctx, a >= 0, DS_ERR_INPUT, "monitor point: empty mesh");
+  const int a = node;
+  DS_CHECK(ctx, a >= 0 && a < m->nnode, DS_ERR_INPUT, "monitor: node %d is not a node of the mesh", a);
   if (comp == DS_MONITOR_LAM) {
     *v = p->ops->thickness_stretch(p->data, a);
     return DS_OK;

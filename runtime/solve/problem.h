@@ -98,10 +98,10 @@ static inline void ds_problem_destroy(ds_problem *p)
   }
 }
 
-/* Monitor quantities: comp 0..4 as ds_mesh_comp_value (mesh/mesh.h), or DS_MONITOR_LAM the thickness
- * stretch (point only). At the midsurface node nearest to pt (mesh coordinates): */
+/* Monitor quantities: comp a displacement component (enum ds_mesh_comp, mesh/mesh.h), or DS_MONITOR_LAM the
+ * thickness stretch (nodes only). At midsurface node `node` of mesh(): */
 #define DS_MONITOR_LAM 5
-int ds_problem_point_value(ds_ctx *ctx, const ds_problem *p, const double pt[3], int comp, double *v);
+int ds_problem_node_value(ds_ctx *ctx, const ds_problem *p, int node, int comp, double *v);
 /* Mean (length-weighted) and nodal maximum over an edge label (either may be NULL). */
 int ds_problem_edge_value(ds_ctx *ctx, const ds_problem *p, const ds_mesh_label *label, int comp, double *mean,
                           double *vmax);

@@ -65,6 +65,7 @@
  */
 #pragma once
 #include "core/ctx.h"
+#include "core/registry.h"
 #include "solve/problem.h"
 
 enum ds_path_method {
@@ -72,6 +73,14 @@ enum ds_path_method {
   DS_PATH_CRISFIELD = 1, /* arc-length, spherical constraint */
   DS_PATH_RIKS = 2       /* arc-length, linearised (normal-plane) constraint */
 };
+
+/* The registry of path methods (solve/path_methods.c), by the name solver.method gives. */
+typedef struct ds_path_method_info {
+  ds_named id;
+  int method;          /* enum ds_path_method */
+  int arclength;       /* 1: follows the path by arc length (can pass limit points) */
+} ds_path_method_info;
+extern const ds_registry ds_path_methods;
 
 enum ds_critical_kind { DS_CRIT_NONE = 0, DS_CRIT_LIMIT = 1, DS_CRIT_BIFURCATION = 2, DS_CRIT_BRANCH = 3 };
 

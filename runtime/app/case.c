@@ -178,9 +178,9 @@ int ds_case_point_node(ds_case *c, const char *point_key, const char *label_key,
     const double *z = m->x[other];
     if (dist(y, z) <= tol)
       return DS_PARAMS_ERROR(c->ctx, c->p, point_key, DS_ERR_INPUT,
-                             "the nearest node is not unique: nodes %d and %d (%s%d in all) are at (%.6g, %.6g, %.6g), "
-                             "the two sides of a slit or a seam: name the edge label of the side it belongs to with %s",
-                             best, other, ties > 1 ? "" : "", ties + 1, y[0], y[1], y[2], label_key ? label_key : "a label");
+                             "the nearest node is not unique: nodes %d and %d%s are at (%.6g, %.6g, %.6g), the sides of "
+                             "a slit or a seam: name the edge label of the side it belongs to with %s",
+                             best, other, ties > 1 ? " (and more)" : "", y[0], y[1], y[2], label_key ? label_key : "a label");
     ds_log(c->ctx, DS_LOG_WARN, "%s: the point is as far from node %d (%.6g, %.6g, %.6g) as from node %d (%.6g, %.6g, "
            "%.6g): it acts at node %d", point_key, best, y[0], y[1], y[2], other, z[0], z[1], z[2], best);
   }
@@ -190,12 +190,12 @@ int ds_case_point_node(ds_case *c, const char *point_key, const char *label_key,
 
 /* A generator's cell count: refuse absurd meshes before allocating them. */
 #define DS_CASE_MAX_ELEMENTS 20000000
-int ds_case_check_cells(ds_case *c, double ntri)
+int ds_case_check_cells(ds_case *c, const char *key, double ntri)
 {
   if (!(ntri <= DS_CASE_MAX_ELEMENTS))
-    return DS_PARAMS_ERROR(c->ctx, c->p, c->gen == NULL ? "mesh.generator" : "mesh.generator", DS_ERR_INPUT,
-                           "%s: %.4g triangles, more than a scene may have (%d): lower the cell counts (mesh.nx, "
-                           "mesh.ny, mesh.n)", c->gen ? c->gen->id.name : "mesh", ntri, DS_CASE_MAX_ELEMENTS);
+    return DS_PARAMS_ERROR(c->ctx, c->p, key, DS_ERR_INPUT,
+                           "the %s generator would make %.4g triangles, more than a scene may have (%d): fewer cells",
+                           c->gen ? c->gen->id.name : "mesh", ntri, DS_CASE_MAX_ELEMENTS);
   return DS_OK;
 }
 

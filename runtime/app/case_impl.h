@@ -166,8 +166,9 @@ int ds_case_need_label(ds_case *c, const char *key, int dim, const ds_mesh_label
  * the same nearest distance (the coincident nodes of a slit) are refused unless the label tells them
  * apart. [out] *node. */
 int ds_case_point_node(ds_case *c, const char *point_key, const char *label_key, const double x[3], int *node);
-/* Refuse a generator's mesh of more than DS_CASE_MAX_ELEMENTS triangles (ntri) before it is made. */
-int ds_case_check_cells(ds_case *c, double ntri);
+/* Refuse a generator's mesh of more than DS_CASE_MAX_ELEMENTS triangles (ntri) before it is made, naming
+ * the key of its cell count. */
+int ds_case_check_cells(ds_case *c, const char *key, double ntri);
 /* Typed reads of declared scene keys (c->keys). */
 int ds_case_double(ds_case *c, const char *key, double *v);
 int ds_case_int(ds_case *c, const char *key, int *v);

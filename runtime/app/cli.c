@@ -405,7 +405,18 @@ static int fail(ds_ctx *ctx, int status)
     msg = ds_status_name(status);
   int full = (status != DS_ERR_INPUT && status <= 0) || ds_ctx_verbosity(ctx) >= DS_LOG_INFO;
   size_t n = full ? strlen(msg) : strcspn(msg, "\n");
-  fprintf(stderr, "deshell: error: %.*s\n", (int)n, msg);
+  /* control characters that reached a message are shown escaped, never sent to the terminal */
+  fputs("deshell: error: ", stderr);
+  for (size_t i = 0; i < n; i++) {
+    const unsigned char ch = (unsigned char)msg[i];
+    if (ch == '\n' && i + 1 < n)
+      fputc('\n', stderr);
+    else if (ch < 0x20 || ch == 0x7f)
+      fprintf(stderr, "\\x%02x", ch);
+    else
+      fputc(ch, stderr);
+  }
+  fputc('\n', stderr);
   return exit_code(status);
 }
 
@@ -567,8 +578,9 @@ static int cmd_run(int argc, char **argv)
     else if (strcmp(a, "-q") == 0 || strcmp(a, "--quiet") == 0)
       verb = DS_LOG_QUIET;
     else if (a[0] == '-' || files[0]) {
+      char q[320];
       fprintf(stderr, "deshell: error: unexpected argument '%s' (usage: deshell run CASE.ini [--case MORE.ini]... "
-              "[--set k=v]... [--out DIR] [--restart DIR])\n", a);
+              "[--set k=v]... [--out DIR] [--restart DIR])\n", ds_quote(q, sizeof q, a));
       free(sets);
       free(files);
       return EXIT_INPUT;
@@ -577,8 +589,9 @@ static int cmd_run(int argc, char **argv)
   }
   const char *casefile = files[0];
   if (restart && outdir && strcmp(restart, outdir) != 0) {
+    char q1[320], q2[320];
     fprintf(stderr, "deshell: error: --restart %s continues the run in that directory; --out %s names another one\n",
-            restart, outdir);
+            ds_quote(q1, sizeof q1, restart), ds_quote(q2, sizeof q2, outdir));
     free(sets);
     free(files);
     return EXIT_INPUT;
@@ -668,7 +681,8 @@ int main(int argc, char **argv)
     return exit_code(cmd_kernels());
   }
   if (strcmp(cmd, "reference") != 0) {
-    fprintf(stderr, "deshell: error: unknown command '%s' (see deshell --help)\n", cmd);
+    char q[320];
+    fprintf(stderr, "deshell: error: unknown command '%s' (see deshell --help)\n", ds_quote(q, sizeof q, cmd));
     return EXIT_INPUT;
   }
   if (argc < 3 || (strcmp(argv[2], "sector") != 0 && strcmp(argv[2], "plate") != 0)) {
@@ -677,8 +691,9 @@ int main(int argc, char **argv)
       help_reference(stdout);
       return EXIT_OK;
     }
+    char q[320];
     fprintf(stderr, "deshell: error: 'deshell reference' needs 'sector' or 'plate'%s%s\n",
-            argc >= 3 ? ", not " : "", argc >= 3 ? argv[2] : "");
+            argc >= 3 ? ", not " : "", argc >= 3 ? ds_quote(q, sizeof q, argv[2]) : "");
     return EXIT_INPUT;
   }
   if (argc >= 4 && (strcmp(argv[3], "--help") == 0 || strcmp(argv[3], "-h") == 0)) {

@@ -26,7 +26,7 @@ static int build_arc(ds_case *c, int k, ds_mesh **m)
   DS_CALL(c->ctx, ds_case_row_int(c, KEYS, NKEYS, "mesh.nx", &nx));
   DS_CALL(c->ctx, ds_case_row_int(c, KEYS, NKEYS, "mesh.ny", &ny));
   DS_CALL(c->ctx, ds_case_row_choice(c, KEYS, NKEYS, "mesh.pattern", &pat));
-  DS_CALL(c->ctx, ds_case_check_cells(c, (double)nx * ny * (ds_choice_value(pat) == DS_MESH_DIAG_CROSSED ? 4 : 2)));
+  DS_CALL(c->ctx, ds_case_check_cells(c, "mesh.nx", (double)nx * ny * (ds_choice_value(pat) == DS_MESH_DIAG_CROSSED ? 4 : 2)));
   const int rc = ds_mesh_arc_ex(c->ctx, k, R, a, h, nx, ny, ds_choice_value(pat), m);
   return rc ? ds_case_reraise(c, "mesh.nx", rc) : DS_OK;
 }

@@ -27,7 +27,7 @@ static int build_sphere(ds_case *c, int k, ds_mesh **m)
   DS_CALL(c->ctx, ds_geometry_check_curved(c->ctx, c->p, c->t, R, 0.0, NULL));
   DS_CALL(c->ctx, ds_case_row_int(c, KEYS, NKEYS, "mesh.n", &n));
   DS_CALL(c->ctx, ds_case_row_choice(c, KEYS, NKEYS, "mesh.part", &part));
-  DS_CALL(c->ctx, ds_case_check_cells(c, (double)n * n * ds_choice_value(part)));
+  DS_CALL(c->ctx, ds_case_check_cells(c, "mesh.n", (double)n * n * ds_choice_value(part)));
   const int rc = ds_mesh_sphere(c->ctx, k, R, ds_choice_value(part), n, m);
   return rc ? ds_case_reraise(c, "mesh.n", rc) : DS_OK;
 }

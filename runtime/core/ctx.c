@@ -1,13 +1,15 @@
 /* runtime/core/ctx.c: run context: first error with call trace, logging, checked allocation, GSL status translation.
  *
- * The message buffer is a fixed array inside the context, so recording an error never allocates
- * (it must work when memory is exhausted). A message or trace that does not fit is cut and ends in
- * "...". All functions accept ctx == NULL (nothing is recorded or logged; allocation still works),
+ * The message buffer is a fixed array inside the context, so recording an error needs no allocation
+ * (it must work when memory is exhausted): a first message longer than half the buffer is cut in the
+ * middle (its end says what went wrong) through one temporary copy, or at its end when even that
+ * cannot be allocated; trace lines that do not fit are cut and end in "...". All functions accept ctx == NULL (nothing is recorded or logged; allocation still works),
  * so a failed ds_ctx_create cannot crash later cleanup code.
  */
 #include "core/ctx.h"
 
 #include <gsl/gsl_errno.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
@@ -96,6 +98,31 @@ static void msg_append(ds_ctx *c, const char *fmt, ...)
   va_end(ap);
 }
 
+/* The first message: if it does not fit (a long path or value quoted in it), its middle is cut so that the
+ * end, which says what went wrong, is kept: "head [... N bytes cut ...] tail", the trace lines after it. */
+#define MSG_FIRST_MAX (MSG_CAP / 2)
+static void msg_first(ds_ctx *c, const char *fmt, va_list ap)
+{
+  va_list aq;
+  va_copy(aq, ap);
+  const int w = vsnprintf(c->msg, MSG_FIRST_MAX, fmt, ap);
+  if (w >= 0 && w < MSG_FIRST_MAX) {
+    c->len = (size_t)w;
+    va_end(aq);
+    return;
+  }
+  char *full = w > 0 ? malloc((size_t)w + 1) : NULL;
+  if (full && vsnprintf(full, (size_t)w + 1, fmt, aq) == w) {
+    const size_t keep = MSG_FIRST_MAX / 2 - 64;
+    c->len = (size_t)snprintf(c->msg, MSG_FIRST_MAX, "%.*s [... %zu bytes cut ...] %s", (int)keep, full,
+                              (size_t)w - 2 * keep, full + w - keep);
+  } else {
+    c->len = strlen(c->msg); /* the head only (out of memory) */
+  }
+  free(full);
+  va_end(aq);
+}
+
 int ds_error(ds_ctx *ctx, int code, const char *file, int line, const char *func, const char *fmt, ...)
 {
   if (!ctx || ctx->status != DS_OK || ctx->len > 0)
@@ -103,7 +130,7 @@ int ds_error(ds_ctx *ctx, int code, const char *file, int line, const char *func
   ctx->status = code;
   va_list ap;
   va_start(ap, fmt);
-  msg_vappend(ctx, fmt, ap);
+  msg_first(ctx, fmt, ap);
   va_end(ap);
   msg_append(ctx, "\n  at %s:%d %s", short_path(file), line, func ? func : "?");
   return code;
@@ -156,6 +183,51 @@ const char *ds_status_name(int code)
   case DS_STEP_TOO_SMALL: return "DS_STEP_TOO_SMALL";
   default: return "unknown status";
   }
+}
+
+/* The escaped form of byte c into out (at most 4 bytes + NUL); returns its length. */
+static size_t escape_byte(unsigned char c, char *out)
+{
+  if (c == '\n')
+    return (size_t)snprintf(out, 5, "\\n");
+  if (c == '\r')
+    return (size_t)snprintf(out, 5, "\\r");
+  if (c == '\t')
+    return (size_t)snprintf(out, 5, "\\t");
+  if (c < 0x20 || c == 0x7f)
+    return (size_t)snprintf(out, 5, "\\x%02x", c);
+  out[0] = (char)c;
+  out[1] = '\0';
+  return 1;
+}
+
+const char *ds_quote(char *buf, size_t n, const char *s)
+{
+  if (!buf || n < 16)
+    return "";
+  if (!s)
+    s = "(null)";
+  /* the escaped length, then head and tail so that head + "..." + tail fits */
+  size_t len = 0;
+  char e[5];
+  for (const char *q = s; *q; q++)
+    len += escape_byte((unsigned char)*q, e);
+  const size_t room = n - 1;
+  const size_t head = len <= room ? len : (room - 3) * 2 / 3, tail = len <= room ? 0 : room - 3 - head;
+  size_t w = 0, pos = 0;
+  for (const char *q = s; *q; q++) {
+    const size_t k = escape_byte((unsigned char)*q, e);
+    if ((pos + k <= head) || (tail && pos >= len - tail)) {
+      memcpy(buf + w, e, k);
+      w += k;
+    } else if (tail && pos < head + 1 && pos + k > head) {
+      memcpy(buf + w, "...", 3);
+      w += 3;
+    }
+    pos += k;
+  }
+  buf[w] = '\0';
+  return buf;
 }
 
 void ds_ctx_set_log(ds_ctx *ctx, FILE *stream)

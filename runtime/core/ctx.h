@@ -79,6 +79,11 @@ void ds_ctx_clear(ds_ctx *ctx);
 /* Name of a status code ("DS_ERR_INPUT", ...), a static string. */
 const char *ds_status_name(int code);
 
+/* User text for a message, written into buf[n] (n >= 16) and returned: control characters escaped (\n, \r,
+ * \t, \xNN: a message stays one line and cannot drive a terminal), and a text longer than n - 1 cut in
+ * the middle ("head...tail"), so what follows it in the message (the reason) is never lost. */
+const char *ds_quote(char *buf, size_t n, const char *s);
+
 /* Log stream (borrowed, not closed; NULL silences logging) and verbosity (enum ds_log_level). */
 void ds_ctx_set_log(ds_ctx *ctx, FILE *stream);
 void ds_ctx_set_verbosity(ds_ctx *ctx, int verbosity);

@@ -350,13 +350,16 @@ static const entry *lookup(const ds_params *p, const char *name)
   return find_entry(p, name, sec_n, key);
 }
 
-/* "cases/arc.ini:14: [material] mu = -1" or "--set material.mu=abc" */
+/* "cases/arc.ini:14: [material] mu = -1" or "--set material.mu=abc": the user's text quoted (ds_quote:
+ * control characters escaped, long parts cut in the middle), so the reason after it always fits */
 static void describe(const entry *e, char *buf, size_t n)
 {
+  char q1[320], q2[208], q3[208], q4[320];
   if (e->from_set)
-    snprintf(buf, n, "--set %s", e->arg);
+    snprintf(buf, n, "--set %s", ds_quote(q1, sizeof q1, e->arg));
   else
-    snprintf(buf, n, "%s: [%s] %s = %s", e->origin, e->section, e->key, e->value);
+    snprintf(buf, n, "%s: [%s] %s = %s", ds_quote(q1, sizeof q1, e->origin), ds_quote(q2, sizeof q2, e->section),
+             ds_quote(q3, sizeof q3, e->key), ds_quote(q4, sizeof q4, e->value));
 }
 
 #define DESC_CAP (2 * LINE_MAX_BYTES + 256)
@@ -558,8 +561,10 @@ done:
 int ds_params_set(ds_ctx *ctx, ds_params *p, const char *assignment)
 {
   DS_CHECK(ctx, p && assignment, DS_ERR_INTERNAL, "ds_params_set: NULL argument");
+  char qa[320];
+  ds_quote(qa, sizeof qa, assignment);
   const char *eq = strchr(assignment, '=');
-  DS_CHECK(ctx, eq, DS_ERR_INPUT, "--set %s: expected section.key=value", assignment);
+  DS_CHECK(ctx, eq, DS_ERR_INPUT, "--set %s: expected section.key=value", qa);
   const char *name = assignment;
   size_t name_n = (size_t)(eq - assignment);
   trim(&name, &name_n);
@@ -567,18 +572,21 @@ int ds_params_set(ds_ctx *ctx, ds_params *p, const char *assignment)
   for (size_t i = 0; i < name_n; i++)
     if (name[i] == '.')
       dot = name + i;
-  DS_CHECK(ctx, dot, DS_ERR_INPUT, "--set %s: expected section.key=value (the key name has no section)",
-           assignment);
+  DS_CHECK(ctx, dot, DS_ERR_INPUT, "--set %s: expected section.key=value (the key name has no section)", qa);
   size_t sec_n = (size_t)(dot - name), key_n = name_n - sec_n - 1;
   const char *why = bad_name(name, sec_n, 1);
-  DS_CHECK(ctx, !why, DS_ERR_INPUT, "--set %s: bad section name '%.*s': %s", assignment, (int)sec_n, name, why);
+  char part[256], qp[128];
+  snprintf(part, sizeof part, "%.*s", (int)sec_n, name);
+  DS_CHECK(ctx, !why, DS_ERR_INPUT, "--set %s: bad section name '%s': %s", qa, ds_quote(qp, sizeof qp, part), why);
   why = bad_name(dot + 1, key_n, 0);
-  DS_CHECK(ctx, !why, DS_ERR_INPUT, "--set %s: bad key name '%.*s': %s", assignment, (int)key_n, dot + 1, why);
+  snprintf(part, sizeof part, "%.*s", (int)key_n, dot + 1);
+  DS_CHECK(ctx, !why, DS_ERR_INPUT, "--set %s: bad key name '%s': %s", qa, ds_quote(qp, sizeof qp, part), why);
   const char *val = eq + 1;
   size_t val_n = strlen(val);
   trim(&val, &val_n);
   long bad = bad_text((const unsigned char *)val, val_n);
-  DS_CHECK(ctx, bad < 0, DS_ERR_INPUT, "--set %s: value contains a non-text byte", assignment);
+  DS_CHECK(ctx, bad < 0, DS_ERR_INPUT, "--set %s: byte 0x%02x at position %ld of the value is not text (a control "
+           "character, or not UTF-8)", qa, bad >= 0 ? (unsigned)(unsigned char)val[bad] : 0u, bad + 1);
   DS_CALL(ctx, add_entry(ctx, p, name, sec_n, dot + 1, key_n, val, val_n, "--set", assignment, 1, 0, 0));
   return DS_OK;
 }

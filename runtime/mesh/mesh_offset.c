@@ -62,6 +62,19 @@ static double shifter_min(double b, double c, double h, double *at)
   return best;
 }
 
+/* The zero of mu(xi) = 1 + b xi + c xi^2 nearest to xi = 0 (where the body folds), or the point of its
+ * minimum when it has none. */
+static double shifter_zero(double b, double c, double at_min)
+{
+  if (c == 0.0)
+    return b != 0.0 ? -1.0 / b : at_min;
+  const double disc = b * b - 4.0 * c;
+  if (disc < 0)
+    return at_min;
+  const double q = -0.5 * (b + copysign(sqrt(disc), b)), r1 = q / c, r2 = q != 0.0 ? 1.0 / q : r1;
+  return fabs(r1) < fabs(r2) ? r1 : r2;
+}
+
 int ds_mesh_check_offset(ds_ctx *ctx, const ds_mesh *m, double t, double *mu_min)
 {
   DS_CHECK(ctx, m && isfinite(t) && t > 0, DS_ERR_INPUT, "thickness offset: t = %g must be > 0", t);
@@ -109,6 +122,8 @@ int ds_mesh_check_offset(ds_ctx *ctx, const ds_mesh *m, double t, double *mu_min
       const double mu = shifter_min(B / A, C / A, h, &at);
       worst = fmin(worst, mu);
       if (!(mu > 1e-9))
+        at = shifter_zero(B / A, C / A, at);
+      if (!(mu > 1e-9))
         rc = m->manifold.radius > 0
                  ? DS_ERROR(ctx, DS_ERR_INPUT,
                             "%s: the thickness t = %g folds the body X + xi n, |xi| <= t/2, at element %d: its area "
@@ -117,9 +132,9 @@ int ds_mesh_check_offset(ds_ctx *ctx, const ds_mesh *m, double t, double *mu_min
                             m->source, t, e, at, X[0], X[1], X[2], 2.0 * m->manifold.radius, m->manifold.name)
                  : DS_ERROR(ctx, DS_ERR_INPUT,
                             "%s: the thickness t = %g folds the body X + xi n, |xi| <= t/2, at element %d: its area "
-                            "factor vanishes at xi = %.3g near X = (%g, %g, %g): t must be below twice the smallest "
-                            "radius of curvature there",
-                            m->source, t, e, at, X[0], X[1], X[2]);
+                            "factor vanishes at xi = %.3g near X = (%g, %g, %g), where the surface's radius of "
+                            "curvature is about %.3g: t must be below twice it",
+                            m->source, t, e, at, X[0], X[1], X[2], fabs(at));
     }
   ds_free(ctx, nrm);
   if (mu_min)

@@ -22,7 +22,7 @@
 #define DS_CASE_KEY_MAX 8400
 /* Most sections of a family a scene may have ([bc.*], [force.*], [voltage.*]) and most monitors (each a
  * history column): more is refused with a message naming the limit. */
-#define DS_CASE_MAX_SECTIONS 100000
+#define DS_CASE_MAX_SECTIONS 50000
 #define DS_CASE_MAX_MONITORS 10000
 /* Longest monitor name (a history column, io/output.h). */
 #define DS_CASE_MONITOR_NAME_MAX 63

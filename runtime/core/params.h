@@ -28,7 +28,7 @@
 typedef struct ds_params ds_params;
 
 /* Most entries a store takes (a scene with more is refused with DS_ERR_INPUT naming this limit). */
-#define DS_PARAMS_MAX_ENTRIES 1000000
+#define DS_PARAMS_MAX_ENTRIES 500000
 
 /* Flags of the typed getters (the `flags` argument; passing 1/0 means "has default"/"required"). */
 enum ds_params_flag {

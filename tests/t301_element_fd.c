@@ -35,7 +35,7 @@ static int evalL(ctxe *c, const double *U, const double *Y, double V, double *L,
   in.U = U;
   in.Y = Y;
   in.V = V;
-  ds_elem_out o = {0, rU, rY, KUU, KUY, KYY, rVU, rVY};
+  ds_elem_out o = {0, rU, rY, KUU, KUY, KYY, rVU, rVY, NULL};
   int rc = ds_elem_eval(c->S, c->th, c->w, &in, &o);
   *L = o.L;
   return rc;

@@ -957,11 +957,8 @@ static int parse_loads(ds_case *c, const model_keys *mk)
   DS_CALL(ctx, add_voltage(c, NULL, NULL, c->Vmax));
   if (c->solid && first_stage_is(c, STAGE_VOLTAGE))
     ds_solid_set_voltage(c->solid, c->Vmax); /* a later voltage stage sets it when it starts */
-  if (c->pressure != 0.0) {
-    if (first_stage_is(c, STAGE_PRESSURE))
-      DS_CALL(ctx, ds_model_set_pressure(c->model, NULL, c->pressure));
-    /* a later pressure stage sets it when it starts (run.c) */
-  }
+  if (c->pressure != 0.0) /* a later pressure stage sets it when it starts (run.c): 0 until then */
+    DS_CALL(ctx, ds_model_set_pressure(c->model, NULL, first_stage_is(c, STAGE_PRESSURE) ? c->pressure : 0.0));
   for (int b = 0; b < mk->nvsec; b++) {
     char key[DS_CASE_KEY_MAX];
     const ds_mesh_label *reg;

@@ -15,6 +15,7 @@
 #include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 enum { EXIT_OK = 0, EXIT_FATAL = 1, EXIT_INPUT = 2, EXIT_NUMERIC = 3 };
 
@@ -535,6 +536,37 @@ static int cmd_kernels(void)
   return DS_OK;
 }
 
+/* The console of deshell run: log lines on stderr; on a terminal the progress line of the current step stays
+ * on one line (rewritten in place, cleared before any other message); in a log (not a terminal) every
+ * progress line is a line. */
+typedef struct console {
+  FILE *f;
+  int tty;
+  int status;  /* a progress line is on the terminal's last line */
+} console;
+
+static void console_clear(console *k)
+{
+  if (k->status) {
+    fputs("\r\033[K", k->f);
+    k->status = 0;
+  }
+}
+
+static void console_log(void *user, int level, const char *text)
+{
+  console *k = user;
+  if (level == DS_LOG_PROGRESS && k->tty) {
+    fprintf(k->f, "\r\033[Kdeshell: %s", text);
+    fflush(k->f);
+    k->status = 1;
+    return;
+  }
+  console_clear(k);
+  const char *tag = level == DS_LOG_WARN ? "warning: " : level == DS_LOG_DEBUG ? "debug: " : "";
+  fprintf(k->f, "deshell: %s%s\n", tag, text);
+}
+
 /* deshell run CASE.ini [--case MORE.ini]... [--set k=v]... [--out DIR] [--restart DIR] [-v|-q] */
 static int cmd_run(int argc, char **argv)
 {
@@ -618,10 +650,13 @@ static int cmd_run(int argc, char **argv)
     return EXIT_FATAL;
   }
   ds_ctx_set_verbosity(ctx, verb);
+  console con = {stderr, isatty(fileno(stderr)), 0};
+  ds_ctx_set_log_fn(ctx, console_log, &con);
   ds_case *c = NULL;
   int st = ds_case_load_files(ctx, nfile, files, nset, sets, &c);
   if (st == DS_OK)
     st = ds_case_run(ctx, c, outdir, restart != NULL);
+  console_clear(&con);
   int code = EXIT_OK;
   if (st != DS_OK) {
     /* the log runs at INFO by default here: show the call trace only with -v */

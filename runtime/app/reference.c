@@ -1105,8 +1105,11 @@ static double sphere_integrand(double r, void *vp)
   return 4.0 * (l2 - 1.0 / (l2 * l2)) * (o[1] + l2 * o[2]) / r;
 }
 
-int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
-                                double *V)
+/* The thick sphere's radial equilibrium at the deformed midsurface radius r_mid: the mechanical integral I (the
+ * inner pressure it carries without a field) and den with I - V^2 den = p (see reference.h), and the deformed
+ * inner radius a. */
+static int sphere_terms(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid, double *I,
+                        double *den, double *ain)
 {
   DS_CHECK(ctx, mat && mat->law, DS_ERR_INTERNAL, "sphere reference: no material law");
   DS_CHECK(ctx, isfinite(R_mid) && isfinite(t) && t > 0.0 && t < 2.0 * R_mid, DS_ERR_INPUT,
@@ -1116,24 +1119,50 @@ int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double 
   const double A = R_mid - 0.5 * t, B = R_mid + 0.5 * t;
   const double a3mA3 = r_mid * r_mid * r_mid - R_mid * R_mid * R_mid;
   const double a = cbrt(A * A * A + a3mA3), b = cbrt(B * B * B + a3mA3);
-  if (r_mid == R_mid) {
-    *V = 0.0;
+  const double g = a * b / (b - a);
+  *ain = a;
+  *den = mat->eps * g * g * (1.0 / (a * a * a * a) - 1.0 / (b * b * b * b)) / 2.0;
+  *I = 0;
+  if (r_mid == R_mid)
     return DS_OK;
-  }
   sphere_par sp = {mat, a3mA3, 0};
   /* the integrand is smooth over the thickness: Gauss-Legendre with 64 points on 4 panels is exact
    * to rounding for t / R up to 1/2 */
   gsl_integration_glfixed_table *gl = gsl_integration_glfixed_table_alloc(64);
   DS_CHECK(ctx, gl, DS_ERR_MEMORY, "sphere reference: quadrature table");
   gsl_function F = {sphere_integrand, &sp};
-  double I = 0;
   for (int k = 0; k < 4; k++)
-    I += gsl_integration_glfixed(&F, a + k * (b - a) / 4, a + (k + 1) * (b - a) / 4, gl);
+    *I += gsl_integration_glfixed(&F, a + k * (b - a) / 4, a + (k + 1) * (b - a) / 4, gl);
   gsl_integration_glfixed_table_free(gl);
   DS_CHECK(ctx, !sp.bad, DS_DOMAIN, "sphere reference: a stretch left the domain of law %s", mat->law->law);
-  const double g = a * b / (b - a);
-  const double den = mat->eps * g * g * (1.0 / (a * a * a * a) - 1.0 / (b * b * b * b)) / 2.0;
-  DS_CHECK(ctx, I >= 0.0, DS_DOMAIN, "sphere reference: V^2 < 0 at r_mid = %.17g", r_mid);
-  *V = sqrt(I / den);
+  return DS_OK;
+}
+
+int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                double *V)
+{
+  return ds_reference_sphere_voltage_p(ctx, mat, R_mid, t, r_mid, 0.0, V);
+}
+
+int ds_reference_sphere_voltage_p(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                  double p, double *V)
+{
+  double I, den, a;
+  DS_CALL(ctx, sphere_terms(ctx, mat, R_mid, t, r_mid, &I, &den, &a));
+  if (r_mid == R_mid && p == 0.0) {
+    *V = 0.0;
+    return DS_OK;
+  }
+  DS_CHECK(ctx, I - p >= 0.0, DS_DOMAIN, "sphere reference: V^2 < 0 at r_mid = %.17g", r_mid);
+  *V = sqrt((I - p) / den);
+  return DS_OK;
+}
+
+int ds_reference_sphere_pressure(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                 double V, double *p)
+{
+  double I, den, a;
+  DS_CALL(ctx, sphere_terms(ctx, mat, R_mid, t, r_mid, &I, &den, &a));
+  *p = I - V * V * den;
   return DS_OK;
 }

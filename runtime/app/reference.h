@@ -185,3 +185,13 @@ int ds_reference_elastica(ds_ctx *ctx, double ratio, double *w, double *d, doubl
  * V^2 < 0), DS_ERR_MEMORY. */
 int ds_reference_sphere_voltage(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
                                 double *V);
+/* The same sphere with an internal pressure p [Pa] on its inner face as well (the balloon actuator): the
+ * inner face carries sigma_rr(a) = -p, so p = I - V^2 den with I = int_a^b 4 (l^2 - l^-4)(Psi_1 + l^2 Psi_2)/r dr
+ * and den = eps (a b / (b - a))^2 (a^-4 - b^-4) / 2. By incompressibility the cavity and the midsurface
+ * enclose volumes that change alike, so p is also the follower pressure on the midsurface of a shell model
+ * (its potential -p V_enclosed). ds_reference_sphere_voltage_p: V for (r_mid, p); ds_reference_sphere_pressure:
+ * p for (r_mid, V). Returns as ds_reference_sphere_voltage (DS_DOMAIN: V^2 < 0). */
+int ds_reference_sphere_voltage_p(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                  double p, double *V);
+int ds_reference_sphere_pressure(ds_ctx *ctx, const ds_ref_material *mat, double R_mid, double t, double r_mid,
+                                 double V, double *p);

@@ -28,7 +28,19 @@ typedef struct runstate {
   int step_off;      /* converged steps of the earlier stages */
   double stage_end[DS_RESTART_MAXSTAGE]; /* load factor at the end of each stage */
   int stop;          /* the stop condition ended the path */
+  /* console and stability */
+  double t_path;     /* wall clock at the start of the path [s] */
+  double frac;       /* the largest fraction of the path reached so far (progress) */
+  int prev_neg;      /* negative eigenvalues of the last step (-1: not known) */
+  double prev_lambda;
+  int unstable_step; /* the first step past an instability that was not located (0: none) */
+  double unstable_lo, unstable_hi; /* the load factors between which it was passed */
+  double unstable_V[2]; /* and the voltages */
+  int unstable_neg[2]; /* negative eigenvalues before and after */
 } runstate;
+
+/* The critical column of a step past an instability that no located critical point explains. */
+#define CRIT_UNLOCATED 4
 
 /* The history's V at load factor lambda of the current stage [V]: the voltage of load.V, or without it
  * of the [voltage.*] region with the largest |V| (each region has its own column V_<name> too). */
@@ -52,16 +64,114 @@ static double wall(void)
   return ts.tv_sec + 1e-9 * ts.tv_nsec;
 }
 
-static int write_fields(runstate *s, const ds_step_info *info)
+static int write_fields(runstate *s, const ds_step_info *info, const double extra[3])
 {
   ds_output_field f[8];
   int nf;
   const double V = run_voltage(s, info->lambda);
   const ds_problem *p = &s->c->prob;
   DS_CALL(s->c->ctx, p->ops->fields(p->data, V, info->mode, f, &nf));
-  const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
   return ds_output_step(s->out, s->step_off + info->step, info->lambda, V, s->mon, info->newton_its, info->wall, extra,
                         nf, f);
+}
+
+/* "12.3 s", "4 min 12 s", "2 h 05 min" */
+static void fmt_time(double t, char *buf, size_t n)
+{
+  if (!(t >= 0) || !isfinite(t))
+    snprintf(buf, n, "?");
+  else if (t < 100)
+    snprintf(buf, n, "%.1f s", t);
+  else if (t < 3600)
+    snprintf(buf, n, "%d min %02d s", (int)(t / 60), (int)fmod(t, 60));
+  else
+    snprintf(buf, n, "%d h %02d min", (int)(t / 3600), (int)fmod(t / 60, 60));
+}
+
+/* The fraction of the path a step has reached: the load factor of its stage over the stage's end, or the stop
+ * monitor's way to stop_value if that is further; stages weighted by their steps. Never decreases. */
+static double path_fraction(runstate *s, const ds_step_info *info)
+{
+  const ds_case *c = s->c;
+  const double lend = c->nstage ? 1.0 : c->sopt.lambda_end;
+  double f = fabs(info->lambda) / lend;
+  if (c->stop_mon >= 0 && s->stop_start != c->stop_value)
+    f = fmax(f, (s->mon[c->stop_mon] - s->stop_start) / (c->stop_value - s->stop_start));
+  f = fmin(fmax(f, 0.0), 1.0);
+  if (c->nstage) {
+    int total = 0, before = 0;
+    for (int i = 0; i < c->nstage; i++) {
+      total += c->stage_steps[i];
+      before += i < s->stage ? c->stage_steps[i] : 0;
+    }
+    f = (before + f * c->stage_steps[s->stage]) / total;
+  }
+  s->frac = fmax(s->frac, f);
+  return s->frac;
+}
+
+/* "limit point at V = 6414.55 V (lambda = 0.641455 in [0.6412, 0.6417]; not resolved: mode and type
+ * uncertain)": one text for a located critical point, in the step log and the summary alike */
+static void critical_text(const runstate *s, int kind, double lo, double hi, int resolved, char *buf, size_t n)
+{
+  const double lam = 0.5 * (lo + hi), V = run_voltage(s, lam), Vlo = run_voltage(s, lo), Vhi = run_voltage(s, hi);
+  const char *what = kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation";
+  if (V != 0.0)
+    snprintf(buf, n, "%s at V = %.9g V (in [%.9g, %.9g] V; lambda = %.9g)%s", what, V, fmin(Vlo, Vhi), fmax(Vlo, Vhi),
+             lam, resolved ? "" : ", not resolved: mode and type uncertain");
+  else
+    snprintf(buf, n, "%s at lambda = %.9g (in [%.9g, %.9g])%s", what, lam, lo, hi,
+             resolved ? "" : ", not resolved: mode and type uncertain");
+}
+
+/* The console line of a converged step (a terminal keeps it on one line), and the stability notes: a located
+ * critical point, or an instability the path passed without locating it (the critical column says so;
+ * solver.on_unstable = stop ends the run there). Returns DS_OK or DS_UNSTABLE. */
+static int report_step(runstate *s, const ds_step_info *info, double *crit_col)
+{
+  ds_case *c = s->c;
+  const int step = s->step_off + info->step;
+  const double f = path_fraction(s, info), el = wall() - s->t_path, V = run_voltage(s, info->lambda);
+  char te[32], tr[32], stage[32] = "";
+  fmt_time(el, te, sizeof te);
+  fmt_time(f > 0 ? el * (1.0 - f) / f : NAN, tr, sizeof tr);
+  if (c->nstage)
+    snprintf(stage, sizeof stage, "  stage %d/%d", s->stage + 1, c->nstage);
+  ds_log_progress(c->ctx, "step %4d %5.1f%%%s  lambda %-11.6g V %-11.6g newton %2d  neg %d  %s elapsed, ~%s left", step,
+                  100.0 * f, stage, info->lambda, V, info->newton_its, info->neg_eig, te, tr);
+  *crit_col = info->critical;
+  if (info->critical == DS_CRIT_LIMIT || info->critical == DS_CRIT_BIFURCATION) {
+    char ct[256];
+    critical_text(s, info->critical, info->bracket[0], info->bracket[1], info->resolved, ct, sizeof ct);
+    ds_log(c->ctx, DS_LOG_INFO, "critical point %d: %s; negative eigenvalues %d at step %d", info->ncritical, ct,
+           info->neg_eig, step);
+  } else if (info->neg_eig >= 0 && s->prev_neg >= 0 && info->neg_eig > s->prev_neg && !s->unstable_step) {
+    s->unstable_step = step;
+    s->unstable_lo = s->prev_lambda;
+    s->unstable_hi = info->lambda;
+    s->unstable_neg[0] = s->prev_neg;
+    s->unstable_neg[1] = info->neg_eig;
+    s->unstable_V[0] = run_voltage(s, s->prev_lambda);
+    s->unstable_V[1] = V;
+    *crit_col = CRIT_UNLOCATED;
+  }
+  if (info->neg_eig >= 0) {
+    s->prev_neg = info->neg_eig;
+    s->prev_lambda = info->lambda;
+  }
+  return DS_OK;
+}
+
+/* The words for an instability passed without locating it (the step log and the summary). */
+static void unstable_text(const runstate *s, char *buf, size_t n)
+{
+  const double Vlo = s->unstable_V[0], Vhi = s->unstable_V[1];
+  char vb[96] = "";
+  if (Vlo != 0.0 || Vhi != 0.0)
+    snprintf(vb, sizeof vb, ", V = %.6g to %.6g V", Vlo, Vhi);
+  snprintf(buf, n, "the path passed an instability between lambda = %.9g and %.9g%s without locating it "
+           "(negative eigenvalues %d -> %d at step %d): the states from there on are unstable",
+           s->unstable_lo, s->unstable_hi, vb, s->unstable_neg[0], s->unstable_neg[1], s->unstable_step);
 }
 
 static int on_step(void *user, const ds_problem *p, const ds_step_info *info)
@@ -69,10 +179,11 @@ static int on_step(void *user, const ds_problem *p, const ds_step_info *info)
   (void)p;
   runstate *s = user;
   ds_case *c = s->c;
+  c->cur_stage = s->stage;
   DS_CALL(c->ctx, ds_case_eval_monitors(c, s->mon));
   if (info->at_target)
     s->level++;
-  const int arc = c->sopt.method != DS_PATH_LOAD;
+  const int arc = c->arclength;
   /* the stop condition: the monitor reached stop_value from the side it started on */
   int done = 0;
   if (c->stop_mon >= 0) {
@@ -90,27 +201,67 @@ static int on_step(void *user, const ds_problem *p, const ds_step_info *info)
                             (arc || s->level == nsteps));
   /* sub-steps between target levels (after a cut) are saved too: a run that then gives up keeps its
    * last converged state in solution.h5 */
+  double crit_col;
+  DS_CALL(c->ctx, report_step(s, info, &crit_col));
   int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical ||
-             !info->at_target;
+             !info->at_target || crit_col == CRIT_UNLOCATED;
   int rc;
+  const double extra[3] = {info->neg_eig, crit_col, s->stage + 1};
   if (save)
-    rc = write_fields(s, info);
-  else {
-    /* history row only */
-    const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+    rc = write_fields(s, info, extra);
+  else /* history row only */
     rc = ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
                         info->newton_its, info->wall, extra, 0, NULL);
-  }
   if (rc)
     return rc;
+  if (crit_col == CRIT_UNLOCATED) {
+    char ut[400];
+    unstable_text(s, ut, sizeof ut);
+    if (c->on_unstable_stop)
+      return DS_ERROR(c->ctx, DS_UNSTABLE, "%s; the run stops here (solver.on_unstable = stop)", ut);
+    ds_log(c->ctx, DS_LOG_WARN, "%s (solver.locate = on locates it; solver.method = crisfield or riks follows the "
+           "path past a limit point; solver.on_unstable = stop ends the run there)", ut);
+  }
   s->stop = done;
   if (crit_done)
-    ds_log(c->ctx, DS_LOG_WARN, "stop at critical point %d (solver.stop_critical), lambda = %.9g", info->ncritical,
+    ds_log(c->ctx, DS_LOG_INFO, "stop at critical point %d (solver.stop_critical), lambda = %.9g", info->ncritical,
            info->lambda);
   else if (done)
-    ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
+    ds_log(c->ctx, DS_LOG_INFO, "stop condition reached: %s = %.9g (stop_value %.9g) at lambda = %.9g",
            c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->lambda);
   return done ? DS_PATH_DONE : DS_OK;
+}
+
+/* The end of a run: what it reached and what it cost (info), the first critical point as the step log said
+ * it, and an instability passed without locating it (a warning). */
+static void summary(runstate *s, const ds_solve_stats *st, int rc, double total)
+{
+  ds_ctx *ctx = s->c->ctx;
+  const int saved = s->stage;
+  if (s->c->nstage)
+    s->stage = s->c->nstage - 1; /* the voltage of the end state */
+  const double V = run_voltage(s, st->lambda_reached);
+  char vb[64] = "";
+  if (V != 0.0)
+    snprintf(vb, sizeof vb, " (V = %.6g V)", V);
+  ds_log(ctx, DS_LOG_INFO, "summary: %s at lambda = %.6g%s after %d steps (%d cuts), %d Newton iterations, %d "
+         "factorisations (%d LU); wall %.3f s: assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s",
+         rc == 0 ? "completed" : "stopped", st->lambda_reached, vb, st->steps, st->cuts, st->newton_total,
+         st->factorizations, st->lu_fallbacks, total, st->wall_assemble, st->wall_factor, st->wall_solve,
+         st->wall_stability);
+  if (st->ncritical) {
+    char ct[256];
+    s->stage = st->critical_stage;
+    critical_text(s, st->critical_kind, st->critical_lo, st->critical_hi, st->critical_resolved, ct, sizeof ct);
+    ds_log(ctx, DS_LOG_INFO, "summary: %d critical point%s located; the first: %s", st->ncritical,
+           st->ncritical > 1 ? "s" : "", ct);
+  }
+  if (s->unstable_step && !(rc == DS_UNSTABLE)) {
+    char ut[400];
+    unstable_text(s, ut, sizeof ut);
+    ds_log(ctx, DS_LOG_WARN, "summary: %s%s", ut, rc == 0 ? ", the end state included" : "");
+  }
+  s->stage = saved;
 }
 
 /* The path options of load stage i (the case's without stages): stage i ramps its group from 0 to 1 in
@@ -208,6 +359,10 @@ static int start_stage(ds_case *c, int i)
   const ds_problem *p = &c->prob;
   const int g = c->stage_group[i];
   DS_CALL(ctx, p->ops->hold_loads(p->data));
+  if (g == STAGE_PRESSURE) {
+    DS_CHECK(ctx, p->ops->set_pressure, DS_ERR_INPUT, "%s: no follower pressure", p->ops->name);
+    DS_CALL(ctx, p->ops->set_pressure(p->data, NULL, c->pressure));
+  }
   for (int l = 0; l < c->npend; l++) {
     const pending_load *pl = &c->pend[l];
     if (pl->group != g)
@@ -231,7 +386,7 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
   ds_ctx *ctx = c->ctx;
   const ds_problem *p = &c->prob;
   memset(st, 0, sizeof *st);
-  st->lambda_critical = NAN;
+  st->lambda_critical = st->critical_lo = st->critical_hi = NAN;
   int rc = DS_OK, i0 = 0;
   const ds_path_state *ps = NULL;
   if (resume) {
@@ -273,7 +428,11 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
     st->lu_fallbacks += si.lu_fallbacks;
     if (si.ncritical && !st->ncritical) {
       st->lambda_critical = si.lambda_critical;
+      st->critical_lo = si.critical_lo;
+      st->critical_hi = si.critical_hi;
+      st->critical_resolved = si.critical_resolved;
       st->critical_kind = si.critical_kind;
+      st->critical_stage = i;
     }
     st->ncritical += si.ncritical;
     st->wall_assemble += si.wall_assemble;
@@ -322,7 +481,7 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
     if (!have)
       ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
     else if (r.ps.done && (!c->nstage || r.stage == c->nstage - 1)) {
-      ds_log(ctx, DS_LOG_WARN, "restart: the run in '%s' completed at step %d (lambda = %.9g): nothing to do",
+      ds_log(ctx, DS_LOG_INFO, "restart: the run in '%s' completed at step %d (lambda = %.9g): nothing to do",
              outdir, r.step_off + r.ps.step, r.lambda);
       goto done;
     }
@@ -339,7 +498,7 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   if (rc)
     goto done;
   if (have)
-    ds_log(ctx, DS_LOG_WARN, "restart: continuing the run in '%s' after step %d (lambda = %.9g%s)", outdir,
+    ds_log(ctx, DS_LOG_INFO, "restart: continuing the run in '%s' after step %d (lambda = %.9g%s)", outdir,
            r.step_off + r.ps.step, r.lambda, r.ps.done ? ", at the end of its load stage" : "");
   {
     int ndof, nelem, nY;
@@ -351,19 +510,13 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   }
   ds_solve_stats st;
   double t0 = wall();
+  s.t_path = t0;
+  s.prev_neg = have ? r.ps.neg_prev : -1;
   if (!c->nstage)
     rc = ds_solve_path_resume(ctx, p, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
   else
     rc = run_stages(&s, &st, have ? &r : NULL);
-  ds_log(ctx, DS_LOG_WARN,
-         "summary: %s at lambda = %.6g after %d steps (%d cuts), %d Newton iterations, %d factorisations (%d LU), "
-         "assembly %.3f s, factor %.3f s, solve %.3f s, stability %.3f s, total %.3f s",
-         rc == 0 ? "completed" : "stopped", st.lambda_reached, st.steps, st.cuts, st.newton_total, st.factorizations,
-         st.lu_fallbacks, st.wall_assemble, st.wall_factor, st.wall_solve, st.wall_stability, wall() - t0);
-  if (st.ncritical)
-    ds_log(ctx, DS_LOG_WARN, "critical points: %d; first: %s at lambda = %.9g (V = %.9g)", st.ncritical,
-           st.critical_kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", st.lambda_critical,
-           st.lambda_critical * c->Vmax);
+  summary(&s, &st, rc, wall() - t0);
 done:;
   int crc = ds_output_close(&s.out);
   if (!rc)

@@ -22,6 +22,8 @@ struct ds_ctx {
   int status;         /* code of the recorded error, DS_OK if none */
   int truncated;      /* 1 once the buffer overflowed ("..." appended) */
   FILE *log;          /* log stream, borrowed; default stderr; NULL = silent */
+  ds_log_fn log_fn;   /* log sink (replaces the stream), NULL: none */
+  void *log_user;
   int verbosity;      /* enum ds_log_level; default DS_LOG_WARN */
   long n_alloc;       /* allocations made through this context */
   long n_live;        /* allocations not yet freed */
@@ -181,6 +183,7 @@ const char *ds_status_name(int code)
   case DS_NOT_POSDEF: return "DS_NOT_POSDEF";
   case DS_DOMAIN: return "DS_DOMAIN";
   case DS_STEP_TOO_SMALL: return "DS_STEP_TOO_SMALL";
+  case DS_UNSTABLE: return "DS_UNSTABLE";
   default: return "unknown status";
   }
 }
@@ -247,17 +250,55 @@ int ds_ctx_verbosity(const ds_ctx *ctx)
   return ctx ? ctx->verbosity : DS_LOG_QUIET;
 }
 
+void ds_ctx_set_log_fn(ds_ctx *ctx, ds_log_fn fn, void *user)
+{
+  if (ctx) {
+    ctx->log_fn = fn;
+    ctx->log_user = user;
+  }
+}
+
+/* Format, drop the trace lines below DEBUG, hand to the sink or write to the stream. */
+static void log_v(ds_ctx *ctx, int level, const char *fmt, va_list ap)
+{
+  const int shown = level == DS_LOG_PROGRESS ? DS_LOG_INFO : level;
+  if (!ctx || (!ctx->log && !ctx->log_fn) || shown > ctx->verbosity || shown <= DS_LOG_QUIET)
+    return;
+  char buf[MSG_CAP];
+  vsnprintf(buf, sizeof buf, fmt, ap);
+  /* a trace line is "\n  at " path ":" line " " function (ds_ctx_trace's format): cut exactly that */
+  if (ctx->verbosity < DS_LOG_DEBUG)
+    for (char *t; (t = strstr(buf, "\n  at ")) != NULL;) {
+      const char *e = t + 6;
+      while (*e && *e != ' ' && *e != '\n')
+        e++;
+      if (*e == ' ')
+        for (e++; *e == '_' || (*e >= '0' && *e <= '9') || (*e >= 'a' && *e <= 'z') || (*e >= 'A' && *e <= 'Z'); e++)
+          ;
+      memmove(t, e, strlen(e) + 1);
+    }
+  if (ctx->log_fn) {
+    ctx->log_fn(ctx->log_user, level, buf);
+    return;
+  }
+  const char *tag = level == DS_LOG_WARN ? "warning: " : level == DS_LOG_DEBUG ? "debug: " : "";
+  fprintf(ctx->log, "deshell: %s%s\n", tag, buf);
+}
+
 void ds_log(ds_ctx *ctx, int level, const char *fmt, ...)
 {
-  if (!ctx || !ctx->log || level > ctx->verbosity || level <= DS_LOG_QUIET)
-    return;
-  const char *tag = level == DS_LOG_WARN ? "warning: " : level >= DS_LOG_DEBUG ? "debug: " : "";
-  fprintf(ctx->log, "deshell: %s", tag);
   va_list ap;
   va_start(ap, fmt);
-  vfprintf(ctx->log, fmt, ap);
+  log_v(ctx, level, fmt, ap);
   va_end(ap);
-  fputc('\n', ctx->log);
+}
+
+void ds_log_progress(ds_ctx *ctx, const char *fmt, ...)
+{
+  va_list ap;
+  va_start(ap, fmt);
+  log_v(ctx, DS_LOG_PROGRESS, fmt, ap);
+  va_end(ap);
 }
 
 /* ---- allocation -------------------------------------------------------------------------- */

@@ -32,15 +32,17 @@ typedef enum ds_status {
   DS_NOT_CONVERGED = 1,   /* iteration did not converge */
   DS_NOT_POSDEF = 2,      /* matrix not positive definite */
   DS_DOMAIN = 3,          /* a point left the model's domain (J <= 0, Gent lock-up, ...) */
-  DS_STEP_TOO_SMALL = 4   /* load step cut below its minimum */
+  DS_STEP_TOO_SMALL = 4,  /* load step cut below its minimum */
+  DS_UNSTABLE = 5         /* the path reached an unstable state where it was told to stop */
 } ds_status;
 
 /* Log levels for ds_log(): a message is written when level <= verbosity. */
 enum ds_log_level {
   DS_LOG_QUIET = 0,       /* verbosity only: write nothing */
-  DS_LOG_WARN = 1,        /* default verbosity */
-  DS_LOG_INFO = 2,
-  DS_LOG_DEBUG = 3
+  DS_LOG_WARN = 1,        /* default verbosity: something the user should act on or know is doubtful */
+  DS_LOG_INFO = 2,        /* what a run does and finds (deshell run shows it by default) */
+  DS_LOG_DEBUG = 3,       /* details (deshell run -v): solver steps, source locations of reported failures */
+  DS_LOG_PROGRESS = 100   /* a progress line (ds_log_progress), shown at DS_LOG_INFO */
 };
 
 typedef struct ds_ctx ds_ctx;
@@ -89,8 +91,17 @@ void ds_ctx_set_log(ds_ctx *ctx, FILE *stream);
 void ds_ctx_set_verbosity(ds_ctx *ctx, int verbosity);
 int ds_ctx_verbosity(const ds_ctx *ctx);
 
-/* Write a printf-style line to the log stream if level <= verbosity (a newline is added). */
+/* Write a printf-style line to the log stream if level <= verbosity (a newline is added). Below DS_LOG_DEBUG
+ * the source locations of a recorded error quoted in it (its "\n  at file:line func" trace lines) are left
+ * out: they are for -v. */
 void ds_log(ds_ctx *ctx, int level, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+/* A progress line (level DS_LOG_PROGRESS, shown at DS_LOG_INFO): a log sink may keep it on one terminal line,
+ * the stream gets it as a line. */
+void ds_log_progress(ds_ctx *ctx, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* A log sink (main's) that receives the messages that pass the verbosity filter instead of the stream:
+ * level (enum ds_log_level) and the text without prefix and newline. NULL: the stream. */
+typedef void (*ds_log_fn)(void *user, int level, const char *text);
+void ds_ctx_set_log_fn(ds_ctx *ctx, ds_log_fn fn, void *user);
 
 /* Checked allocation of n objects of `size` bytes: n*size is overflow-checked; on failure returns
  * NULL and records DS_ERR_MEMORY in ctx (with the requested size). ds_calloc zero-fills.

@@ -86,6 +86,7 @@ struct ds_elem_work {
   /* the quadrature points' thickness densities, evaluated in one batch (ds_thick_eval_batch) */
   double *yq;      /* [nq][nunk] unknowns y */
   double *gq, *Hq, *gVq, *wdq; /* [nq][nunk], [nq][nunk nunk], [nq][nunk], [nq] */
+  double *wVq;                  /* [nq][2] dw/dV, d2w/dV2 (ds_elem_out.LV) */
   double *aq, *bq, *btq, *preq, *locq; /* [nq][3] metric, X_,ab.n, b^h; [nq][4] pre-stretch; [nq][nf] */
   /* batched geometric kernels (kernel layout [entry][point]): curvature at the quadrature points,
    * membrane at the samples */
@@ -256,6 +257,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->gq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
   w->Hq = ds_malloc(ctx, (size_t)nq * nunk * nunk, sizeof(double));
   w->gVq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->wVq = ds_malloc(ctx, (size_t)nq * 2, sizeof(double));
   w->wdq = ds_malloc(ctx, (size_t)nq, sizeof(double));
   w->aq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
   w->bq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
@@ -286,7 +288,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Kus = ds_malloc(ctx, (size_t)nu * 3 * S->nd, sizeof(double));
   w->Wq = ds_malloc(ctx, (size_t)nq, sizeof(double));
   w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
-  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
+  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->wVq || !w->tmp || !w->JEu ||
       !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
       !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq ||
       !w->xe || !w->cgeo || !w->cin || !w->cout || !w->mgeo || !w->min || !w->mout) {
@@ -311,6 +313,7 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gq);
   ds_free(ctx, w->Hq);
   ds_free(ctx, w->gVq);
+  ds_free(ctx, w->wVq);
   ds_free(ctx, w->wdq);
   ds_free(ctx, w->aq);
   ds_free(ctx, w->bq);
@@ -797,6 +800,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   const double *U = in->U, *Y = in->Y;
   const int wantr = o->rU != NULL, wantK = o->KUU != NULL, wantV = o->rVU != NULL;
   o->L = 0;
+  if (o->LV)
+    o->LV[0] = o->LV[1] = 0.0;
   if (wantr) {
     memset(o->rU, 0, sizeof(double) * nU);
     memset(o->rY, 0, sizeof(double) * nY);
@@ -919,7 +924,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     return DS_DOMAIN;
   {
     int st = ds_thick_eval_batch(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, w->wdq,
-                                 wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
+                                 wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL,
+                                 o->LV ? w->wVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;
   }
@@ -932,6 +938,10 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     const double W = w->Wq[q], wd = w->wdq[q];
     const double *phi = S->phq + q * nd, *loc = w->locq + (size_t)q * nf;
     o->L += W * wd;
+    if (o->LV) {
+      o->LV[0] += W * w->wVq[2 * q];
+      o->LV[1] += W * w->wVq[2 * q + 1];
+    }
     if (wantr) {
       const double *g = w->gq + (size_t)q * nf;
       for (int c = 0; c < 3; c++)

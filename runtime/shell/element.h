@@ -90,6 +90,8 @@ typedef struct ds_elem_out {
   double *KYY;   /* [nY][nY] */
   double *rVU;   /* [nU] d(rU)/dV */
   double *rVY;   /* [nY] d(rY)/dV */
+  double *LV;    /* [2] dL/dV [C] and d2L/dV2 [F] at fixed U, Y (the element's charge is -dL/dV, its capacitance
+                    -d2L/dV2) */
 } ds_elem_out;
 
 typedef struct ds_elem_work ds_elem_work;

@@ -56,6 +56,7 @@ struct ds_model {
   double lambda, lambda0;
   double *Vmax;        /* [nelem] */
   double *pressure;    /* [nelem] follower pressure per unit lambda [Pa], NULL if none */
+  double *presshold;       /* [nelem] follower pressure held from earlier load stages [Pa] (with pressure) */
   ds_pressure *press;  /* its volume term */
   double *fext;        /* [ndof] per unit lambda */
   /* load stages (ds_model_hold_loads): what earlier stages applied, held at its final value */
@@ -215,6 +216,7 @@ void ds_model_destroy(ds_model **mp)
   ds_free(c, m->bc);
   ds_free(c, m->load);
   ds_free(c, m->pressure);
+  ds_free(c, m->presshold);
   ds_pressure_destroy(&m->press);
   ds_sparse_destroy(&m->A);
   ds_elem_work_destroy(&m->w);
@@ -277,8 +279,11 @@ int ds_model_add_load(ds_model *m, const ds_load *ld)
 int ds_model_hold_loads(ds_model *m)
 {
   DS_CHECK(m->ctx, m->tw, DS_ERR_INPUT, "hold loads: the model is not set up");
-  DS_CHECK(m->ctx, !m->pressure, DS_ERR_INPUT, "hold loads: a follower pressure cannot be held");
   const double l = m->lambda;
+  for (int e = 0; m->pressure && e < m->nelem; e++) {
+    m->presshold[e] += l * m->pressure[e];
+    m->pressure[e] = 0.0;
+  }
   for (int d = 0; d < m->ndof; d++) {
     m->fhold[d] += l * m->fext[d];
     m->fext[d] = 0.0;
@@ -311,13 +316,14 @@ int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax)
 
 int ds_model_set_pressure(ds_model *m, const ds_mesh_label *region, double p)
 {
-  DS_CHECK(m->ctx, !m->tw, DS_ERR_INPUT, "pressure: set it before ds_model_setup");
+  DS_CHECK(m->ctx, !m->tw || m->pressure, DS_ERR_INPUT, "pressure: the first one before ds_model_setup");
   DS_CHECK(m->ctx, !region || region->dim == DS_MESH_ELEMENTS, DS_ERR_INPUT,
            "pressure region '%s' is not an element label", region ? region->name : "");
   if (!m->pressure) {
     m->pressure = ds_calloc(m->ctx, (size_t)m->nelem, sizeof(double));
-    if (!m->pressure)
-      return DS_ERR_MEMORY;
+    m->presshold = ds_calloc(m->ctx, (size_t)m->nelem, sizeof(double));
+    if (!m->pressure || !m->presshold)
+      return ds_ctx_trace(m->ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
     DS_CALL(m->ctx, ds_pressure_create(m->ctx, m->k, &m->press));
   }
   if (!region)
@@ -674,7 +680,7 @@ static int element_condensed(ds_model *m, tws *w, int e, double *Se, double *rcv
 {
   const int nU = m->nU, nY = m->nY;
   ds_elem_in in = element_input(m, e, w->X, w->Ue, w->nbe);
-  ds_elem_out out = {0, w->rU, w->rY, w->KUU, w->KUY, w->KYY, w->rVU, w->rVY};
+  ds_elem_out out = {0, w->rU, w->rY, w->KUU, w->KUY, w->KYY, w->rVU, w->rVY, NULL};
   int rc = ds_elem_eval(m->S, w->th, w->w, &in, &out);
   if (rc > 0)
     return ds_error(w->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
@@ -690,19 +696,19 @@ static int element_condensed(ds_model *m, tws *w, int e, double *Se, double *rcv
                            m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY, NULL);
   if (rc)
     return ds_error(w->ctx, rc, __FILE__, __LINE__, __func__, "element %d: %s", e, ds_ctx_message(w->ctx));
-  if (m->pressure && m->pressure[e] != 0.0) {
-    /* follower pressure: potential -lambda p V_T on the nodal displacements (no locals involved) */
+  if (m->pressure && (m->pressure[e] != 0.0 || m->presshold[e] != 0.0)) {
+    /* follower pressure: potential -(p_hold + lambda p) V_T on the nodal displacements (no locals involved) */
     const int n3 = 3 * m->nk;
-    const double p = m->pressure[e];
+    const double p = m->pressure[e], pl = m->lambda * p + m->presshold[e];
     double vol;
     memset(w->pg, 0, sizeof(double) * n3);
     memset(w->pH, 0, sizeof(double) * n3 * n3);
     DS_CALL(w->ctx, ds_pressure_element(m->press, w->X, w->Ue, 1.0, &vol, w->pg, w->pH, n3, w->pw));
     for (int a = 0; a < n3; a++) {
-      rcv[a] -= m->lambda * p * w->pg[a];
+      rcv[a] -= pl * w->pg[a];
       rcV[a] -= p * w->pg[a];
       for (int b = 0; b < n3; b++)
-        Se[a * nU + b] -= m->lambda * p * w->pH[a * n3 + b];
+        Se[a * nU + b] -= pl * w->pH[a * n3 + b];
     }
   }
   return DS_OK;
@@ -798,7 +804,7 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
 {
   DS_CHECK(m->ctx, e >= 0 && e < m->nelem, DS_ERR_INPUT, "element %d out of range", e);
   ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
-  ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL};
+  ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL, NULL};
   int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
   if (rc)
     return rc;
@@ -1002,4 +1008,116 @@ double ds_model_mean_thickness(ds_model *m)
     A += area;
   }
   return A > 0 ? s / A : 1.0;
+}
+
+/* ---- resultants of the current state (monitors) ------------------------------------------------- */
+
+int ds_model_charge(ds_model *m, const ds_mesh_label *region, double *Q, double *C)
+{
+  DS_CHECK(m->ctx, !region || region->dim == DS_MESH_ELEMENTS, DS_ERR_INPUT, "charge: '%s' is not an element label",
+           region ? region->name : "");
+  double q = 0.0, c = 0.0;
+  const int n = region ? region->n : m->nelem;
+  for (int i = 0; i < n; i++) {
+    const int e = region ? region->items[i] : i;
+    double LV[2];
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    ds_elem_out out = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL, LV};
+    DS_CALL(m->ctx, ds_elem_eval(m->S, m->th, m->w, &in, &out));
+    q -= LV[0];
+    /* the secant capacitance Q_e / V_e; at V_e = 0 the one at fixed unknowns (the field corrections vanish) */
+    c += in.V != 0.0 ? -LV[0] / in.V : -LV[1];
+  }
+  *Q = q;
+  *C = c;
+  return DS_OK;
+}
+
+int ds_model_reaction(ds_model *m, const ds_mesh_label *label, const double c0[3], double F[3], double M[3])
+{
+  ds_ctx *ctx = m->ctx;
+  const ds_mesh *me = m->mesh;
+  DS_CHECK(ctx, label && label->dim == DS_MESH_EDGES, DS_ERR_INPUT, "reaction: '%s' is not an edge label",
+           label ? label->name : "");
+  int nn, *nodes;
+  DS_CALL(ctx, ds_mesh_label_nodes(ctx, me, label, &nn, &nodes));
+  /* mark[node]: 1 on the label; f[node][3]: the nodal reaction; ra[edge]: the rotation reaction */
+  unsigned char *mark = ds_calloc(ctx, (size_t)me->nnode, 1), *emark = ds_calloc(ctx, (size_t)me->nedge, 1);
+  double(*f)[3] = ds_calloc(ctx, (size_t)me->nnode, sizeof *f);
+  double *ra = ds_calloc(ctx, (size_t)me->nedge, sizeof *ra);
+  int rc = mark && emark && f && ra ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  for (int i = 0; rc == DS_OK && i < nn; i++)
+    mark[nodes[i]] = 1;
+  for (int i = 0; rc == DS_OK && i < label->n; i++)
+    emark[label->items[i]] = 1;
+  const int n3 = 3 * m->nk;
+  for (int e = 0; rc == DS_OK && e < m->nelem; e++) {
+    const int *en = me->elem + (size_t)e * me->nloc;
+    int touch = 0;
+    for (int a = 0; a < m->nk; a++)
+      touch |= mark[en[a]];
+    if (!touch)
+      continue;
+    /* the element's internal force (at equilibrium its locals are condensed: rY ~ 0) and its follower
+     * pressure load */
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    ds_elem_out out = {0, m->rU, m->rY, NULL, NULL, NULL, NULL, NULL, NULL};
+    rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
+    if (rc == DS_OK && m->pressure && (m->pressure[e] != 0.0 || m->presshold[e] != 0.0)) {
+      double vol, *pg = m->dUe, *pw = ds_malloc(ctx, ds_pressure_work_size(m->press), sizeof(double));
+      rc = pw ? DS_OK : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+      if (rc == DS_OK) {
+        memset(pg, 0, sizeof(double) * n3);
+        rc = ds_pressure_element(m->press, m->X, m->Ue, 1.0, &vol, pg, NULL, n3, pw);
+        const double pl = m->lambda * m->pressure[e] + m->presshold[e];
+        for (int a = 0; a < n3; a++)
+          m->rU[a] -= pl * pg[a];
+      }
+      ds_free(ctx, pw);
+    }
+    for (int a = 0; rc == DS_OK && a < m->nk; a++)
+      if (mark[en[a]])
+        for (int i = 0; i < 3; i++)
+          f[en[a]][i] += m->rU[3 * a + i];
+    for (int l = 0; rc == DS_OK && l < 3; l++)
+      if (emark[me->elem_edge[e][l]])
+        ra[me->elem_edge[e][l]] += m->rU[n3 + l * m->k]; /* coefficient 0: the mean rotation */
+  }
+  /* less the external loads there: the support's force on the shell */
+  for (int k = 0; k < 3; k++)
+    F[k] = M[k] = 0.0;
+  for (int i = 0; rc == DS_OK && i < nn; i++) {
+    const int a = nodes[i];
+    double x[3], fa[3];
+    for (int k = 0; k < 3; k++) {
+      fa[k] = f[a][k] - (m->fhold[3 * a + k] + m->lambda * m->fext[3 * a + k]);
+      x[k] = me->x[a][k] + m->x[3 * a + k] - c0[k];
+      F[k] += fa[k];
+    }
+    M[0] += x[1] * fa[2] - x[2] * fa[1];
+    M[1] += x[2] * fa[0] - x[0] * fa[2];
+    M[2] += x[0] * fa[1] - x[1] * fa[0];
+  }
+  /* the rotation reactions: alpha turns the edge's normal about its tangent t (from its first to its second
+   * vertex, deformed); a rigid rotation omega changes the mean rotation of edge E by omega . t_E, so the
+   * couple of the edge is its coefficient-0 reaction times t_E (exact on straight edges) */
+  for (int i = 0; rc == DS_OK && i < label->n; i++) {
+    const int E = label->items[i], a = me->vert_node[me->edge_vert[E][0]], b = me->vert_node[me->edge_vert[E][1]];
+    const int d = 3 * me->nnode + m->k * E;
+    double t[3], l = 0;
+    for (int k = 0; k < 3; k++) {
+      t[k] = me->x[b][k] + m->x[3 * b + k] - me->x[a][k] - m->x[3 * a + k];
+      l += t[k] * t[k];
+    }
+    l = sqrt(l);
+    const double r = ra[E] - (m->fhold[d] + m->lambda * m->fext[d]);
+    for (int k = 0; k < 3; k++)
+      M[k] -= r * t[k] / l;
+  }
+  ds_free(ctx, nodes);
+  ds_free(ctx, mark);
+  ds_free(ctx, emark);
+  ds_free(ctx, f);
+  ds_free(ctx, ra);
+  return rc;
 }

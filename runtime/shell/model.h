@@ -81,15 +81,16 @@ int ds_model_set_voltage(ds_model *m, const ds_mesh_label *region, double Vmax);
 /* Follower pressure on the deformed midsurface of the elements of a region label (NULL: all) per
  * unit lambda [Pa], pushing along the element normal (the outward normal of a closed or
  * symmetry-closed surface: inflation). Potential -lambda p V (runtime/shell/pressure.h); residual and
- * tangent include the load stiffness. Before ds_model_setup. */
+ * tangent include the load stiffness. The first one before ds_model_setup (it sizes the volume terms; a scene
+ * whose pressure comes in a later stage sets 0 first), later ones also after it (the next load stage). */
 int ds_model_set_pressure(ds_model *m, const ds_mesh_label *region, double p);
 
 /* End a load stage (after ds_model_setup, at a committed state): the loads of the current state
  * (lambda f_ext, the voltages lambda V_e^max, the prescribed values lambda * value) are held from now
  * on; f_ext, V^max and the prescribed values per unit lambda become zero and lambda (current and
  * committed) 0, the state is unchanged. The next stage adds its loads (ds_model_add_load,
- * ds_model_set_voltage) and ramps them with lambda from 0. DS_ERR_INPUT with a follower pressure
- * (its potential is written for lambda p only). */
+ * ds_model_set_voltage, ds_model_set_pressure) and ramps them with lambda from 0; a follower pressure is held
+ * as p_hold + lambda p. */
 int ds_model_hold_loads(ds_model *m);
 
 /* Number the dofs, build the sparse pattern, reference normals and angles, initial locals. */
@@ -159,5 +160,17 @@ void ds_model_restore(ds_model *m);
 /* The thickness stretch lam(0) at mesh node a (in the first element that has it; 1 for models without
  * a thickness stretch). */
 double ds_model_thickness_stretch(const ds_model *m, int a);
+/* The charge Q [C] on the electrode of the elements of region (NULL: all) and their capacitance C [F] at the
+ * current state: Q = -dL/dV of the elements' Lagrangian at fixed unknowns (the total derivative at
+ * equilibrium), from the kernels' field derivatives, and C = sum of Q_e / V_e (the secant capacitance of an
+ * ideal dielectric; where V_e = 0, -d2L_e/dV2 at fixed unknowns, whose field corrections e_j are then 0). Returns DS_OK, DS_ERR_INPUT (not an
+ * element label), DS_DOMAIN. */
+int ds_model_charge(ds_model *m, const ds_mesh_label *region, double *Q, double *C);
+/* The reaction of the supports on an edge label at the current state: the internal force of the elements at
+ * the label's nodes less the loads there, summed: F[3] [N], and its moment about c[3] (deformed positions)
+ * with the couples of the edge-rotation reactions: M[3] [N m]. A free component sums to ~0 (equilibrium); a
+ * node shared with another label counts in both. Returns DS_OK, DS_ERR_INPUT, DS_DOMAIN, DS_ERR_MEMORY. */
+int ds_model_reaction(ds_model *m, const ds_mesh_label *label, const double c[3], double F[3], double M[3]);
+
 /* Mean thickness stretch (area-weighted mean of lam_0) */
 double ds_model_mean_thickness(ds_model *m);

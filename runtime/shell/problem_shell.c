@@ -81,6 +81,19 @@ static int set_voltage_shell(void *d, const ds_mesh_label *region, double V)
   return ds_model_set_voltage(((shell_problem *)d)->m, region, V);
 }
 
+static int set_pressure_shell(void *d, const ds_mesh_label *region, double p)
+{
+  return ds_model_set_pressure(((shell_problem *)d)->m, region, p);
+}
+static int reaction_shell(void *d, const ds_mesh_label *label, const double c[3], double F[3], double M[3])
+{
+  return ds_model_reaction(((shell_problem *)d)->m, label, c, F, M);
+}
+static int charge_shell(void *d, const ds_mesh_label *region, double *Q, double *C)
+{
+  return ds_model_charge(((shell_problem *)d)->m, region, Q, C);
+}
+
 static void destroy_shell(void *d)
 {
   shell_problem *s = d;
@@ -115,6 +128,9 @@ static const ds_problem_ops OPS_SHELL = {
     .add_load = add_load_shell,
     .set_voltage = set_voltage_shell,
     .destroy = destroy_shell,
+    .set_pressure = set_pressure_shell,
+    .reaction = reaction_shell,
+    .charge = charge_shell,
 };
 
 int ds_problem_shell(ds_ctx *ctx, ds_model *m, ds_problem *p)

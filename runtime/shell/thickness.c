@@ -266,7 +266,7 @@ typedef double v4t __attribute__((vector_size(32), aligned(8))); /* 4 doubles, u
 
 /* one chunk of np <= cap midsurface points: kernel point (q, p) at column q np + p */
 DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const double *b_, const double *pre_, double V,
-                      const double *y_, double *w_, double *g_, double *H_, double *gV_)
+                      const double *y_, double *w_, double *g_, double *H_, double *gV_, double *wV_)
 {
   const dsk_kernel *k = th->k;
   const ds_thick_opts *o = &th->o;
@@ -363,7 +363,7 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
   double *out = th->out;
   const double *W = th->W;
   /* weights into the kernel outputs: W f, W f_x, W f_xx */
-  const int nrow = g_ ? (H_ || gV_ ? k->nout : 1 + nin) : 1;
+  const int nrow = g_ || wV_ ? (H_ || gV_ || wV_ ? k->nout : 1 + nin) : 1;
   for (int c = 0; c < nrow; c++) {
     double *oc = out + (size_t)c * NP;
     for (int pt = 0; pt < NP; pt++)
@@ -374,6 +374,21 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
     for (int q = 0; q < nxi; q++)
       wsum += out[q * np + p];
     w_[p] = wsum;
+  }
+  if (wV_) {
+    /* dw/dV = sum_q W f_E3 dE3/dV and d2w/dV2 = sum_q W f_E3E3 (dE3/dV)^2: the kernel's own derivatives
+     * chained by the linear map V -> E3 (E3 alone depends on V); 0 without a field */
+    for (int p = 0; p < np; p++)
+      wV_[2 * p] = wV_[2 * p + 1] = 0.0;
+    if (k->field) {
+      const double *f1 = out + (size_t)nin * NP, *f2 = out + (size_t)(1 + nin + th->hidx[nin - 1][nin - 1]) * NP;
+      for (int q = 0; q < nxi; q++)
+        for (int p = 0; p < np; p++) {
+          const int pt = q * np + p;
+          wV_[2 * p] += f1[pt] * th->xV[pt];
+          wV_[2 * p + 1] += f2[pt] * th->xV[pt] * th->xV[pt];
+        }
+    }
   }
   if (!g_)
     return DS_OK;
@@ -451,13 +466,14 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
 }
 
 int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
-                        const double *y, double *w, double *g, double *H, double *gV)
+                        const double *y, double *w, double *g, double *H, double *gV, double *wV)
 {
   const int n = th->nunk;
   for (int p0 = 0; p0 < np; p0 += th->cap) {
     const int m = np - p0 < th->cap ? np - p0 : th->cap;
     int rc = eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
-                        g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL);
+                        g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL,
+                        wV ? wV + 2 * (size_t)p0 : NULL);
     if (rc)
       return rc;
   }
@@ -467,5 +483,5 @@ int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, 
 int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const double pre[4], double V,
                   const double *y, double *w, double *g, double *H, double *gV)
 {
-  return ds_thick_eval_batch(th, 1, a, b, pre, V, y, w, g, H, gV);
+  return ds_thick_eval_batch(th, 1, a, b, pre, V, y, w, g, H, gV, NULL);
 }

@@ -80,10 +80,12 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
 
 /* The same at np midsurface points at once (faster: one vectorised kernel call per batch):
  * a[np][3], b[np][3] (NULL when flat), pre[np][4] or NULL, one voltage V, y[np][nunk];
- * w[np], g[np][nunk], H[np][nunk*nunk], gV[np][nunk] (g, H, gV may be NULL as above).
+ * w[np], g[np][nunk], H[np][nunk*nunk], gV[np][nunk] (g, H, gV may be NULL as above); and wV[np][2]
+ * (may be NULL): dw/dV and d2w/dV2 at fixed y, the kernel's E3 derivatives chained by dE3/dV (the
+ * electric displacement and the capacitance per unit area: -dw/dV, -d2w/dV2).
  * Results equal np calls of ds_thick_eval. Returns 0 or DS_DOMAIN (some point left the domain). */
 int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
-                        const double *y, double *w, double *g, double *H, double *gV);
+                        const double *y, double *w, double *g, double *H, double *gV, double *wV);
 
 /* Initial values of the unknowns (undeformed, stress-free state): E = kappa = 0, lam_0 = 1,
  * p_0 = 0 (or the pre-stretch state lam_0 = 1/det F_p when pre is given), others 0. */

@@ -80,6 +80,13 @@ typedef struct ds_problem_ops {
   int (*set_voltage)(void *d, const ds_mesh_label *region, double V);
   /* free the data the create function made (not the model it wraps) */
   void (*destroy)(void *d);
+  /* ---- optional (NULL: the problem has no counterpart; the scene parts that need it are refused) ---- */
+  /* a follower pressure of a later load stage (after hold_loads) [Pa] on a region (NULL: all) */
+  int (*set_pressure)(void *d, const ds_mesh_label *region, double p);
+  /* the supports' reaction on an edge label: force F[3] [N] and its moment about c[3] M[3] [N m] */
+  int (*reaction)(void *d, const ds_mesh_label *label, const double c[3], double F[3], double M[3]);
+  /* the electrode charge Q [C] and capacitance C [F] of a region (NULL: all) */
+  int (*charge)(void *d, const ds_mesh_label *region, double *Q, double *C);
 } ds_problem_ops;
 
 typedef struct ds_problem {

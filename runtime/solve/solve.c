@@ -398,7 +398,8 @@ static int critical_mode(path *P, double *eig)
  * where the inertia changed from neg0 to the current value, by bisection of the step. On return the
  * model holds the converged state just past the critical point, with its inertia in *neg, the
  * mode in P->mode and the kind in *kind. */
-static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, double *eig, int *nbis, int *resolved)
+static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, double *eig, int *nbis, int *resolved,
+                  double *bracket)
 {
   const double lam_c = lambda(P) - P->DL;
   double lo = 0, hi = len, lam_lo = lam_c, lam_hi = lambda(P);
@@ -462,7 +463,9 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
   DS_CALL(P->ctx, P->pb->ops->assemble(P->pb->data, P->r, P->rl, 0));
   const double c = fabs(dot(P->n, P->mode, P->rl)) / (norm2(P->n, P->mode) * norm2(P->n, P->rl) + 1e-300);
   *kind = c > 1e-3 ? DS_CRIT_LIMIT : DS_CRIT_BIFURCATION;
-  ds_log(P->ctx, DS_LOG_WARN,
+  bracket[0] = fmin(lam_lo, lam_hi);
+  bracket[1] = fmax(lam_lo, lam_hi);
+  ds_log(P->ctx, DS_LOG_DEBUG,
          "critical point: %s at lambda = %.9g (bracket [%.9g, %.9g], %d bisections%s), negative eigenvalues %d -> %d, "
          "mode eigenvalue %.3e, |phi.r_lambda| / (|phi| |r_lambda|) = %.2e",
          *kind == DS_CRIT_LIMIT ? "limit point" : "bifurcation", 0.5 * (lam_lo + lam_hi), lam_lo, lam_hi, *nbis,
@@ -504,7 +507,7 @@ static int accept_step(path *P, ds_step_fn cb, void *user, int *step, ds_step_in
   info->lambda = lambda(P);
   P->st->steps++;
   P->st->newton_total += info->newton_its;
-  ds_log(P->ctx, DS_LOG_INFO, "step %4d  lambda = %-12.6g newton %2d  |r| = %.2e  neg %d  %.3f s", info->step,
+  ds_log(P->ctx, DS_LOG_DEBUG, "step %4d  lambda = %-12.6g newton %2d  |r| = %.2e  neg %d  %.3f s", info->step,
          info->lambda, info->newton_its, info->residual, info->neg_eig, info->wall);
   if (cb) {
     int cr = cb(user, P->pb, info);
@@ -527,7 +530,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
   const ds_problem_ops *ops = pb->ops;
   void *pd = pb->data;
   memset(st, 0, sizeof *st);
-  st->lambda_critical = NAN;
+  st->lambda_critical = st->critical_lo = st->critical_hi = NAN;
   const double t_start = now();
   path P = {0};
   P.ctx = ctx;
@@ -666,23 +669,27 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
     }
     /* stability and critical points */
     int neg = -1, crit = DS_CRIT_NONE, nbis = 0, resolved = 0;
-    double eig = 0;
+    double eig = 0, bracket[2] = {NAN, NAN};
     if (o->inertia) {
       if ((rc = stability(&P, &neg)))
         break;
       if (o->locate && neg_prev >= 0 && neg != neg_prev) {
-        if ((rc = locate(&P, con, len, neg_prev, &neg, &crit, &eig, &nbis, &resolved)))
+        if ((rc = locate(&P, con, len, neg_prev, &neg, &crit, &eig, &nbis, &resolved, bracket)))
           break;
         at_target = at_target && lambda(&P) == lam_c + len;
         final = final && at_target;
         if (st->ncritical++ == 0) {
-          st->lambda_critical = lambda(&P);
+          st->lambda_critical = 0.5 * (bracket[0] + bracket[1]);
+          st->critical_lo = bracket[0];
+          st->critical_hi = bracket[1];
+          st->critical_resolved = resolved;
           st->critical_kind = crit;
         }
       }
     }
     ds_step_info info = {0, 0.0, P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
-                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len, st->ncritical};
+                         crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len, st->ncritical,
+                         {bracket[0], bracket[1]}, resolved};
     int stop;
     rc = accept_step(&P, cb, user, &step, &info, &stop);
     if (stop)
@@ -739,9 +746,9 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
       }
       if (o->inertia && (rc = stability(&P, &neg)))
         break;
-      ds_log(ctx, DS_LOG_WARN, "branch switched: lambda = %.9g, %d negative eigenvalues", lambda(&P), neg);
+      ds_log(ctx, DS_LOG_INFO, "branch switched: lambda = %.9g, %d negative eigenvalues", lambda(&P), neg);
       ds_step_info bi = {0, 0.0, P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau,
-                         st->ncritical};
+                         st->ncritical, {NAN, NAN}, 0};
       rc = accept_step(&P, cb, user, &step, &bi, &stop);
       if (stop)
         break;

@@ -135,6 +135,9 @@ typedef struct ds_step_info {
   double mode_eig;     /* its eigenvalue of the equilibrated tangent */
   double ds;           /* arc length of the step (0 under load control) */
   int ncritical;       /* critical points located on this path so far (this step's included) */
+  double bracket[2];   /* critical LIMIT/BIFURCATION: the load factors between which it lies (the critical load
+                        * is their midpoint), else NaN */
+  int resolved;        /* critical: 1 if the bracket was narrowed to locate_tol (mode and type certain) */
 } ds_step_info;
 
 /* Called after every converged sub-step (after the problem's commit). Return nonzero to stop
@@ -169,8 +172,11 @@ typedef int (*ds_checkpoint_fn)(void *user, const ds_problem *p, const ds_path_s
 typedef struct ds_solve_stats {
   int steps, cuts, newton_total, factorizations, lu_fallbacks;
   int ncritical;              /* located critical points */
-  double lambda_critical;     /* load factor of the first one (NaN if none) */
+  double lambda_critical;     /* load factor of the first one (NaN if none): the midpoint of its bracket */
+  double critical_lo, critical_hi; /* that bracket */
+  int critical_resolved;      /* 1 if the bracket was narrowed to locate_tol */
   int critical_kind;          /* its enum ds_critical_kind */
+  int critical_stage;         /* the load stage it is in (the run driver's; 0 for one path) */
   double wall_assemble, wall_factor, wall_solve, wall_stability, wall_total;
   double lambda_reached;
 } ds_solve_stats;

@@ -200,3 +200,8 @@ int ds_case_eval_monitors(ds_case *c, double *v);
 void ds_case_free_monitors(ds_case *c);
 /* The voltage of region column r at load factor lambda of stage `stage` (0 without stages) [V]. */
 double ds_case_region_voltage(const ds_case *c, int r, int stage, double lambda);
+
+/* The unit of each monitor's history column into units[nmon] (pointing into buf or static text): the
+ * quantity's unit (m for a displacement component, 1 for the thickness stretch) counted in 1/scale of it;
+ * NULL for scale 0. */
+void ds_case_monitor_units(const ds_case *c, char (*buf)[48], const char **units);

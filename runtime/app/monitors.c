@@ -1,7 +1,7 @@
 /* runtime/app/monitors.c: the scene's monitors, each a history column by name: the [monitor.NAME] sections
  * (their kind, a row of the monitor registry, reads its own keys and evaluates the column at the current
  * state of the scene's problem, the shell model or the 3D counterpart), and one column V_NAME per
- * [voltage.NAME] region with the region's voltage at every step.
+ * [voltage.NAME] region with the region's voltage at every step; the unit of each column.
  */
 #include "app/case_impl.h"
 #include <math.h>
@@ -138,4 +138,23 @@ int ds_case_eval_monitors(ds_case *c, double *v)
     v[i] = mn->offset + mn->scale * v[i];
   }
   return DS_OK;
+}
+
+void ds_case_monitor_units(const ds_case *c, char (*buf)[48], const char **units)
+{
+  for (int i = 0; i < c->nmon; i++) {
+    const ds_case_monitor *mn = &c->mon[i];
+    const char *u = mn->kind->unit(mn);
+    if (mn->scale == 1.0)
+      units[i] = u;
+    else if (mn->scale == 0.0 || !isfinite(mn->scale))
+      units[i] = NULL;
+    else {
+      if (!strcmp(u, "1"))
+        snprintf(buf[i], 48, "%.9g", 1.0 / mn->scale);
+      else
+        snprintf(buf[i], 48, "%.9g %s", 1.0 / mn->scale, u);
+      units[i] = buf[i];
+    }
+  }
 }

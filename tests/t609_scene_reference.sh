@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t605_scene_reference.sh: the documentation generated from the runtime cannot drift: docs/scene-reference.md
+# tests/t609_scene_reference.sh: the documentation generated from the runtime cannot drift: docs/scene-reference.md
 # is `deshell help run --markdown` byte for byte (regenerate it with that command after changing a key, a
 # registry row or a law), every declared key appears in it, `deshell --version` names the version and the
 # kernels' SymPy version, and the man page (deshell help --man) is well-formed roff with every key.

@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t606_input_limits.sh: input that no fixed capacity may drop and no parser may choke on, made here
+# tests/t610_input_limits.sh: input that no fixed capacity may drop and no parser may choke on, made here
 # (too big for the bad-input corpus):
 #   counts     500001 keys, 10001 [monitor.*] and 50001 [bc.*] sections are refused with exit 2 and a
 #              message naming the limit; 20000 repeated --set are read (the last wins)

@@ -9,7 +9,8 @@
  *    Mooney-Rivlin mu1 = 6830, mu2 = 19270 Pa, t0 = 1 mm, 8 mm edges): the flat state is exact, so the frame
  *    force on the right edge is the analytic pre-stress times the edge, sigma_1 t0 l3 L with
  *    sigma_1 = mu1 (l1^2 - l3^2) - mu2 (l1^-2 - l3^-2), l3 = 1/(l1 l2) (plane stress), and on the top edge the
- *    same with l2; tolerance 1e-10;
+ *    same with l2; the membrane monitor at an interior node gives the pre-stress resultants sigma_i t0 l3 and
+ *    no shear; tolerance 1e-10;
  *  - charge, capacitance and volume on the free plate stretched by voltage (cases/plate_pullin.ini, a quarter
  *    10 mm x 10 mm, t = 1 mm, load control to 30 kV, below its pull-in), its lifting point prescribed to rise
  *    by 1 mm: the state is uniform and exact,
@@ -91,9 +92,12 @@ int main(void)
   }
   /* ---- the frame-held pre-stretched membrane ---- */
   {
-    const char *sets[] = {"monitor.fx.type=reaction", "monitor.fx.label=right", "monitor.fx.comp=fx",
-                          "monitor.fy.type=reaction", "monitor.fy.label=top",   "monitor.fy.comp=fy"};
-    int rc = tc_run("cases/prestretch_patch.ini", 6, sets, out, &h, msg, sizeof msg);
+    const char *sets[] = {"monitor.fx.type=reaction",    "monitor.fx.label=right",     "monitor.fx.comp=fx",
+                          "monitor.fy.type=reaction",    "monitor.fy.label=top",       "monitor.fy.comp=fy",
+                          "monitor.nxx.type=membrane",   "monitor.nxx.point=0.001,0.002,0", "monitor.nxx.comp=nxx",
+                          "monitor.nyy.type=membrane",   "monitor.nyy.point=0.001,0.002,0", "monitor.nyy.comp=nyy",
+                          "monitor.nxy.type=membrane",   "monitor.nxy.point=0.001,0.002,0", "monitor.nxy.comp=nxy"};
+    int rc = tc_run("cases/prestretch_patch.ini", 15, sets, out, &h, msg, sizeof msg);
     TCHECK(rc == 0 && h.nrow == 1, "prestretch patch: %s", msg);
     const double l1 = 3, l2 = 0.6, l3 = 1 / (l1 * l2), mu1 = 6830, mu2 = 19270, t3 = 0.001 * l3, L = 0.008;
     const double s1 = mu1 * (l1 * l1 - l3 * l3) - mu2 * (1 / (l1 * l1) - 1 / (l3 * l3));
@@ -103,6 +107,12 @@ int main(void)
            s1 * t3 * L, fy, s2 * t3 * L);
     TCHECK(near(fx, s1 * t3 * L, 1e-10), "frame force on the right edge %.15g, analytic %.15g", fx, s1 * t3 * L);
     TCHECK(near(fy, s2 * t3 * L, 1e-10), "frame force on the top edge %.15g, analytic %.15g", fy, s2 * t3 * L);
+    const double nxx = h.nrow ? tc_get(&h, 0, "nxx") : NAN, nyy = h.nrow ? tc_get(&h, 0, "nyy") : NAN;
+    const double nxy = h.nrow ? tc_get(&h, 0, "nxy") : NAN;
+    printf("pre-stretched membrane resultant: N_xx %.15g N/m (analytic %.15g), N_yy %.15g (%.15g), N_xy %.3g\n", nxx,
+           s1 * t3, nyy, s2 * t3, nxy);
+    TCHECK(near(nxx, s1 * t3, 1e-10) && near(nyy, s2 * t3, 1e-10) && fabs(nxy) <= 1e-10 * s1 * t3,
+           "membrane resultant (%.15g, %.15g, %.3g), analytic (%.15g, %.15g, 0)", nxx, nyy, nxy, s1 * t3, s2 * t3);
     tc_rmdir(out);
   }
   /* ---- charge, capacitance, volume of the uniform plate ---- */

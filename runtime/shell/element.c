@@ -446,6 +446,39 @@ void ds_elem_eval_locals(const ds_elem_space *S, const double *Y, const double t
   }
 }
 
+int ds_elem_membrane_resultant(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, double *rU,
+                               double *rY, double N[9], double *area)
+{
+  /* the gradients dw/dy of the last evaluation at the quadrature points: dw/dE_11, dw/dE_12 = 2 n^12,
+   * dw/dE_22 (E_12 is one unknown for the off-diagonal pair) */
+  ds_elem_out out = {0, rU, rY, NULL, NULL, NULL, NULL, NULL, NULL};
+  const int rc = ds_elem_eval(S, th, w, in, &out);
+  if (rc)
+    return rc;
+  const int nq = S->quad.n, nf = S->nf;
+  double sumw = 0.0;
+  for (int i = 0; i < 9; i++)
+    N[i] = 0.0;
+  for (int q = 0; q < nq; q++) {
+    double x1[3], x2[3], X1[3], X2[3], c[3], C[3];
+    frame(S->tq, q, in->X, in->U, x1, x2, NULL, NULL, NULL);
+    frame(S->tq, q, in->X, NULL, X1, X2, NULL, NULL, NULL);
+    cross3(x1, x2, c);
+    cross3(X1, X2, C);
+    const double j = sqrt(dot3(c, c) / dot3(C, C)), W = w->Wq[q];
+    const double *g = w->gq + (size_t)q * nf, n11 = g[0], n12 = 0.5 * g[1], n22 = g[2];
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++)
+        N[3 * a + b] += W / j * (n11 * x1[a] * x1[b] + n12 * (x1[a] * x2[b] + x2[a] * x1[b]) + n22 * x2[a] * x2[b]);
+    sumw += W;
+  }
+  for (int i = 0; i < 9; i++)
+    N[i] /= sumw;
+  if (area)
+    *area = sumw;
+  return DS_OK;
+}
+
 int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *U, double *N)
 {
   for (int e = 0; e < 3; e++)

@@ -104,6 +104,14 @@ void ds_elem_work_destroy(ds_elem_work **w);
  * element, edge rotated too far within the step): the step must be cut. */
 int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, ds_elem_out *out);
 
+/* The membrane resultant of the element at in's state: the mean over its quadrature points (weighted by the
+ * reference area) of the true membrane force per unit deformed length, N = j^-1 n^ab x_,a (x) x_,b, with n^ab
+ * = dw/dE_ab the thickness density's derivative (the generated kernel's, through the thickness) and j the
+ * area stretch: N[3][3] [N/m] in the global frame, row-major; *area (may be NULL) the reference area.
+ * rU[nU], rY[nY]: scratch of an evaluation. Returns DS_OK or DS_DOMAIN. */
+int ds_elem_membrane_resultant(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, double *rU,
+                               double *rY, double N[9], double *area);
+
 /* Deformed unit normals at the edge points of the three local edges (element point order):
  * N[3][ng][3]. U may be NULL (reference normals). Returns DS_OK or DS_DOMAIN (degenerate). */
 int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *U, double *N);

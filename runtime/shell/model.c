@@ -1121,3 +1121,30 @@ int ds_model_reaction(ds_model *m, const ds_mesh_label *label, const double c0[3
   ds_free(ctx, ra);
   return rc;
 }
+
+int ds_model_membrane(ds_model *m, int node, double N[9])
+{
+  const ds_mesh *me = m->mesh;
+  DS_CHECK(m->ctx, node >= 0 && node < me->nnode, DS_ERR_INPUT, "membrane resultant: node %d is not a node of the mesh",
+           node);
+  double sum = 0.0;
+  for (int i = 0; i < 9; i++)
+    N[i] = 0.0;
+  for (int e = 0; e < m->nelem; e++) {
+    const int *en = me->elem + (size_t)e * me->nloc;
+    int has = 0;
+    for (int a = 0; a < m->nk && !has; a++)
+      has = en[a] == node;
+    if (!has)
+      continue;
+    double Ne[9], area;
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    DS_CALL(m->ctx, ds_elem_membrane_resultant(m->S, m->th, m->w, &in, m->rU, m->rY, Ne, &area));
+    for (int i = 0; i < 9; i++)
+      N[i] += area * Ne[i];
+    sum += area;
+  }
+  for (int i = 0; i < 9; i++)
+    N[i] /= sum;
+  return DS_OK;
+}

@@ -172,5 +172,9 @@ int ds_model_charge(ds_model *m, const ds_mesh_label *region, double *Q, double 
  * node shared with another label counts in both. Returns DS_OK, DS_ERR_INPUT, DS_DOMAIN, DS_ERR_MEMORY. */
 int ds_model_reaction(ds_model *m, const ds_mesh_label *label, const double c[3], double F[3], double M[3]);
 
+/* The true membrane resultant at mesh node `node`: the area-weighted mean of the elements' around it
+ * (ds_elem_membrane_resultant), N[3][3] [N/m] in the global frame. Returns DS_OK, DS_ERR_INPUT, DS_DOMAIN. */
+int ds_model_membrane(ds_model *m, int node, double N[9]);
+
 /* Mean thickness stretch (area-weighted mean of lam_0) */
 double ds_model_mean_thickness(ds_model *m);

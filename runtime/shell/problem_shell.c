@@ -94,6 +94,11 @@ static int charge_shell(void *d, const ds_mesh_label *region, double *Q, double 
   return ds_model_charge(((shell_problem *)d)->m, region, Q, C);
 }
 
+static int membrane_shell(void *d, int node, double N[9])
+{
+  return ds_model_membrane(((shell_problem *)d)->m, node, N);
+}
+
 static void destroy_shell(void *d)
 {
   shell_problem *s = d;
@@ -131,6 +136,7 @@ static const ds_problem_ops OPS_SHELL = {
     .set_pressure = set_pressure_shell,
     .reaction = reaction_shell,
     .charge = charge_shell,
+    .membrane = membrane_shell,
 };
 
 int ds_problem_shell(ds_ctx *ctx, ds_model *m, ds_problem *p)

@@ -87,6 +87,8 @@ typedef struct ds_problem_ops {
   int (*reaction)(void *d, const ds_mesh_label *label, const double c[3], double F[3], double M[3]);
   /* the electrode charge Q [C] and capacitance C [F] of a region (NULL: all) */
   int (*charge)(void *d, const ds_mesh_label *region, double *Q, double *C);
+  /* the true membrane resultant at a midsurface node, N[3][3] [N/m] in the global frame */
+  int (*membrane)(void *d, int node, double N[9]);
 } ds_problem_ops;
 
 typedef struct ds_problem {

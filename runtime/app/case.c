@@ -371,19 +371,21 @@ static int parse_field(ds_case *c, model_keys *mk)
   char *buf = ds_strdup(ctx, gs);
   DS_CHECK_ALLOC(ctx, buf);
   int rc = DS_OK;
+  int bits = 0;
   for (char *sv = NULL, *tok = strtok_r(buf, ", ", &sv); tok && rc == DS_OK; tok = strtok_r(NULL, ", ", &sv)) {
-    if (!strcmp(tok, "flat"))
-      mk->gen_flat = 1;
-    else if (!strcmp(tok, "nofield"))
-      mk->gen_nofield = 1;
-    else if (!strcmp(tok, "efield"))
-      mk->gen_efield = 1;
-    else if (!strcmp(tok, "prestretch"))
-      mk->gen_pre = 1;
-    else if (strcmp(tok, "none"))
-      rc = DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT,
-                           "unknown specialisation '%.100s' (expected flat, nofield, efield, prestretch or none)", tok);
+    const ds_named *row = ds_registry_find(&ds_case_general, tok);
+    char list[200];
+    ds_registry_list(&ds_case_general, ", ", list, sizeof list);
+    if (row)
+      bits |= ds_choice_value(row);
+    else
+      rc = DS_PARAMS_ERROR(ctx, c->p, "model.general", DS_ERR_INPUT, "unknown specialisation '%.100s' (expected %s)", tok,
+                           list);
   }
+  mk->gen_flat = !!(bits & GENERAL_FLAT);
+  mk->gen_nofield = !!(bits & GENERAL_NOFIELD);
+  mk->gen_efield = !!(bits & GENERAL_EFIELD);
+  mk->gen_pre = !!(bits & GENERAL_PRESTRETCH);
   ds_free(ctx, buf);
   DS_CALL(ctx, rc);
   if ((mk->gen_flat || mk->gen_nofield || mk->gen_efield || mk->gen_pre) && mk->koiter)

@@ -31,6 +31,9 @@
 /* The load groups of load.stages (ds_case_stages: name -> enum stage_group). */
 enum stage_group { STAGE_PRESTRETCH = 0, STAGE_GRAVITY = 1, STAGE_FORCES = 2, STAGE_VOLTAGE = 3, STAGE_PRESSURE = 4 };
 extern const ds_registry ds_case_stages;
+/* The lean specialisations model.general switches off (value: a bit, 0 for none). */
+enum { GENERAL_FLAT = 1, GENERAL_NOFIELD = 2, GENERAL_EFIELD = 4, GENERAL_PRESTRETCH = 8 };
+extern const ds_registry ds_case_general;
 
 /* ---- the registries ------------------------------------------------------------------------ */
 

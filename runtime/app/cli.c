@@ -96,7 +96,9 @@ static const char *type_name(const ds_keyspec *k)
 /* "3 numbers", "1 to 4 numbers", "numbers" */
 static void type_text(const ds_keyspec *k, char *buf, size_t n)
 {
-  if (k->type != DS_KEY_DOUBLE_LIST)
+  if (k->type == DS_KEY_STRING && k->choices)
+    snprintf(buf, n, "list of names");
+  else if (k->type != DS_KEY_DOUBLE_LIST)
     snprintf(buf, n, "%s", type_name(k));
   else if (k->nmin == k->nmax)
     snprintf(buf, n, "%d number%s", k->nmin, k->nmin == 1 ? "" : "s");

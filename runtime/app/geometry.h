@@ -6,7 +6,7 @@
 
 /* geometry.t, geometry.R, geometry.a: thickness, radius of a curved midsurface, half chord of an arc */
 #define DS_KEY_GEOMETRY_T                                                                                      \
-  {"geometry.t", DS_KEY_DOUBLE, "reference thickness; the mesh is the midsurface", .unit = "m", .def = "1e-3", \
+  {"geometry.t", DS_KEY_DOUBLE, "reference (stress-free) thickness of the shell", .unit = "m", .def = "1e-3", \
    .range = "> 0"}
 #define DS_KEY_GEOMETRY_R                                                                                      \
   {"geometry.R", DS_KEY_DOUBLE, "radius of the midsurface (arc: of the cylinder, sphere: of the sphere); "      \

@@ -79,6 +79,15 @@ static const ds_choice STAGES[] = {
 };
 const ds_registry ds_case_stages = DS_REGISTRY_ROWS("load stage", STAGES);
 
+static const ds_choice GENERAL[] = {
+    {{"none", "all lean specialisations in use"}, 0},
+    {{"flat", "the curved kernel with b = 0 on a flat mesh"}, 1},
+    {{"nofield", "the field kernel with E3 = 0 when no voltage is applied"}, 2},
+    {{"efield", "the uncoupled field formula on a flat mesh instead of the equal constant field"}, 4},
+    {{"prestretch", "the pre-stretch kernel with F_p = I on a flat mesh"}, 8},
+};
+const ds_registry ds_case_general = DS_REGISTRY_ROWS("specialisation", GENERAL);
+
 static const ds_choice COMPS[] = {
     {{"ux", "displacement u_x"}, DS_COMP_UX},
     {{"uy", "displacement u_y"}, DS_COMP_UY},
@@ -123,11 +132,9 @@ static const ds_keyspec KEYS[] = {
     {"model.qdeg", DS_KEY_INT, .help = "triangle quadrature degree", .def_doc = "2k + 2", .range = "[1, 31]"},
     {"model.solid", DS_KEY_CHOICE, .help = "what is solved", .def = "shell", .choices = &SOLID_R},
     {"model.layers", DS_KEY_INT, .help = "3d: element layers through the thickness", .def = "2", .range = "[1, 1000]"},
-    {"model.general", DS_KEY_STRING, .help = "lean specialisations to switch off, comma-separated: flat (curved kernel with "
-                                     "b = 0 on a flat mesh), nofield (field kernel with E3 = 0 when no voltage is "
-                                     "applied), efield (the uncoupled field formula on a flat mesh instead of the "
-                                     "equal constant field), prestretch (pre-stretch kernel with F_p = I, flat meshes); "
-                                     "results agree with the lean run to round-off", .def = "none"},
+    {"model.general", DS_KEY_STRING, .help = "lean specialisations to switch off, a comma-separated list of these (or "
+                                            "none); results agree with the lean run to round-off", .def = "none",
+     .choices = &ds_case_general},
 
     {"bc.*.type", DS_KEY_CHOICE, .help = "kind of the boundary condition (each kind's own keys: below)",
      .choices = &ds_case_bckinds},
@@ -142,10 +149,10 @@ static const ds_keyspec KEYS[] = {
                                      "(outward on a closed surface: inflation)", .unit = "Pa", .def = "0"},
     {"load.gravity", DS_KEY_DOUBLE_LIST, .help = "gravity vector gx, gy, gz (mass density * t / det F_p per unit area)",
      .unit = "m/s^2", .def_doc = "none", .nmin = 3, .nmax = 3},
-    {"load.stages", DS_KEY_STRING, .help = "load groups applied one after another, comma-separated: prestretch, gravity, "
-                                   "forces, pressure, voltage; each stage ramps its group with lambda 0 -> 1 while "
-                                   "the earlier ones stay applied; every load of the scene must be in a stage (at most " STR(MAXSTAGE) " stages)",
-     .def_doc = "all loads at once"},
+    {"load.stages", DS_KEY_STRING, .help = "load groups applied one after another, a comma-separated list of these; each "
+                                          "stage ramps its group with lambda 0 -> 1 while the earlier ones stay applied; "
+                                          "every load of the scene must be in a stage (at most " STR(MAXSTAGE) " stages)",
+     .def_doc = "all loads at once", .choices = &ds_case_stages},
     {"load.stage_steps", DS_KEY_DOUBLE_LIST, .help = "solver.steps of each stage", .range = "[1, 1000000]",
      .def_doc = "solver.steps (prestretch: 1)", .nmin = 1, .nmax = MAXSTAGE},
 

@@ -301,8 +301,8 @@ int ds_keytable_check(ds_ctx *ctx, const ds_keyspec *table, int n)
     DS_CHECK(ctx, numeric || !s->range, DS_ERR_INTERNAL, "key %s: a range on a non-numeric key", s->name);
     DS_CHECK(ctx, numeric || !s->unit, DS_ERR_INTERNAL, "key %s: a unit on a non-numeric key", s->name);
     DS_CHECK(ctx, !(s->def && s->def_doc), DS_ERR_INTERNAL, "key %s: both a literal and a computed default", s->name);
-    DS_CHECK(ctx, s->type == DS_KEY_CHOICE || !s->choices, DS_ERR_INTERNAL, "key %s: choices on a non-choice key",
-             s->name);
+    DS_CHECK(ctx, s->type == DS_KEY_CHOICE || s->type == DS_KEY_STRING || !s->choices, DS_ERR_INTERNAL,
+             "key %s: choices on a key that is neither a choice nor a list of them (text)", s->name);
     DS_CHECK(ctx, s->type != DS_KEY_CHOICE || s->choices || !s->def, DS_ERR_INTERNAL,
              "key %s: a choice default without its registry", s->name);
     DS_CHECK(ctx, s->type != DS_KEY_DOUBLE_LIST || (s->nmax >= 1 && s->nmin >= 0 && s->nmin <= s->nmax),

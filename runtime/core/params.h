@@ -64,7 +64,7 @@ typedef struct ds_keyspec {
   const char *range;  /* numbers and list items: "> 0", ">= 1", "< 0.5", "[0, 1)", "(-1, 0.5]"; NULL: any
                          finite number */
   const struct ds_registry *choices; /* DS_KEY_CHOICE: the valid names (core/registry.h); NULL: listed by
-                                        the reader (help says where) */
+                                        the reader (help says where); DS_KEY_STRING: a list of them, comma-separated */
   int nmin, nmax;     /* DS_KEY_DOUBLE_LIST: number of items, nmin..nmax (0, 0: any) */
 } ds_keyspec;
 

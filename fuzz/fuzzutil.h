@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <unistd.h>
 
-static void fail(const char *what)
+static inline void fail(const char *what)
 {
   fprintf(stderr, "%s: %s\n", FUZZ_TARGET, what);
   abort();

@@ -3,19 +3,24 @@
  * Checks:
  *  - ds_mesh_ref_nodes equals Gmsh's own reference node coordinates (getElementProperties, types 2/9/21/23);
  *  - cases/square.geo, k = 1..3: labels left/right/bottom/top (edges on their side) and regions
- *    active/passive (disjoint, covering, area 1/2 each), nodes in the plane z = 0, normal +z, area 1, every
- *    boundary edge labelled (the reader rejects unlabelled ones by default);
+ *    active/passive (disjoint, covering, area 1/2 each), nodes in the plane z = 0, normal +z, area 1 (to
+ *    round-off: measured 3.3e-16, tolerance 3e-15), every boundary edge labelled (the reader rejects
+ *    unlabelled ones by default);
  *  - cases/hemisphere.geo (quarter hemisphere R = 20), k = 1..3: labels base/symx/symy/shell, every node on
- *    the sphere to 1e-12 R (Gmsh puts mid-edge and interior nodes on the CAD sphere; measured 1.8e-16 R),
+ *    the sphere to 2e-15 R (Gmsh puts mid-edge and interior nodes on the CAD sphere; measured 1.8e-16 R),
  *    base nodes at z = 0, symx at x = 0, symy at y = 0 (1e-12 R), outward normals, area error below
  *    k-dependent bounds 1e-2, 5e-5, 2e-5 (a Frontal-Delaunay mesh of h = R/4: measured 4.8e-3, 6.2e-6, 2.2e-6);
  *  - a mesh written to .msh by the Gmsh API (MSH 4.1 and 2.2) and by the gmsh CLI (if installed) reads back
  *    identically to the one meshed at run time: same counts, connectivity, labels, coordinates to 1e-15
  *    relative (MSH text keeps 16 digits);
- *  - k = 0 takes the file's order; a .msh of order 2 read with k = 3 fails naming the file and an element;
- *  - options: size=, set.NAME=, gmsh.NAME=, orient=, unlabelled=; unknown keys and options fail;
- *  - an allocation-failure sweep over the reader (each failing allocation: DS_ERR_MEMORY, no leak, and
- *    Gmsh finalised so the next read works); no leaks through the context's allocation counter.
+ *  - k = 0 takes the file's order; a .msh of order 2 read with k = 1 fails naming the file, an element and
+ *    model.order; the flat square .msh of order 2 read with k = 3 is raised and has the elements and nodes of
+ *    square.geo meshed at k = 3 (to 1e-12, Gmsh's own placement error; it numbers the new nodes differently); the curved hemisphere .msh of order 3 read with k = 4 fails naming
+ *    `-order 4` and raise=linear, and with raise=linear gives order 4 with nodes off the sphere (chords);
+ *  - options: size=, set.NAME=, gmsh.NAME=, orient=, unlabelled=, raise=; unknown keys and options fail;
+ *  - an allocation-failure sweep over deshell's side of the reader (each failing allocation: DS_ERR_MEMORY,
+ *    no leak, the Gmsh helper stopped so the next read works); no leaks through the context's allocation
+ *    counter.
  */
 #include "mesh/mesh.h"
 #include "testutil.h"
@@ -73,7 +78,7 @@ static void label_on(ds_ctx *ctx, const ds_mesh *m, const char *name, int c, dou
     return;
   double worst = 0;
   for (int i = 0; i < n; i++)
-    worst = fmax(worst, fabs(m->x[nodes[i]][c] - v));
+    worst = tmax(worst, fabs(m->x[nodes[i]][c] - v));
   TCHECK(worst <= tol, "%s: label %s off x%d = %g by %.3g", what, name, c, v, worst);
   ds_free(ctx, nodes);
 }
@@ -94,8 +99,8 @@ static void same_mesh(const ds_mesh *a, const ds_mesh *b, double rel, const char
   double scale = 0, worst = 0;
   for (int i = 0; i < a->nnode; i++)
     for (int c = 0; c < 3; c++) {
-      scale = fmax(scale, fabs(a->x[i][c]));
-      worst = fmax(worst, fabs(a->x[i][c] - b->x[i][c]));
+      scale = tmax(scale, fabs(a->x[i][c]));
+      worst = tmax(worst, fabs(a->x[i][c] - b->x[i][c]));
     }
   TCHECK(worst <= rel * scale, "%s: coordinates differ by %.3g", what, worst);
   for (int l = 0; l < a->nlabel; l++) {
@@ -103,6 +108,30 @@ static void same_mesh(const ds_mesh *a, const ds_mesh *b, double rel, const char
     TCHECK(lb && lb->dim == a->label[l].dim && lb->n == a->label[l].n &&
                memcmp(lb->items, a->label[l].items, sizeof(int) * (size_t)lb->n) == 0,
            "%s: label %s differs", what, a->label[l].name);
+  }
+}
+
+/* The same elements with the same nodes, whatever the node numbering: element e's local nodes at the same
+ * coordinates (rel), labels of the same names and sizes. */
+static void same_elements(const ds_mesh *a, const ds_mesh *b, double rel, const char *what)
+{
+  TCHECK(a && b, "%s: missing mesh", what);
+  if (!a || !b)
+    return;
+  TCHECK(a->order == b->order && a->nnode == b->nnode && a->nelem == b->nelem && a->nlabel == b->nlabel,
+         "%s: counts differ (%d/%d nodes, %d/%d elements, %d/%d labels)", what, a->nnode, b->nnode, a->nelem, b->nelem,
+         a->nlabel, b->nlabel);
+  if (a->order != b->order || a->nelem != b->nelem)
+    return;
+  double worst = 0;
+  for (int e = 0; e < a->nelem; e++)
+    for (int j = 0; j < a->nloc; j++)
+      for (int c = 0; c < 3; c++)
+        worst = fmax(worst, fabs(a->x[a->elem[e * a->nloc + j]][c] - b->x[b->elem[e * b->nloc + j]][c]));
+  TCHECK(worst <= rel, "%s: element nodes differ by %.3g", what, worst);
+  for (int l = 0; l < a->nlabel; l++) {
+    const ds_mesh_label *lb = ds_mesh_label_find(b, a->label[l].name);
+    TCHECK(lb && lb->dim == a->label[l].dim && lb->n == a->label[l].n, "%s: label %s differs", what, a->label[l].name);
   }
 }
 
@@ -121,8 +150,8 @@ static void test_ref_nodes(void)
     TCHECK(ierr == 0 && order == k && nn == ds_mesh_ref_nodes(k, th), "gmsh type %d", types[k - 1]);
     double worst = 0;
     for (int i = 0; ierr == 0 && i < 2 * nn; i++)
-      worst = fmax(worst, fabs(lc[i] - th[i]));
-    TCHECK(worst < 1e-15, "k = %d: reference nodes differ from Gmsh's by %.3g", k, worst);
+      worst = tmax(worst, fabs(lc[i] - th[i]));
+    TFIG(tfmt("k = %d", k), "reference nodes vs Gmsh's", worst, "<", 1e-15);
     if (ierr == 0) {
       gmshFree(name);
       gmshFree(lc);
@@ -160,11 +189,13 @@ static void test_square(ds_ctx *ctx)
            "%s: regions", what);
     double zmax = 0;
     for (int i = 0; i < m->nnode; i++)
-      zmax = fmax(zmax, fabs(m->x[i][2]));
+      zmax = tmax(zmax, fabs(m->x[i][2]));
     TCHECK(zmax == 0, "%s: nodes off z = 0", what);
     int bad;
     double Aact, A = area(m, 0, &bad, act, &Aact);
-    TCHECK(fabs(A - 1) < 1e-13 && fabs(Aact - 0.5) < 1e-13 && bad == 0, "%s: area %.15g, active %.15g, %d not +z",
+    TFIG(what, "area - 1", fabs(A - 1), "<", 3e-15);
+    TFIG(what, "active area - 1/2", fabs(Aact - 0.5), "<", 3e-15);
+    TCHECK(bad == 0, "%s: area %.15g, active %.15g, %d not +z",
            what, A, Aact, bad);
     ds_mesh_destroy(&m);
   }
@@ -185,8 +216,8 @@ static void test_hemisphere(ds_ctx *ctx)
     }
     double worst = 0;
     for (int i = 0; i < m->nnode; i++)
-      worst = fmax(worst, fabs(norm3(m->x[i]) - R));
-    TCHECK(worst <= 1e-12 * R, "%s: nodes off the sphere by %.3g", what, worst);
+      worst = tmax(worst, fabs(norm3(m->x[i]) - R));
+    TFIG(what, "nodes off the sphere / R", worst / R, "<=", 2e-15);
     label_on(ctx, m, "base", 2, 0.0, 1e-12 * R, what);
     label_on(ctx, m, "symx", 0, 0.0, 1e-12 * R, what);
     label_on(ctx, m, "symy", 1, 0.0, 1e-12 * R, what);
@@ -240,12 +271,30 @@ static void test_msh_roundtrip(ds_ctx *ctx)
   TCHECK(ds_mesh_read_gmsh(ctx, p41, 0, NULL, &msh) == DS_OK && msh && msh->order == 2, "k = 0: %s",
          ds_ctx_message(ctx));
   ds_mesh_destroy(&msh);
-  /* wrong order */
-  TCHECK(ds_mesh_read_gmsh(ctx, p41, 3, NULL, &msh) == DS_ERR_INPUT && !msh, "order 2 read as 3 accepted");
+  /* a higher order than the file's, flat mesh: raised by Gmsh, the new nodes on the straight edges, which is
+   * what meshing the geometry at that order gives (the same elements with the same nodes, labels of the same
+   * sizes; Gmsh numbers the new nodes differently). Tolerance 1e-12: Gmsh's own k = 3 mesh of the square
+   * places its edge nodes up to 6.6e-13 off their chords (parametric placement on the plane surface), the
+   * raised mesh 6.7e-14 (measured) */
+  {
+    ds_mesh *geo3 = NULL;
+    TCHECK(ds_mesh_read_gmsh(ctx, p41, 3, NULL, &msh) == DS_OK && msh && msh->order == 3, "order 2 raised to 3: %s",
+           ds_ctx_message(ctx));
+    TCHECK(ds_mesh_read_gmsh(ctx, "cases/square.geo", 3, NULL, &geo3) == DS_OK, "square geo k=3: %s",
+           ds_ctx_message(ctx));
+    same_elements(geo3, msh, 1e-12, "square MSH 4.1 of order 2 raised to 3 vs square.geo at order 3");
+    label_on(ctx, msh, "left", 0, 0.0, 1e-15, "raised square");
+    label_on(ctx, msh, "top", 1, 1.0, 1e-15, "raised square");
+    ds_mesh_destroy(&geo3);
+    ds_mesh_destroy(&msh);
+    ds_ctx_clear(ctx);
+  }
+  /* a lower order than the file's */
+  TCHECK(ds_mesh_read_gmsh(ctx, p41, 1, NULL, &msh) == DS_ERR_INPUT && !msh, "order 2 read as 1 accepted");
   TCHECK(strstr(ds_ctx_message(ctx), p41) && strstr(ds_ctx_message(ctx), "element") &&
-             strstr(ds_ctx_message(ctx), "Triangle 6"),
+             strstr(ds_ctx_message(ctx), "Triangle 6") && strstr(ds_ctx_message(ctx), "model.order = 2"),
          "wrong order message: %s", ds_ctx_message(ctx));
-  printf("expected error: %.200s\n", ds_ctx_message(ctx));
+  printf("expected error: %.300s\n", ds_ctx_message(ctx));
   ds_ctx_clear(ctx);
   /* allocation-failure sweep of the reader: every failing allocation gives DS_ERR_MEMORY and leaks nothing */
   {
@@ -280,6 +329,24 @@ static void test_msh_roundtrip(ds_ctx *ctx)
   same_mesh(geo, msh, 1e-15, "hemisphere.geo vs MSH 2.2");
   ds_mesh_destroy(&msh);
   ds_mesh_destroy(&geo);
+  /* a curved .msh of lower order than requested: no geometry to place the new nodes on, refused with the
+   * ways out; raise=linear accepts straight-sided elements (new nodes on the chords, off the sphere) */
+  TCHECK(ds_mesh_read_gmsh(ctx, p22, 4, NULL, &msh) == DS_ERR_INPUT && !msh, "curved order 3 read as 4 accepted");
+  TCHECK(strstr(ds_ctx_message(ctx), p22) && strstr(ds_ctx_message(ctx), "-order 4") &&
+             strstr(ds_ctx_message(ctx), "raise=linear") && strstr(ds_ctx_message(ctx), "model.order = 3"),
+         "curved raise message: %s", ds_ctx_message(ctx));
+  printf("expected error: %.400s\n", ds_ctx_message(ctx));
+  ds_ctx_clear(ctx);
+  TCHECK(ds_mesh_read_gmsh(ctx, p22, 4, "raise=linear", &msh) == DS_OK && msh && msh->order == 4,
+         "raise=linear: %s", ds_ctx_message(ctx));
+  if (msh) {
+    double worst = 0;
+    for (int i = 0; i < msh->nnode; i++)
+      worst = fmax(worst, fabs(norm3(msh->x[i]) - 20));
+    TCHECK(worst > 1e-4 * 20, "raise=linear: all nodes on the sphere (%.3g off): not straight-sided", worst);
+  }
+  ds_mesh_destroy(&msh);
+  ds_ctx_clear(ctx);
 
   /* the gmsh command line, order 2 */
   if (access("/usr/bin/gmsh", X_OK) == 0) {
@@ -329,14 +396,14 @@ static void test_options(ds_ctx *ctx)
   if (b) {
     double worst = 0;
     for (int i = 0; i < b->nnode; i++)
-      worst = fmax(worst, fabs(norm3(b->x[i]) - 5));
-    TCHECK(worst < 1e-12 * 5, "set.R=5: radius off by %.3g", worst);
+      worst = tmax(worst, fabs(norm3(b->x[i]) - 5));
+    TFIG("set.R=5", "radius error / R", worst / 5, "<", 4e-15);
   }
   ds_mesh_destroy(&b);
   /* bad options */
   const char *badopts[] = {"colour=red", "size=-1", "orient=up", "unlabelled=maybe", "set.1x=2", "set.R=abc",
-                           "gmsh.Mesh.NoSuchOption=3", "size"};
-  for (int i = 0; i < 8; i++) {
+                           "gmsh.Mesh.NoSuchOption=3", "size", "raise=cubic", "set.R=0x10"};
+  for (int i = 0; i < 10; i++) {
     int rc = ds_mesh_read_gmsh(ctx, "cases/square.geo", 1, badopts[i], &b);
     TCHECK(rc == DS_ERR_INPUT && !b, "option '%s' accepted (rc %d)", badopts[i], rc);
     TCHECK(strstr(ds_ctx_message(ctx), "cases/square.geo") != NULL, "option '%s': message %s", badopts[i],
@@ -360,9 +427,5 @@ int main(void)
   test_options(ctx);
   TCHECK(ds_ctx_alloc_live(ctx) == 0, "%ld allocations leaked", ds_ctx_alloc_live(ctx));
   ds_ctx_destroy(&ctx);
-  if (t_failures)
-    fprintf(stderr, "t112_mesh_gmsh: %d failures\n", t_failures);
-  else
-    printf("t112_mesh_gmsh: all checks passed\n");
-  return t_failures ? 1 : 0;
+  return tdone();
 }

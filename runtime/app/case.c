@@ -83,6 +83,10 @@ int ds_case_row_string(ds_case *c, const ds_keyspec *keys, int nkeys, const char
 {
   return ds_key_string(c->ctx, c->p, keys, nkeys, key, v);
 }
+int ds_case_row_bool(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, int *v)
+{
+  return ds_key_bool(c->ctx, c->p, keys, nkeys, key, v);
+}
 int ds_case_row_choice(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const ds_named **row)
 {
   return ds_key_choice(c->ctx, c->p, keys, nkeys, key, row);

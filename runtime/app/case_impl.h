@@ -183,6 +183,7 @@ int ds_case_list(ds_case *c, const char *key, double *v, int cap, int *n);
 int ds_case_row_double(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, double *v);
 int ds_case_row_int(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, int *v);
 int ds_case_row_string(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const char **v);
+int ds_case_row_bool(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, int *v);
 int ds_case_row_choice(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const ds_named **row);
 int ds_case_row_list(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, double *v, int cap, int *n);
 

@@ -12,6 +12,14 @@ static const ds_keyspec KEYS[] = {
      .range = ">= 0"},
     {"mesh.options", DS_KEY_STRING, .help = "more reader options, e.g. orient=+z, unlabelled=warn, gmsh.Mesh.MeshSizeFactor=0.5, "
                                     "set.R=0.01 (runtime/mesh/mesh.h ds_mesh_read_gmsh)", .def = ""},
+    {"mesh.trust_geo", DS_KEY_BOOL, .help = "let a .geo run commands and write files (SystemCall, Printf > file, Save, ...); "
+                                    "off: such a .geo is refused", .def = "off"},
+    {"mesh.time_limit", DS_KEY_DOUBLE, .help = "wall-clock limit of reading or meshing mesh.file with Gmsh", .unit = "s",
+     .def = "300", .range = "(0, 1e7]"},
+    {"mesh.memory_limit", DS_KEY_DOUBLE, .help = "memory (address space) limit of the Gmsh process (0: none)", .unit = "MB",
+     .def = "8192", .range = "[0, 1e9]"},
+    {"mesh.file_limit", DS_KEY_DOUBLE, .help = "largest mesh.file (and file it includes) read", .unit = "MB",
+     .def = "1024", .range = "(0, 1e9]"},
 };
 #define NKEYS ((int)(sizeof KEYS / sizeof KEYS[0]))
 
@@ -38,9 +46,20 @@ static int build_file(ds_case *c, int k, ds_mesh **m)
       sprintf(optbuf, "size=%.17g %s", size, opts);
     else
       strcpy(optbuf, opts);
-    rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, m);
-    if (rc) /* the reader's message names the mesh file and entity; name the key that caused it */
-      rc = ds_case_reraise(c, strstr(ds_ctx_message(ctx), ": mesh option ") ? "mesh.options" : "mesh.file", rc);
+    ds_mesh_gmsh_limits lim;
+    ds_mesh_gmsh_limits_default(&lim);
+    rc = ds_case_row_bool(c, KEYS, NKEYS, "mesh.trust_geo", &lim.trust_geo);
+    if (rc == DS_OK)
+      rc = ds_case_row_double(c, KEYS, NKEYS, "mesh.time_limit", &lim.time_s);
+    if (rc == DS_OK)
+      rc = ds_case_row_double(c, KEYS, NKEYS, "mesh.memory_limit", &lim.memory_mb);
+    if (rc == DS_OK)
+      rc = ds_case_row_double(c, KEYS, NKEYS, "mesh.file_limit", &lim.file_mb);
+    if (rc == DS_OK) {
+      rc = ds_mesh_read_gmsh_ex(ctx, full, k, optbuf, &lim, m);
+      if (rc) /* the reader's message names the mesh file and entity; name the key that caused it */
+        rc = ds_case_reraise(c, strstr(ds_ctx_message(ctx), ": mesh option ") ? "mesh.options" : "mesh.file", rc);
+    }
   }
   ds_free(ctx, full);
   ds_free(ctx, optbuf);

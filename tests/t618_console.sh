@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t611_console.sh: what `deshell run` tells its user, and its exit policy.
+# tests/t618_console.sh: what `deshell run` tells its user, and its exit policy.
 #   unstable   load control past the strip's buckling load (cases/euler_strip.ini with solver.method = load):
 #              exit 0, a warning at the step and in the summary naming the bracket of lambda, the history's
 #              critical column 4 at that step; solver.on_unstable = stop ends the run there with exit 3
@@ -15,7 +15,7 @@ set -u
 BIN=${DESHELL_BIN:-build/deshell}
 PY=${PYTHON:-/usr/bin/python3}
 cd "${DESHELL_SRC:-.}" || exit 1
-W=$(mktemp -d "${TMPDIR:-/tmp}/t611.XXXXXX") || exit 1
+W=$(mktemp -d "${TMPDIR:-/tmp}/t618.XXXXXX") || exit 1
 trap 'rm -rf "$W"' EXIT
 fails=0
 fail() { echo "FAIL $*"; fails=$((fails + 1)); }

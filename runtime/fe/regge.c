@@ -69,6 +69,141 @@ void ds_regge_dubiner(int deg, const double x[2], double *out)
     }
 }
 
+/* The sample points and weights: n_edge Gauss points on each edge, then the interior rule's points. */
+static int regge_samples(ds_ctx *ctx, ds_regge *R, const ds_quad *qi)
+{
+  double we[DS_QUAD_EDGE_MAXPTS];
+  DS_CALL(ctx, ds_quad_edge(ctx, R->n_edge, R->s_edge, we));
+  for (int e = 0; e < 3; e++)
+    for (int q = 0; q < R->n_edge; q++) {
+      int p = e * R->n_edge + q;
+      ds_fe_ref_edge_point(e, R->s_edge[q], R->xs + 2 * p);
+      R->ws[p] = we[q];
+    }
+  for (int q = 0; q < R->n_int; q++) {
+    int p = 3 * R->n_edge + q;
+    R->xs[2 * p] = qi->x[q][0];
+    R->xs[2 * p + 1] = qi->x[q][1];
+    R->ws[p] = qi->w[q];
+  }
+  return DS_OK;
+}
+
+/* L: the dofs from the samples (tangential-tangential edge moments against Legendre polynomials, interior
+ * moments against the Dubiner basis of degree r - 1). */
+static void regge_dof_rows(ds_regge *R)
+{
+  const int r = R->r, ns = R->nsample, ncol = 3 * ns, nmono_int = r * (r + 1) / 2;
+  memset(R->L, 0, (size_t)R->dim * (size_t)ncol * sizeof(double));
+  for (int e = 0; e < 3; e++) {
+    double t[2], Pj[DS_QUAD_EDGE_MAXPTS];
+    ds_fe_ref_edge_tangent(e, t);
+    const double tau[3] = {t[0] * t[0], 2.0 * t[0] * t[1], t[1] * t[1]}; /* t^T eps t = tau . eps */
+    for (int q = 0; q < R->n_edge; q++) {
+      int p = e * R->n_edge + q;
+      ds_legendre(r + 1, 2.0 * R->s_edge[q] - 1.0, Pj);
+      for (int j = 0; j <= r; j++) {
+        double *row = R->L + (size_t)(e * (r + 1) + j) * (size_t)ncol;
+        for (int c = 0; c < 3; c++)
+          row[3 * p + c] = R->ws[p] * Pj[j] * tau[c];
+      }
+    }
+  }
+  for (int q = 0; q < R->n_int; q++) {
+    int p = 3 * R->n_edge + q;
+    double mon[DS_FE_MAXNK];
+    ds_regge_dubiner(r - 1, R->xs + 2 * p, mon);
+    for (int m = 0; m < nmono_int; m++)
+      for (int c = 0; c < 3; c++)
+        R->L[(size_t)(3 * (r + 1) + 3 * m + c) * (size_t)ncol + (size_t)(3 * p + c)] = R->ws[p] * mon[m];
+  }
+}
+
+/* Minv = (L V)^-1 with V[3p + c][3m + c'] = delta_cc' theta^m(x_p) (V: ns x nmono, given), its 1-norm
+ * condition number in R->cond; LU and perm are workspace of dim^2 and dim. */
+static int regge_invert(ds_ctx *ctx, ds_regge *R, const double *V, double *M, double *LU, double *Minv,
+                        size_t *perm)
+{
+  const int dim = R->dim, nmono = R->nmono, ns = R->nsample, ncol = 3 * ns;
+  const size_t d2 = (size_t)dim * (size_t)dim;
+  for (int i = 0; i < dim; i++) {
+    const double *row = R->L + (size_t)i * (size_t)ncol;
+    for (int m = 0; m < nmono; m++)
+      for (int c = 0; c < 3; c++) {
+        double s = 0.0;
+        for (int p = 0; p < ns; p++)
+          s += row[3 * p + c] * V[(size_t)p * (size_t)nmono + (size_t)m];
+        M[(size_t)i * (size_t)dim + (size_t)(3 * m + c)] = s;
+      }
+  }
+  memcpy(LU, M, d2 * sizeof(double));
+  gsl_matrix_view LUv = gsl_matrix_view_array(LU, (size_t)dim, (size_t)dim);
+  gsl_matrix_view Miv = gsl_matrix_view_array(Minv, (size_t)dim, (size_t)dim);
+  gsl_permutation P = {(size_t)dim, perm};
+  int sgn;
+  ds_blas_threads bt;
+  ds_blas_threads_init(&bt);
+  const int blas_old = ds_blas_threads_set(&bt, 1);
+  int gsl_rc = gsl_linalg_LU_decomp(&LUv.matrix, &P, &sgn);
+  ds_blas_threads_set(&bt, blas_old);
+  DS_GSL(ctx, gsl_rc, "gsl_linalg_LU_decomp (Regge dof matrix)");
+  double umax = 0.0, umin = INFINITY;
+  for (int i = 0; i < dim; i++) {
+    double u = fabs(LU[(size_t)i * (size_t)dim + (size_t)i]);
+    umax = fmax(umax, u);
+    umin = fmin(umin, u);
+  }
+  DS_CHECK(ctx, umin > 1e-14 * umax, DS_ERR_INTERNAL, "Regge interpolation (k = %d): dof matrix singular (pivot ratio %.3g)",
+           R->k, umin / umax);
+  ds_blas_threads_set(&bt, 1);
+  gsl_rc = gsl_linalg_LU_invert(&LUv.matrix, &P, &Miv.matrix);
+  ds_blas_threads_set(&bt, blas_old);
+  DS_GSL(ctx, gsl_rc, "gsl_linalg_LU_invert (Regge dof matrix)");
+  double n1 = 0.0, n1i = 0.0;
+  for (int j = 0; j < dim; j++) {
+    double s = 0.0, si = 0.0;
+    for (int i = 0; i < dim; i++) {
+      s += fabs(M[(size_t)i * (size_t)dim + (size_t)j]);
+      si += fabs(Minv[(size_t)i * (size_t)dim + (size_t)j]);
+    }
+    n1 = fmax(n1, s);
+    n1i = fmax(n1i, si);
+  }
+  R->cond = n1 * n1i;
+  DS_CHECK(ctx, R->cond <= REGGE_COND_MAX, DS_ERR_INTERNAL,
+           "Regge interpolation (k = %d): dof matrix ill-conditioned (cond_1 %.3g > %.0e)", R->k, R->cond, REGGE_COND_MAX);
+  return DS_OK;
+}
+
+/* C = Minv L, and the self-check C V = I (I_R reproduces its own basis). */
+static int regge_coefficients(ds_ctx *ctx, ds_regge *R, const double *Minv, const double *V)
+{
+  const int dim = R->dim, nmono = R->nmono, ns = R->nsample, ncol = 3 * ns;
+  for (int i = 0; i < dim; i++) {
+    double *crow = R->C + (size_t)i * (size_t)ncol;
+    memset(crow, 0, (size_t)ncol * sizeof(double));
+    for (int l = 0; l < dim; l++) {
+      double a = Minv[(size_t)i * (size_t)dim + (size_t)l];
+      const double *lrow = R->L + (size_t)l * (size_t)ncol;
+      for (int j = 0; j < ncol; j++)
+        crow[j] += a * lrow[j];
+    }
+  }
+  double res = 0.0;
+  for (int i = 0; i < dim; i++)
+    for (int m = 0; m < nmono; m++)
+      for (int c = 0; c < 3; c++) {
+        double s = 0.0;
+        const double *crow = R->C + (size_t)i * (size_t)ncol;
+        for (int p = 0; p < ns; p++)
+          s += crow[3 * p + c] * V[(size_t)p * (size_t)nmono + (size_t)m];
+        res = fmax(res, fabs(s - (i == 3 * m + c ? 1.0 : 0.0)));
+      }
+  DS_CHECK(ctx, res < 1e-10, DS_ERR_INTERNAL, "Regge interpolation (k = %d): basis not reproduced (|C V - I| = %.3g)",
+           R->k, res);
+  return DS_OK;
+}
+
 int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior, ds_regge **Rout)
 {
   DS_CHECK(ctx, Rout, DS_ERR_INPUT, "NULL Regge handle");
@@ -106,7 +241,7 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
     if (ei < exact)
       exact = ei;
   }
-  int nmono = (r + 1) * (r + 2) / 2, dim = 3 * nmono, nmono_int = r * (r + 1) / 2;
+  int nmono = (r + 1) * (r + 2) / 2, dim = 3 * nmono;
   int ns = 3 * n_edge + n_int, ncol = 3 * ns;
 
   /* object: struct + one block: xs (2 ns), ws (ns), s_edge (n_edge), L (dim ncol), C (dim ncol) */
@@ -133,48 +268,10 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   R->L = R->s_edge + n_edge;
   R->C = R->L + (size_t)dim * (size_t)ncol;
 
-  /* sample points and weights */
-  double we[DS_QUAD_EDGE_MAXPTS];
-  DS_CALL_GOTO(ctx, rc, fail, ds_quad_edge(ctx, n_edge, R->s_edge, we));
-  for (int e = 0; e < 3; e++)
-    for (int q = 0; q < n_edge; q++) {
-      int p = e * n_edge + q;
-      ds_fe_ref_edge_point(e, R->s_edge[q], R->xs + 2 * p);
-      R->ws[p] = we[q];
-    }
-  for (int q = 0; q < n_int; q++) {
-    int p = 3 * n_edge + q;
-    R->xs[2 * p] = qi.x[q][0];
-    R->xs[2 * p + 1] = qi.x[q][1];
-    R->ws[p] = qi.w[q];
-  }
+  DS_CALL_GOTO(ctx, rc, fail, regge_samples(ctx, R, &qi));
+  regge_dof_rows(R);
 
-  /* L: dofs from samples */
-  memset(R->L, 0, (size_t)dim * (size_t)ncol * sizeof(double));
-  for (int e = 0; e < 3; e++) {
-    double t[2], Pj[DS_QUAD_EDGE_MAXPTS];
-    ds_fe_ref_edge_tangent(e, t);
-    const double tau[3] = {t[0] * t[0], 2.0 * t[0] * t[1], t[1] * t[1]}; /* t^T eps t = tau . eps */
-    for (int q = 0; q < n_edge; q++) {
-      int p = e * n_edge + q;
-      ds_legendre(r + 1, 2.0 * R->s_edge[q] - 1.0, Pj);
-      for (int j = 0; j <= r; j++) {
-        double *row = R->L + (size_t)(e * (r + 1) + j) * (size_t)ncol;
-        for (int c = 0; c < 3; c++)
-          row[3 * p + c] = R->ws[p] * Pj[j] * tau[c];
-      }
-    }
-  }
-  for (int q = 0; q < n_int; q++) {
-    int p = 3 * n_edge + q;
-    double mon[DS_FE_MAXNK];
-    ds_regge_dubiner(r - 1, R->xs + 2 * p, mon);
-    for (int m = 0; m < nmono_int; m++)
-      for (int c = 0; c < 3; c++)
-        R->L[(size_t)(3 * (r + 1) + 3 * m + c) * (size_t)ncol + (size_t)(3 * p + c)] = R->ws[p] * mon[m];
-  }
-
-  /* M = L V, V[3p + c][3m + c'] = delta_cc' theta^m(x_p); workspace M, LU, Minv, V (ns x nmono) */
+  /* workspace M, LU, Minv (dim^2 each), V (ns x nmono) */
   size_t d2 = (size_t)dim * (size_t)dim;
   work = ds_malloc(ctx, 3 * d2 + (size_t)ns * (size_t)nmono, sizeof(double));
   DS_CHECK_ALLOC_GOTO(ctx, rc, fail, work);
@@ -183,78 +280,8 @@ int ds_regge_create(ds_ctx *ctx, int k, int eps_degree, const ds_quad *interior,
   double *M = work, *LU = M + d2, *Minv = LU + d2, *V = Minv + d2;
   for (int p = 0; p < ns; p++)
     ds_regge_dubiner(r, R->xs + 2 * p, V + (size_t)p * (size_t)nmono);
-  for (int i = 0; i < dim; i++) {
-    const double *row = R->L + (size_t)i * (size_t)ncol;
-    for (int m = 0; m < nmono; m++)
-      for (int c = 0; c < 3; c++) {
-        double s = 0.0;
-        for (int p = 0; p < ns; p++)
-          s += row[3 * p + c] * V[(size_t)p * (size_t)nmono + (size_t)m];
-        M[(size_t)i * (size_t)dim + (size_t)(3 * m + c)] = s;
-      }
-  }
-  memcpy(LU, M, d2 * sizeof(double));
-  gsl_matrix_view LUv = gsl_matrix_view_array(LU, (size_t)dim, (size_t)dim);
-  gsl_matrix_view Miv = gsl_matrix_view_array(Minv, (size_t)dim, (size_t)dim);
-  gsl_permutation P = {(size_t)dim, perm};
-  int sgn;
-  ds_blas_threads bt;
-  ds_blas_threads_init(&bt);
-  const int blas_old = ds_blas_threads_set(&bt, 1);
-  int gsl_rc = gsl_linalg_LU_decomp(&LUv.matrix, &P, &sgn);
-  ds_blas_threads_set(&bt, blas_old);
-  DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_decomp (Regge dof matrix)");
-  double umax = 0.0, umin = INFINITY;
-  for (int i = 0; i < dim; i++) {
-    double u = fabs(LU[(size_t)i * (size_t)dim + (size_t)i]);
-    umax = fmax(umax, u);
-    umin = fmin(umin, u);
-  }
-  DS_CHECK_GOTO(ctx, rc, fail, umin > 1e-14 * umax, DS_ERR_INTERNAL,
-                "Regge interpolation (k = %d): dof matrix singular (pivot ratio %.3g)", k, umin / umax);
-  ds_blas_threads_set(&bt, 1);
-  gsl_rc = gsl_linalg_LU_invert(&LUv.matrix, &P, &Miv.matrix);
-  ds_blas_threads_set(&bt, blas_old);
-  DS_GSL_GOTO(ctx, rc, fail, gsl_rc, "gsl_linalg_LU_invert (Regge dof matrix)");
-  double n1 = 0.0, n1i = 0.0;
-  for (int j = 0; j < dim; j++) {
-    double s = 0.0, si = 0.0;
-    for (int i = 0; i < dim; i++) {
-      s += fabs(M[(size_t)i * (size_t)dim + (size_t)j]);
-      si += fabs(Minv[(size_t)i * (size_t)dim + (size_t)j]);
-    }
-    n1 = fmax(n1, s);
-    n1i = fmax(n1i, si);
-  }
-  R->cond = n1 * n1i;
-  DS_CHECK_GOTO(ctx, rc, fail, R->cond <= REGGE_COND_MAX, DS_ERR_INTERNAL,
-                "Regge interpolation (k = %d): dof matrix ill-conditioned (cond_1 %.3g > %.0e)", k, R->cond,
-                REGGE_COND_MAX);
-
-  /* C = Minv L */
-  for (int i = 0; i < dim; i++) {
-    double *crow = R->C + (size_t)i * (size_t)ncol;
-    memset(crow, 0, (size_t)ncol * sizeof(double));
-    for (int l = 0; l < dim; l++) {
-      double a = Minv[(size_t)i * (size_t)dim + (size_t)l];
-      const double *lrow = R->L + (size_t)l * (size_t)ncol;
-      for (int j = 0; j < ncol; j++)
-        crow[j] += a * lrow[j];
-    }
-  }
-  /* self-check: C V = I (I_R reproduces its own basis) */
-  double res = 0.0;
-  for (int i = 0; i < dim; i++)
-    for (int m = 0; m < nmono; m++)
-      for (int c = 0; c < 3; c++) {
-        double s = 0.0;
-        const double *crow = R->C + (size_t)i * (size_t)ncol;
-        for (int p = 0; p < ns; p++)
-          s += crow[3 * p + c] * V[(size_t)p * (size_t)nmono + (size_t)m];
-        res = fmax(res, fabs(s - (i == 3 * m + c ? 1.0 : 0.0)));
-      }
-  DS_CHECK_GOTO(ctx, rc, fail, res < 1e-10, DS_ERR_INTERNAL,
-                "Regge interpolation (k = %d): basis not reproduced (|C V - I| = %.3g)", k, res);
+  DS_CALL_GOTO(ctx, rc, fail, regge_invert(ctx, R, V, M, LU, Minv, perm));
+  DS_CALL_GOTO(ctx, rc, fail, regge_coefficients(ctx, R, Minv, V));
 
   ds_free(ctx, perm);
   ds_free(ctx, work);

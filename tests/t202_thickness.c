@@ -152,7 +152,7 @@ int main(void)
     size_t fi = lf / 4;
     double prm[8];
     ds_thick_opts o = {fam[fi].model, law, fam[fi].K, fam[fi].KE, fam[fi].efield, fam[fi].kin, 0,
-                       fam[fi].flat, fam[fi].pre, t, prm, 0};
+                       fam[fi].flat, fam[fi].pre, t, prm, 0, 0, NULL};
     o.nprm = law_prm(law, fam[fi].efield != DS_EFIELD_NONE, prm);
     setup s = {0};
     if (ds_thick_create(ctx, &o, &s.th) != 0) {
@@ -223,7 +223,7 @@ int main(void)
     int mono = 1;
     double errs[17] = {0};
     for (int nx = 16; nx >= 4; nx--) {
-      ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", 3, 2, DS_EFIELD_COUPLED, DS_KIN_EXACT, nx, 0, 0, t, prm, 2};
+      ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", 3, 2, DS_EFIELD_COUPLED, DS_KIN_EXACT, nx, 0, 0, t, prm, 2, 0, NULL};
       ds_thick *th;
       if (ds_thick_create(ctx, &o, &th)) { TCHECK(0, "create"); break; }
       double y[32], w, a[3] = {1, 0, 1}, b[3] = {-50.0, 0, 0};

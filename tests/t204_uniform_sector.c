@@ -57,7 +57,7 @@ int main(void)
       continue;
     }
     ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", cases[c].K, cases[c].KE, cases[c].efield, DS_KIN_EXACT,
-                       8, 0, 0, t, prm, 2};
+                       8, 0, 0, t, prm, 2, 0, NULL};
     ds_thick *th;
     if (ds_thick_create(ctx, &o, &th)) {
       TCHECK(0, "%s", ds_ctx_message(ctx));

@@ -65,7 +65,7 @@ static int D_kernel(ds_ctx *ctx, double t0, double mu1, double mu2, double l1, d
 {
   const double prm[3] = {mu1, mu2, tw_eps};
   ds_thick_opts o = {DS_MODEL_SHELL, "mooneyrivlin", 2, 1, V != 0 ? DS_EFIELD_COUPLED : DS_EFIELD_NONE, DS_KIN_EXACT, 0, 1, 1,
-                     t0, prm, V != 0 ? 3 : 2};
+                     t0, prm, V != 0 ? 3 : 2, 0, NULL};
   ds_thick *th;
   if (ds_thick_create(ctx, &o, &th))
     return 1;

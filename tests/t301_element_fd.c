@@ -39,7 +39,7 @@ static int evalL(ctxe *c, const double *U, const double *Y, double V, double *L,
   in.U = U;
   in.Y = Y;
   in.V = V;
-  ds_elem_out o = {0, rU, rY, KUU, KUY, KYY, rVU, rVY};
+  ds_elem_out o = {0, rU, rY, KUU, KUY, KYY, rVU, rVY, NULL};
   int rc = ds_elem_eval(c->S, c->th, c->w, &in, &o);
   *L = o.L;
   if (rc == 0) { /* every output asked for is finite */
@@ -69,7 +69,7 @@ int main(void)
       int edge = variant == 2 ? DS_EDGE_PLAIN : DS_EDGE_WEIGHTED;
       int model = variant == 3 ? DS_MODEL_KL : variant == 4 ? DS_MODEL_KOITER : DS_MODEL_SHELL;
       double prm[4];
-      ds_thick_opts o = {model, "neohooke", 2, 1, DS_EFIELD_COUPLED, DS_KIN_EXACT, 0, 0, 0, t, prm, 2};
+      ds_thick_opts o = {model, "neohooke", 2, 1, DS_EFIELD_COUPLED, DS_KIN_EXACT, 0, 0, 0, t, prm, 2, 0, NULL};
       prm[0] = mu;
       prm[1] = eps;
       if (model == DS_MODEL_KL)

@@ -344,7 +344,8 @@ def main():
             sys.exit("specialise.py: '%s' is listed twice (as %s)" % (tag(spec), kernel_name(spec)))
         kw = dict(law=spec["law"], field=0 if spec["field"] == "none" else 1, kinematics=spec["kinematics"],
                   flat=spec["flat"], prestretch=0)
-        _, _, problem, em = emit.build(("shell", kw))
+        problem = emit.BUILDERS["shell"](**kw)
+        em = emit.derive(problem)
         src, ent = render(spec, em, problem, thickness_rule(spec["nxi"]))
         fn = "dss_%d.c" % len(entries)
         path = os.path.join(args.out, fn)

@@ -17,13 +17,14 @@ unknowns; it also multiplies by mu(xi) and the quadrature weights (FORMULATION �
 """
 import sympy as sp
 
-from laws import LAWS, law_symbols
+from laws import LAWS
+from stretches import inplane_sum
 
 
 class Problem:
     """A pointwise density F(y(x)) with its inputs, geometric data and constants."""
 
-    def __init__(self, name, inputs, geo, prm, nodes, F, domain, doc):
+    def __init__(self, name, inputs, geo, prm, nodes, F, domain, doc, consts=()):
         self.name = name          # kernel name
         self.inputs = inputs      # [(Symbol, help)] differentiated inputs, in order
         self.geo = geo            # [(Symbol, help)] per-point data, in order
@@ -33,6 +34,7 @@ class Problem:
         self.F = F                # Expr in inputs, nodes, geo, prm: the density
         self.domain = domain      # [Expr in nodes/inputs] that must be > 0 at an admissible point
         self.doc = doc            # formula comment for the generated file
+        self.consts = list(consts)  # [(Symbol, Expr in prm)] computed once before the point loop
 
 
 def _sym(names):
@@ -102,10 +104,25 @@ def _invariants(Q, gs, lam2):
     return I1, (I1 ** 2 - trC2) / 2
 
 
+def _law_prm(L, lsyms):
+    return [(sym, c.unit, c.help) for sym, c in zip(lsyms, L.constants)]
+
+
+def _stretch_nodes(L, lp, Q, gs, ndetg):
+    """Nodes of the in-plane sum w(l1) + w(l2) of a stretch law (derive/stretches.py): the mean
+    m = tr(Qg)/2 and u = 1 - det(Q) det(g)/m^2 of the in-plane eigenvalues, and the sum S; and the
+    constants of its series."""
+    Qm, gm = _mat(Q), _mat(gs)
+    nm, nu, nS = _sym(["ipm", "ipu", "ipS"])
+    detQ = Q[0] * Q[2] - Q[1] ** 2
+    S, consts = inplane_sum(L, lp, nm, nu)
+    return nS, [(nm, (Qm * gm).trace() / 2), (nu, 1 - detQ * ndetg / nm ** 2), (nS, S)], consts
+
+
 def shell_problem(law, field, kinematics, flat, prestretch):
     """3D-stretch shell (FORMULATION §3): density per unit reference volume at one xi."""
-    psi, lparams, ldomain = LAWS[law]
-    lsyms, lp = law_symbols(law)
+    L = LAWS[law]
+    lsyms, lp = L.symbols()
     geo, a, b, Gi, Q, dfp, _ = _common_geo(flat, prestretch, kl=False)
     E, K, inputs = _strain_inputs()
     zeta, lam, p = _sym(["zeta", "lam", "p"])
@@ -122,31 +139,45 @@ def shell_problem(law, field, kinematics, flat, prestretch):
         g = g + zeta ** 2 * bbar * ainv * bbar
     gs, nodes = _gnodes(g)
     detGi = Gi[0] * Gi[2] - Gi[1] ** 2
-    I1, I2 = _invariants(Q, gs, lam ** 2)
-    nI1, nI2, ndetg, nJ = _sym(["I1", "I2", "detg", "J"])
-    nodes += [(nI1, I1), (nI2, I2), (ndetg, gs[0] * gs[2] - gs[1] ** 2),
-              (nJ, sp.sqrt(ndetg * detGi) * lam)]
-    prm = [(s, u, h) for s, (n, u, h) in zip(lsyms, lparams)]
-    F = psi(nI1, nI2, lp) / dfp - p * (nJ * dfp - 1) / dfp
+    ndetg, nJ = _sym(["detg", "J"])
+    consts = []
+    if L.form == "invariants":
+        I1, I2 = _invariants(Q, gs, lam ** 2)
+        nI1, nI2 = _sym(["I1", "I2"])
+        nodes += [(nI1, I1), (nI2, I2), (ndetg, gs[0] * gs[2] - gs[1] ** 2),
+                  (nJ, sp.sqrt(ndetg * detGi) * lam)]
+        psi = L.psi_invariants(nI1, nI2, lp)
+        ldomain = L.domain(nI1, nI2, lp)
+        lawdoc = ("Psi(I1,I2)", "\n  I1 = Q:g + lam^2, I2 = (I1^2 - tr((Qg)^2) - lam^4)/2, J = sqrt(det g det G^-1) lam")
+    else:
+        nodes += [(ndetg, gs[0] * gs[2] - gs[1] ** 2), (nJ, sp.sqrt(ndetg * detGi) * lam)]
+        nS, snodes, consts = _stretch_nodes(L, lp, Q, gs, ndetg)
+        nodes += snodes
+        psi = nS + L.w(lam, lp)
+        ldomain = []
+        lawdoc = ("(w(l1) + w(l2) + w(lam))", "\n  l1^2, l2^2 eigenvalues of Q g (mean ipm = Q:g/2, ipu = 1 - det Q det g/ipm^2;"
+                  " derive/stretches.py), J = sqrt(det g det G^-1) lam")
+    prm = _law_prm(L, lsyms)
+    F = psi / dfp - p * (nJ * dfp - 1) / dfp
     if field:
         eps = sp.Symbol("eps", positive=True)
         prm.append((eps, "F/m", "permittivity"))
         F = F - eps / 2 * nJ * E3 ** 2 / lam ** 2
-    domain = [ndetg, lam] + ldomain(nI1, nI2, lp)
-    doc = ("w(xi) = Psi(I1,I2)/dfp - p (J dfp - 1)/dfp" + (" - eps/2 J E3^2/lam^2" if field else "")
+    domain = [ndetg, lam] + ldomain
+    doc = ("w(xi) = %s/dfp - p (J dfp - 1)/dfp" % lawdoc[0] + (" - eps/2 J E3^2/lam^2" if field else "")
            + "\n  g = abar - 2 zeta bbar" + (" + zeta^2 bbar abar^-1 bbar" if kinematics == "exact" else "")
            + ",  abar = a + 2E,  bbar = b + kappa" + (" (b = 0)" if flat else "")
-           + "\n  I1 = Q:g + lam^2, I2 = (I1^2 - tr((Qg)^2) - lam^4)/2, J = sqrt(det g det G^-1) lam"
+           + lawdoc[1]
            + ("\n  Q = F_p G^-1 F_p^T (pre-stretch), dfp = det F_p" if prestretch else "\n  Q = G^-1, dfp = 1"))
     name = "shell_%s_%s_%s%s%s" % (law, "field" if field else "nofield", kinematics,
                                    "_flat" if flat else "", "_prestretch" if prestretch else "")
-    return Problem(name, inputs, geo, prm, nodes, F, domain, doc)
+    return Problem(name, inputs, geo, prm, nodes, F, domain, doc, consts)
 
 
 def kl_problem(law, field, flat, prestretch):
     """Kirchhoff-Love shell (FORMULATION §5): zeta = xi, truncated g, lam^2 from incompressibility."""
-    psi, lparams, ldomain = LAWS[law]
-    lsyms, lp = law_symbols(law)
+    L = LAWS[law]
+    lsyms, lp = L.symbols()
     geo, a, b, Gi, Q, dfp, xi = _common_geo(flat, prestretch, kl=True)
     E, K, inputs = _strain_inputs()
     if field:
@@ -155,24 +186,36 @@ def kl_problem(law, field, flat, prestretch):
     g = _mat(a) + 2 * _mat(E) - 2 * xi * (_mat(b) + _mat(K))
     gs, nodes = _gnodes(g)
     detQ = Q[0] * Q[2] - Q[1] ** 2
-    ndetg, nL2, nI1, nI2 = _sym(["detg", "L2", "I1", "I2"])
+    ndetg, nL2 = _sym(["detg", "L2"])
     nodes += [(ndetg, gs[0] * gs[2] - gs[1] ** 2), (nL2, 1 / (ndetg * detQ))]   # J_e = 1
-    I1, I2 = _invariants(Q, gs, nL2)
-    nodes += [(nI1, I1), (nI2, I2)]
-    prm = [(s, u, h) for s, (n, u, h) in zip(lsyms, lparams)]
-    F = psi(nI1, nI2, lp) / dfp
+    consts = []
+    if L.form == "invariants":
+        nI1, nI2 = _sym(["I1", "I2"])
+        I1, I2 = _invariants(Q, gs, nL2)
+        nodes += [(nI1, I1), (nI2, I2)]
+        psi = L.psi_invariants(nI1, nI2, lp)
+        ldomain = L.domain(nI1, nI2, lp)
+        lawdoc = ("Psi(I1,I2)", ", I1 = Q:g + lam^2, I2 = (I1^2 - tr((Qg)^2) - lam^4)/2")
+    else:
+        nS, snodes, consts = _stretch_nodes(L, lp, Q, gs, ndetg)
+        nodes += snodes
+        psi = nS + L.w(sp.sqrt(nL2), lp)
+        ldomain = []
+        lawdoc = ("(w(l1) + w(l2) + w(lam))", ", l1^2, l2^2 eigenvalues of Q g (derive/stretches.py)")
+    prm = _law_prm(L, lsyms)
+    F = psi / dfp
     if field:
         eps = sp.Symbol("eps", positive=True)
         prm.append((eps, "F/m", "permittivity"))
         F = F - eps / 2 * E3 ** 2 / (dfp * nL2)   # geometric J = 1/dfp
-    domain = [ndetg] + ldomain(nI1, nI2, lp)
-    doc = ("w(xi) = Psi(I1,I2)/dfp" + (" - eps/2 E3^2/(dfp lam^2)" if field else "")
+    domain = [ndetg] + ldomain
+    doc = ("w(xi) = %s/dfp" % lawdoc[0] + (" - eps/2 E3^2/(dfp lam^2)" if field else "")
            + "\n  g = a + 2E - 2 xi (b + kappa)" + (" (b = 0)" if flat else "")
-           + ", lam^2 = 1/(det g det Q), I1 = Q:g + lam^2, I2 = (I1^2 - tr((Qg)^2) - lam^4)/2"
+           + ", lam^2 = 1/(det g det Q)" + lawdoc[1]
            + ("\n  Q = F_p G^-1 F_p^T (pre-stretch), dfp = det F_p" if prestretch else "\n  Q = G^-1, dfp = 1"))
     name = "kl_%s_%s%s%s" % (law, "field" if field else "nofield", "_flat" if flat else "",
                              "_prestretch" if prestretch else "")
-    return Problem(name, inputs, geo, prm, nodes, F, domain, doc)
+    return Problem(name, inputs, geo, prm, nodes, F, domain, doc, consts)
 
 
 def koiter_problem():
@@ -194,11 +237,17 @@ def koiter_problem():
 
 
 def law_problem(law):
-    """The law itself: Psi(I1, I2) for mesh-free references and 3D checks."""
-    psi, lparams, ldomain = LAWS[law]
-    lsyms, lp = law_symbols(law)
-    I1, I2 = _sym(["I1", "I2"])
-    prm = [(s, u, h) for s, (n, u, h) in zip(lsyms, lparams)]
-    return Problem("law_" + law, [(I1, "first invariant I1 [-]"), (I2, "second invariant I2 [-]")],
-                   [], prm, [], psi(I1, I2, lp), ldomain(I1, I2, lp),
-                   "Psi(I1, I2) of the law '%s'" % law)
+    """The law itself, for mesh-free references and 3D checks: Psi(I1, I2) (invariant form) or
+    Psi(l1, l2, l3) = w(l1) + w(l2) + w(l3) (stretch form)."""
+    L = LAWS[law]
+    lsyms, lp = L.symbols()
+    prm = _law_prm(L, lsyms)
+    if L.form == "invariants":
+        I1, I2 = _sym(["I1", "I2"])
+        return Problem("law_" + law, [(I1, "first invariant I1 [-]"), (I2, "second invariant I2 [-]")],
+                       [], prm, [], L.psi_invariants(I1, I2, lp), L.domain(I1, I2, lp),
+                       "Psi(I1, I2) of the law '%s'" % law)
+    ls = _sym(["l1", "l2", "l3"])
+    return Problem("law_" + law, [(l, "principal stretch l%d [-]" % (i + 1)) for i, l in enumerate(ls)],
+                   [], prm, [], sum(L.w(l, lp) for l in ls), list(ls),
+                   "Psi(l1, l2, l3) = w(l1) + w(l2) + w(l3) of the law '%s'" % law)

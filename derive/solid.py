@@ -16,13 +16,13 @@ law's own, e.g. Gent lock-up).
 """
 import sympy as sp
 
-from laws import LAWS, law_symbols
+from laws import LAWS
 from shell import Problem
 
 
 def solid_problem(law, field):
-    psi, lparams, ldomain = LAWS[law]
-    lsyms, lp = law_symbols(law)
+    L = LAWS[law]
+    lsyms, lp = L.symbols()
     Fs = [sp.Symbol("F%d%d" % (i + 1, j + 1), real=True) for i in range(3) for j in range(3)]
     F = sp.Matrix(3, 3, Fs)
     inputs = [(Fs[3 * i + j], "deformation gradient F_%d%d [-]" % (i + 1, j + 1)) for i in range(3) for j in range(3)]
@@ -45,8 +45,8 @@ def solid_problem(law, field):
     I1 = Cm.trace()
     I2 = (I1 ** 2 - (Cm * Cm).trace()) / 2
     nodes += [(nI1, I1), (nI2, sp.expand(I2)), (nJ, F.det())]
-    prm = [(s, u, h) for s, (n, u, h) in zip(lsyms, lparams)]
-    W = psi(nI1, nI2, lp) - p * (nJ - 1)
+    prm = [(sym, c.unit, c.help) for sym, c in zip(lsyms, L.constants)]
+    W = L.psi_invariants(nI1, nI2, lp) - p * (nJ - 1)
     eps = sp.Symbol("eps", positive=True)
     prm.append((eps, "F/m", "permittivity"))
     cof = F.adjugate().T          # cof(F) = J F^-T
@@ -54,7 +54,7 @@ def solid_problem(law, field):
     v = cof * sp.Matrix(Evec)
     nodes += [(vn[i], sp.expand(v[i])) for i in range(3)]
     W = W - eps / 2 * (vn[0] ** 2 + vn[1] ** 2 + vn[2] ** 2) / nJ
-    domain = [nJ] + ldomain(nI1, nI2, lp)
+    domain = [nJ] + L.domain(nI1, nI2, lp)
     doc = ("Omega = Psi(I1,I2) - eps/2 |cof(F) E|^2 / J - p (J - 1)  (FORMULATION §1; |cof F E|^2/J = J C^-1:E(x)E)\n"
            "  C = F^T F, I1 = tr C, I2 = (I1^2 - tr C^2)/2, J = det F, "
            + ("E = -Grad phi (input G)" if field else "E prescribed (geo)"))

@@ -10,7 +10,10 @@ the runtime forms E3(xi) (a datum, or linear in the unknowns e_j).
 Pre-stretch is emitted for flat references (the frame-held membranes of FORMULATION §5).
 """
 
-SHELL_LAWS = ["neohooke", "mooneyrivlin", "arrudaboyce", "gent"]
+from laws import LAWS
+
+SHELL_LAWS = list(LAWS)                                                  # every law, in definition order
+SOLID_LAWS = [n for n, L in LAWS.items() if L.form == "invariants"]      # derive/solid.py: Psi(I1, I2)
 
 
 def variants():
@@ -33,7 +36,7 @@ def variants():
             out.append(("kl", dict(law=law, field=field, flat=1, prestretch=1)))
     out.append(("geom", dict(which="volume")))  # follower pressure (appended: keeps the order above)
     # 3D solid (derive/solid.py): field = 1 coupled (Grad phi input), 0 prescribed material field
-    for law in SHELL_LAWS:
+    for law in SOLID_LAWS:
         for field in (1, 0):
             out.append(("solid", dict(law=law, field=field)))
     return out

@@ -7,6 +7,7 @@
 #include "app/case.h"
 #include "core/ctx.h"
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include "core/params.h"
 #include "app/reference.h"
 
@@ -47,6 +48,26 @@ static void print_keys(FILE *f, const char *title, const ds_keyspec *keys, int n
     fprintf(f, "  %-16s %s\n", keys[i].name, keys[i].help);
 }
 
+/* The laws of the registry with their constants (material.law = NAME, material.<constant> = value). */
+static void print_laws(FILE *f)
+{
+  int nl;
+  const dsk_law *laws = ds_laws_all(&nl);
+  fprintf(f, "material laws (material.law = NAME; constants material.<constant> = value):\n");
+  for (int i = 0; i < nl; i++) {
+    const dsk_law *L = &laws[i];
+    fprintf(f, "  %-14s %s\n  %-14s %s\n", L->name, L->title, "", L->reference);
+    for (int j = 0; j < L->nprm; j++) {
+      char d[512];
+      ds_law_describe_constant(&L->prm[j], d, sizeof d);
+      fprintf(f, "    material.%-10s %s\n", L->prm[j].name, d);
+    }
+    for (int j = 1; j < L->ncond; j++)
+      fprintf(f, "    and %s\n", L->cond[j]);
+    fprintf(f, "    and %s\n", L->cond[0]);
+  }
+}
+
 static void help_reference(FILE *f)
 {
   int n;
@@ -54,6 +75,16 @@ static void help_reference(FILE *f)
   print_keys(f, "'deshell reference sector'", k, n);
   k = ds_reference_plate_keys(&n);
   print_keys(f, "'deshell reference plate'", k, n);
+  print_laws(f);
+}
+
+/* the law and its constants as used */
+static void put_material(const ds_ref_material *m)
+{
+  printf("law = %s\n", m->desc->name);
+  for (int i = 0; i < m->desc->nprm; i++)
+    printf("material.%s = %.17g\n", m->desc->prm[i].name, m->prm[i]);
+  printf("material.eps = %.17g\n", m->eps);
 }
 
 static int exit_code(int status)
@@ -115,12 +146,12 @@ static int cmd_sector(ds_ctx *ctx, const ds_params *p)
 {
   int n;
   const ds_keyspec *keys = ds_reference_sector_keys(&n);
-  DS_CALL(ctx, ds_params_check_known(ctx, p, keys, n));
+  DS_CALL(ctx, ds_law_check_known(ctx, p, keys, n));
   ds_sector_in in;
   ds_sector_out out;
   DS_CALL(ctx, ds_reference_sector_from_params(ctx, p, &in));
   DS_CALL(ctx, ds_reference_sector(ctx, &in, &out));
-  printf("law = %s\n", in.mat.law->law);
+  put_material(&in.mat);
   printf("efield = %s\n", efield_label[in.efield]);
   put("R", in.R);
   put("t", in.t);
@@ -151,14 +182,14 @@ static int cmd_plate(ds_ctx *ctx, const ds_params *p)
 {
   int n;
   const ds_keyspec *keys = ds_reference_plate_keys(&n);
-  DS_CALL(ctx, ds_params_check_known(ctx, p, keys, n));
+  DS_CALL(ctx, ds_law_check_known(ctx, p, keys, n));
   ds_plate_in in;
   ds_plate_load load;
   DS_CALL(ctx, ds_reference_plate_from_params(ctx, p, &in, &load));
   double s_peak, V_peak;
   DS_CALL(ctx, ds_reference_plate_peak(ctx, &in, &s_peak, &V_peak));
   double norm = sqrt(in.mat.eps / in.mat.mu0) / in.t;
-  printf("law = %s\n", in.mat.law->law);
+  put_material(&in.mat);
   put("t", in.t);
   put("mu0", in.mat.mu0);
   put("s_peak", s_peak);
@@ -184,11 +215,11 @@ static int cmd_plate(ds_ctx *ctx, const ds_params *p)
 static int cmd_kernels(void)
 {
   int n;
-  static const char *const kinds[] = {"law", "shell", "kl", "koiter", "geom"};
+  static const char *const kinds[] = {"law", "shell", "kl", "koiter", "geom", "solid"};
   const dsk_kernel *k = ds_kernels_all(&n);
   printf("# %-44s %-7s %4s %5s %5s %8s\n", "name", "kind", "nin", "ngeo", "nprm", "ops");
   for (int i = 0; i < n; i++) {
-    const char *kind = k[i].kind >= 0 && k[i].kind <= DSK_KIND_GEOM ? kinds[k[i].kind] : "?";
+    const char *kind = k[i].kind >= 0 && k[i].kind <= DSK_KIND_SOLID ? kinds[k[i].kind] : "?";
     printf("  %-44s %-7s %4d %5d %5d %8ld\n", k[i].name, kind, k[i].nin, k[i].ngeo, k[i].nprm, k[i].ops);
   }
   printf("# %d kernels\n", n);
@@ -292,6 +323,7 @@ int main(int argc, char **argv)
       int n;
       const ds_keyspec *k = ds_case_keys(&n);
       print_keys(stdout, "scene files ('deshell run')", k, n);
+      print_laws(stdout);
     }
     return EXIT_OK;
   }

@@ -37,6 +37,7 @@
  * as DS_DOMAIN with the invariant); no convergence gives DS_NOT_CONVERGED.
  */
 #include "app/reference.h"
+#include "kernels/laws.h"
 
 #include <float.h>
 #include <gsl/gsl_errno.h>
@@ -48,7 +49,7 @@
 #include <math.h>
 #include <string.h>
 
-#define MAX_LAWS 32
+#define MAX_LAWS 64
 #define NQUAD_DEFAULT 64
 #define NQUAD_MAX 1024
 #define ROOT_MAX_ITER 300
@@ -58,13 +59,9 @@ static const char *const efield_names[] = {"coupled", "uncoupled", "constant", N
 
 /* ---- keys ---------------------------------------------------------------------------------- */
 
-#define MATERIAL_KEYS                                                                                    \
-  {"material.law", DS_KEY_CHOICE, "material law: neohooke | mooneyrivlin | arrudaboyce | gent (default neohooke)"}, \
-  {"material.mu", DS_KEY_DOUBLE, "shear modulus mu [Pa] of neohooke, arrudaboyce, gent (default 1e5)"},             \
-  {"material.mu1", DS_KEY_DOUBLE, "Mooney-Rivlin mu1 [Pa] (required by mooneyrivlin)"},                             \
-  {"material.mu2", DS_KEY_DOUBLE, "Mooney-Rivlin mu2 [Pa] (required by mooneyrivlin)"},                             \
-  {"material.N", DS_KEY_DOUBLE, "Arruda-Boyce chain parameter N [-] (required by arrudaboyce)"},                    \
-  {"material.Jm", DS_KEY_DOUBLE, "Gent locking parameter Jm [-] (required by gent)"},                               \
+/* the constants material.<constant> of every law are added by ds_law_check_known (runtime/kernels/laws.h) */
+#define MATERIAL_KEYS                                                                                          \
+  {"material.law", DS_KEY_CHOICE, "a law of the registry (listed below); without it neo-Hooke with mu = 1e5 Pa"}, \
   {"material.eps", DS_KEY_DOUBLE, "permittivity eps [F/m] (default 4e-11)"}
 
 static const ds_keyspec sector_keys[] = {
@@ -102,30 +99,50 @@ static int law_eval(const ds_ref_material *m, double I1, double I2, double out[6
   return ds_law_eval(m->law, m->prm, I1, I2, out);
 }
 
-/* Find the law kernel of a law name; NULL if not generated. */
-static const dsk_kernel *find_law(const char *law)
+static int stretch_law(const ds_ref_material *m)
 {
-  char name[128];
-  int w = snprintf(name, sizeof name, "law_%s", law);
-  if (w < 0 || (size_t)w >= sizeof name)
-    return NULL;
-  const dsk_kernel *k = ds_kernel_find(name);
-  return k && k->kind == DSK_KIND_LAW ? k : NULL;
+  return m->desc->form == DSK_LAW_STRETCHES;
 }
 
-/* Shape checks of a law kernel and the initial shear modulus; m->law, prm, eps set. */
+/* W_i and W_ij of a law in principal stretches at (l1, l2, l3), o[10] as ds_law_eval_stretches */
+static int law_eval3(const ds_ref_material *m, double l1, double l2, double l3, double o[10])
+{
+  return ds_law_eval_stretches(m->law, m->prm, l1, l2, l3, o);
+}
+
+/* Shape checks of the law kernel and the initial shear modulus mu0 from it: 2(Psi_1 + Psi_2) at
+ * I1 = I2 = 3, or (W_11 + W_1)/2 at l = (1, 1, 1) for a law in stretches; m->desc, law, prm, eps set. */
 static int material_finish(ds_ctx *ctx, ds_ref_material *m)
 {
   const dsk_kernel *k = m->law;
-  DS_CHECK(ctx, k->nin == 2 && k->nout == 6 && k->nprm <= DS_REFERENCE_MAX_PRM, DS_ERR_INTERNAL,
-           "kernel %s: expected a law kernel with 2 inputs, 6 outputs and at most %d constants (has %d, %d, %d)",
-           k->name, DS_REFERENCE_MAX_PRM, k->nin, k->nout, k->nprm);
-  double o[6];
-  DS_CHECK(ctx, law_eval(m, 3.0, 3.0, o) == 0, DS_ERR_INPUT,
-           "material law %s: the undeformed state I1 = I2 = 3 is outside its domain", k->law);
-  m->mu0 = 2.0 * (o[1] + o[2]);
+  const int nin = stretch_law(m) ? 3 : 2;
+  DS_CHECK(ctx, k->nin == nin && k->nout == 1 + nin + nin * (nin + 1) / 2 && k->nprm <= DS_REFERENCE_MAX_PRM,
+           DS_ERR_INTERNAL, "kernel %s: expected a law kernel with %d inputs and at most %d constants (has %d, %d)",
+           k->name, nin, DS_REFERENCE_MAX_PRM, k->nin, k->nprm);
+  double o[10];
+  if (stretch_law(m)) {
+    DS_CHECK(ctx, law_eval3(m, 1.0, 1.0, 1.0, o) == 0, DS_ERR_INPUT,
+             "material law %s: the undeformed state is outside its domain", k->law);
+    m->mu0 = 0.5 * (o[4] + o[1]);
+  } else {
+    DS_CHECK(ctx, law_eval(m, 3.0, 3.0, o) == 0, DS_ERR_INPUT,
+             "material law %s: the undeformed state I1 = I2 = 3 is outside its domain", k->law);
+    m->mu0 = 2.0 * (o[1] + o[2]);
+  }
   DS_CHECK(ctx, isfinite(m->mu0) && m->mu0 > 0.0, DS_ERR_INPUT,
-           "material law %s: initial shear modulus 2(Psi_1 + Psi_2) = %g must be > 0", k->law, m->mu0);
+           "material law %s: initial shear modulus %g must be > 0", k->law, m->mu0);
+  return DS_OK;
+}
+
+static int material_kernel(ds_ctx *ctx, ds_ref_material *m, const char *law)
+{
+  m->desc = ds_law_find(law);
+  DS_CHECK(ctx, m->desc, DS_ERR_INPUT, "material law '%s' is not in the registry", law);
+  m->law = ds_law_kernel(m->desc);
+  DS_CHECK(ctx, m->law, DS_ERR_INTERNAL, "material law '%s': no kernel law_%s in the registry", law, law);
+  DS_CHECK(ctx, m->desc->nprm <= DS_REFERENCE_MAX_PRM && m->law->nprm == m->desc->nprm, DS_ERR_INTERNAL,
+           "law %s: %d constants, kernel %s %d (at most %d)", law, m->desc->nprm, m->law->name, m->law->nprm,
+           DS_REFERENCE_MAX_PRM);
   return DS_OK;
 }
 
@@ -133,14 +150,10 @@ int ds_reference_material_init(ds_ctx *ctx, ds_ref_material *m, const char *law,
 {
   DS_CHECK(ctx, m && law && prm, DS_ERR_INTERNAL, "ds_reference_material_init: NULL argument");
   memset(m, 0, sizeof *m);
-  m->law = find_law(law);
-  DS_CHECK(ctx, m->law, DS_ERR_INPUT, "material law '%s': no kernel law_%s in the registry", law, law);
+  DS_CALL(ctx, material_kernel(ctx, m, law));
   DS_CHECK(ctx, isfinite(eps) && eps > 0.0, DS_ERR_INPUT, "permittivity eps = %g must be > 0", eps);
-  for (int i = 0; i < m->law->nprm && i < DS_REFERENCE_MAX_PRM; i++) {
-    DS_CHECK(ctx, isfinite(prm[i]), DS_ERR_INPUT, "material law %s: %s = %g is not finite", law,
-             m->law->prm_names[i], prm[i]);
-    m->prm[i] = prm[i];
-  }
+  DS_CALL(ctx, ds_law_check(ctx, m->desc, prm, NULL, NULL));
+  memcpy(m->prm, prm, sizeof(double) * (size_t)m->desc->nprm);
   m->eps = eps;
   DS_CALL(ctx, material_finish(ctx, m));
   return DS_OK;
@@ -152,46 +165,25 @@ int ds_reference_material_from_params(ds_ctx *ctx, const ds_params *p, ds_ref_ma
   memset(m, 0, sizeof *m);
   /* the choices are the laws in the registry, so a new law needs no edit here */
   const char *laws[MAX_LAWS + 1];
-  int nk, nl = 0;
-  const dsk_kernel *all = ds_kernels_all(&nk);
-  for (int i = 0; i < nk && nl < MAX_LAWS; i++)
-    if (all[i].kind == DSK_KIND_LAW && all[i].law && all[i].law[0])
-      laws[nl++] = all[i].law;
-  laws[nl] = NULL;
-  DS_CHECK(ctx, nl > 0, DS_ERR_INTERNAL, "no material-law kernels in the registry");
+  int nl, n = 0;
+  const dsk_law *all = ds_laws_all(&nl);
+  for (int i = 0; i < nl && n < MAX_LAWS; i++)
+    laws[n++] = all[i].name;
+  laws[n] = NULL;
+  DS_CHECK(ctx, n > 0, DS_ERR_INTERNAL, "no material laws in the registry");
   int idx;
-  const char *def = find_law("neohooke") ? "neohooke" : laws[0];
+  const char *def = ds_law_find("neohooke") ? "neohooke" : laws[0];
   DS_CALL(ctx, ds_params_get_choice(ctx, p, "material.law", def, DS_PARAM_DEFAULT, laws, &idx));
-  m->law = find_law(laws[idx]);
-  DS_CHECK(ctx, m->law, DS_ERR_INTERNAL, "law kernel law_%s vanished", laws[idx]);
-  const dsk_kernel *k = m->law;
-  DS_CHECK(ctx, k->nprm <= DS_REFERENCE_MAX_PRM, DS_ERR_INTERNAL, "kernel %s has %d constants (at most %d)",
-           k->name, k->nprm, DS_REFERENCE_MAX_PRM);
-  for (int i = 0; i < k->nprm; i++) {
-    const char *pn = k->prm_names[i];
-    char key[128];
-    snprintf(key, sizeof key, "material.%s", pn);
-    int is_mu = strcmp(pn, "mu") == 0, nonneg = strcmp(pn, "mu1") == 0 || strcmp(pn, "mu2") == 0;
-    int flags = (is_mu ? DS_PARAM_DEFAULT : 0) | (nonneg ? 0 : DS_PARAM_LO_OPEN);
-    DS_CALL(ctx, ds_params_get_double(ctx, p, key, 1e5, 0.0, INFINITY, flags, &m->prm[i]));
-  }
+  DS_CALL(ctx, material_kernel(ctx, m, laws[idx]));
+  /* the default law (no material.law) takes its representative constants unless they are given;
+   * a law that is named needs its constants, as in a scene file */
+  const int flags = ds_params_has(p, "material.law") ? 0 : DS_LAW_SAMPLE_DEFAULTS;
+  DS_CALL(ctx, ds_law_read(ctx, p, m->desc, flags, m->prm, NULL));
   DS_CALL(ctx, ds_params_get_double(ctx, p, "material.eps", 4e-11, 0.0, INFINITY,
                                     DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &m->eps));
-  /* keys of other laws: harmless but probably a mistake */
-  static const char *const known[] = {"mu", "mu1", "mu2", "N", "Jm"};
-  for (size_t j = 0; j < sizeof known / sizeof known[0]; j++) {
-    char key[64];
-    snprintf(key, sizeof key, "material.%s", known[j]);
-    if (ds_params_has(p, key) && ds_kernel_prm_index(k, known[j]) < 0)
-      ds_log(ctx, DS_LOG_WARN, "%s is not a constant of material law %s; ignored", key, k->law);
-  }
-  double o[6];
-  if (law_eval(m, 3.0, 3.0, o) != 0 || !(2.0 * (o[1] + o[2]) > 0.0)) {
-    char key[128];
-    snprintf(key, sizeof key, "material.%s", k->nprm > 0 ? k->prm_names[0] : "law");
-    return DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT,
-                           "material law %s: the initial shear modulus 2(Psi_1 + Psi_2) must be > 0", k->law);
-  }
+  /* keys of other laws: harmless here but probably a mistake */
+  static const char *const also[] = {"law", "eps", NULL};
+  DS_CALL(ctx, ds_law_check_foreign(ctx, p, m->desc->name, m->desc, also, 1));
   DS_CALL(ctx, material_finish(ctx, m));
   return DS_OK;
 }
@@ -252,9 +244,31 @@ done:
 
 /* ---- plate ------------------------------------------------------------------------------------ */
 
+/* V^2(s) = (2t^2/eps) PQ and d(V^2)/ds for a law in principal stretches: with the equibiaxial
+ * stress difference Delta = s W_1 - s^-2 W_3 at (s, s, s^-2), PQ = Delta/(2 s^4) (the invariant
+ * form's P Q). */
+static int plate_eval_stretches(const ds_ref_material *m, double t, double s, double *V2, double *dV2)
+{
+  double s2 = s * s, s3 = s2 * s, o[10];
+  if (law_eval3(m, s, s, 1.0 / s2, o) != 0)
+    return DS_DOMAIN;
+  double D = s * o[1] - o[3] / s2;
+  /* dW_i/ds = W_i1 + W_i2 - 2 s^-3 W_i3 along the path */
+  double dW1 = o[4] + o[5] - 2.0 * o[6] / s3, dW3 = o[6] + o[8] - 2.0 * o[9] / s3;
+  double dD = o[1] + s * dW1 + 2.0 * o[3] / s3 - dW3 / s2;
+  double c = 2.0 * t * t / m->eps, s4 = s2 * s2;
+  if (V2)
+    *V2 = c * D / (2.0 * s4);
+  if (dV2)
+    *dV2 = c * (dD / (2.0 * s4) - 2.0 * D / (s4 * s));
+  return 0;
+}
+
 /* V^2(s) and d(V^2)/ds at s >= 1. Returns 0 or DS_DOMAIN (law outside its domain). */
 static int plate_eval(const ds_ref_material *m, double t, double s, double *V2, double *dV2)
 {
+  if (stretch_law(m))
+    return plate_eval_stretches(m, t, s, V2, dV2);
   double s2 = s * s, si2 = 1.0 / s2, si6 = si2 * si2 * si2;
   double I1 = 2.0 * s2 + si2 * si2, I2 = s2 * s2 + 2.0 * si2;
   double o[6];
@@ -453,10 +467,20 @@ int ds_reference_plate_from_params(ds_ctx *ctx, const ds_params *p, ds_plate_in 
 
 /* ---- sector: homogeneous constant-field state ------------------------------------------------ */
 
-/* h(lambda) = dW/dlambda / lambda = 2 Psi'(I) (1 - lambda^-4) - eps V^2/t^2. */
+/* h(lambda) = dW/dlambda / lambda = 2 Psi'(I) (1 - lambda^-4) - eps V^2/t^2
+ * (stretch form: dW/dlambda = W_1 - lambda^-2 W_2 at (lambda, 1/lambda, 1)). */
 static double cb_homog(double lam, void *vp)
 {
   cb1 *cb = vp;
+  if (stretch_law(cb->m)) {
+    double o[10];
+    if (law_eval3(cb->m, lam, 1.0 / lam, 1.0, o) != 0) {
+      cb->dom = 1;
+      cb->dom_s = lam;
+      return GSL_NAN;
+    }
+    return (o[1] - o[2] / (lam * lam)) / lam - cb->target;
+  }
   double l2 = lam * lam, I = l2 + 1.0 / l2 + 1.0, o[6];
   if (law_eval(cb->m, I, I, o) != 0) {
     cb->dom = 1;
@@ -526,7 +550,8 @@ typedef struct sector_ws {
 
 /* Pointwise quantities at reference radius R. */
 typedef struct spoint {
-  xreal r, lam, I, dpsi, e, D;
+  xreal r, lam, I, e, D;
+  xreal dW;             /* dW/dlambda of the plane-strain state (lambda, 1/lambda, 1) */
   xreal dlam[2], de[2]; /* derivatives with respect to (a, omega) (only if wanted) */
 } spoint;
 
@@ -557,8 +582,9 @@ static int sector_point(sector_ws *w, const sglobal *g, double Rd, int deriv, sp
     return GSL_EDOM;
   xreal r = sqrtl(r2), lam = om * r / R, l2 = lam * lam;
   xreal I = l2 + 1.0L / l2 + 1.0L;
-  double o[6];
-  if (law_eval(w->m, (double)I, (double)I, o) != 0) {
+  double o[10];
+  const int sl = stretch_law(w->m);
+  if (sl ? law_eval3(w->m, (double)lam, (double)(1.0L / lam), 1.0, o) != 0 : law_eval(w->m, (double)I, (double)I, o) != 0) {
     if (!w->dom) {
       w->dom = 1;
       w->dom_I = (double)I;
@@ -569,14 +595,19 @@ static int sector_point(sector_ws *w, const sglobal *g, double Rd, int deriv, sp
   q->r = r;
   q->lam = lam;
   q->I = I;
-  q->dpsi = (xreal)o[1] + (xreal)o[2];
+  xreal dpsi = (xreal)o[1] + (xreal)o[2];                        /* Psi_1 + Psi_2 */
+  if (sl)
+    q->dW = (xreal)o[1] - (xreal)o[2] / l2;                       /* W_1 - lambda^-2 W_2 */
+  else
+    q->dW = dpsi * (2.0L * lam - 2.0L / (lam * lam * lam));       /* Psi' dI/dlambda */
   xreal V = w->V, L0 = w->L0, t = w->t;
   switch (w->efield) {
   case DS_REF_COUPLED: q->e = V / (r * g->L); break;
   case DS_REF_UNCOUPLED: q->e = lam * V / (R * L0); break;
   default: q->e = lam * V / t; break;
   }
-  q->D = 2.0L * q->dpsi * (1.0L / l2 - l2) + (xreal)w->m->eps * q->e * q->e;
+  /* sigma_rr - sigma_tt = -lambda dW/dlambda + eps e^2 (invariant form: 2 Psi' (lambda^-2 - lambda^2)) */
+  q->D = (sl ? -lam * q->dW : 2.0L * dpsi * (1.0L / l2 - l2)) + (xreal)w->m->eps * q->e * q->e;
   if (deriv) {
     xreal dr[2] = {a / r, -dR / (2.0L * om * om * r)};
     q->dlam[0] = om / R * dr[0];
@@ -627,9 +658,9 @@ static int sector_grad(sector_ws *w, xreal a, xreal om, double gr[2])
     int st = sector_point(w, &g, w->xq[i], 1, &q);
     if (st)
       return st;
-    xreal lam = q.lam, dI = 2.0L * lam - 2.0L / (lam * lam * lam), wR = (xreal)w->wq[i] * (xreal)w->xq[i];
+    xreal wR = (xreal)w->wq[i] * (xreal)w->xq[i];
     for (int k = 0; k < 2; k++)
-      G[k] += wR * (q.dpsi * dI * q.dlam[k] - eps * q.e * q.de[k]);
+      G[k] += wR * (q.dW * q.dlam[k] - eps * q.e * q.de[k]);
   }
   gr[0] = (double)((xreal)w->A * G[0] / (xreal)w->scale);
   gr[1] = (double)(G[1] / (xreal)w->scale);
@@ -1076,11 +1107,20 @@ typedef struct sphere_par {
   int bad;
 } sphere_par;
 
-/* 4 (l^2 - l^-4)(Psi_1 + l^2 Psi_2) / r at the deformed radius r */
+/* 4 (l^2 - l^-4)(Psi_1 + l^2 Psi_2) / r at the deformed radius r (stretch form: 2 (l W_1 - l^-2 W_3) / r
+ * at (l, l, l^-2), the same equibiaxial stress difference) */
 static double sphere_integrand(double r, void *vp)
 {
   sphere_par *sp = vp;
   const double R = cbrt(r * r * r - sp->a3mA3), l = r / R, l2 = l * l;
+  if (stretch_law(sp->mat)) {
+    double o[10];
+    if (law_eval3(sp->mat, l, l, 1.0 / l2, o)) {
+      sp->bad = 1;
+      return 0.0;
+    }
+    return 2.0 * (l * o[1] - o[3] / l2) / r;
+  }
   double o[6];
   if (law_eval(sp->mat, 2.0 * l2 + 1.0 / (l2 * l2), l2 * l2 + 2.0 / l2, o)) {
     sp->bad = 1;

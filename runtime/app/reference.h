@@ -1,7 +1,10 @@
 /* runtime/app/reference.h: mesh-free references (FORMULATION §8): free flat plate pull-in, plane-strain dielectric sector.
  *
  * Both references use the generated material-law kernels (DSK_KIND_LAW, "law_<name>") for Psi and
- * its derivatives, so they test exactly the laws the shell code uses. Units are SI.
+ * its derivatives, so they test exactly the laws the shell code uses: Psi(I1, I2) of an invariant
+ * law, or Psi(l1, l2, l3) of a law in principal stretches (the same equations written with the
+ * principal stress differences), and read the laws' constants through runtime/kernels/laws.h as
+ * `deshell run` does. Units are SI.
  *
  * Plate (homogeneous, incompressible, equibiaxial in-plane stretch s, thickness stretch s^-2,
  * electrodes on both faces, voltage V, thickness t): I1 = 2s^2 + s^-4, I2 = s^4 + 2s^-2 and
@@ -17,8 +20,9 @@
 #include "core/ctx.h"
 #include "kernels/kernels.h"
 #include "core/params.h"
+#include "kernels/laws.h"
 
-#define DS_REFERENCE_MAX_PRM 8
+#define DS_REFERENCE_MAX_PRM DS_LAW_MAX_PRM
 
 /* Electric-field variant of the sector (key model.efield). */
 enum ds_ref_efield {
@@ -29,20 +33,24 @@ enum ds_ref_efield {
 
 /* Material of a reference problem. */
 typedef struct ds_ref_material {
-  const dsk_kernel *law;             /* law kernel (kind DSK_KIND_LAW), borrowed from the registry */
+  const dsk_law *desc;               /* the law (metadata), borrowed from the registry */
+  const dsk_kernel *law;             /* its kernel law_<name> (kind DSK_KIND_LAW), borrowed */
   double prm[DS_REFERENCE_MAX_PRM];  /* law constants in law->prm_names order [Pa or -] */
   double eps;                        /* permittivity [F/m] */
-  double mu0;                        /* initial shear modulus 2(Psi_1 + Psi_2) at I1 = I2 = 3 [Pa]
-                                        (mu for neo-Hooke and Gent, mu1 + mu2 for Mooney-Rivlin) */
+  double mu0;                        /* initial shear modulus [Pa]: 2(Psi_1 + Psi_2) at I1 = I2 = 3, or
+                                        (W_11 + W_1)/2 at l = (1, 1, 1) for a law in stretches
+                                        (mu for neo-Hooke and Gent, mu1 + mu2 for Mooney-Rivlin,
+                                        sum_p mu_p alpha_p / 2 for Ogden) */
 } ds_ref_material;
 
-/* Set up a material from a law name ("neohooke", "mooneyrivlin", "arrudaboyce", "gent").
- * [in] prm[law->nprm] in the kernel's order (neohooke: mu; mooneyrivlin: mu1, mu2; arrudaboyce:
- * mu, N; gent: mu, Jm), eps [F/m]. [out] *m (mu0 computed). Returns DS_OK or DS_ERR_INPUT. */
+/* Set up a material from the name of a law of the registry (`deshell help reference` lists them).
+ * [in] prm[nprm] in the law's order (dsk_law.prm), validated by ds_law_check (bounds and the law's
+ * admissibility), eps [F/m]. [out] *m (mu0 computed). Returns DS_OK or DS_ERR_INPUT. */
 int ds_reference_material_init(ds_ctx *ctx, ds_ref_material *m, const char *law, const double *prm, double eps);
 
-/* Read material.law (default neohooke), the law's constants material.<prm name> (material.mu
- * defaults to 1e5 Pa; mu1, mu2, N, Jm are required by the laws that use them) and material.eps
+/* Read material.law (default neohooke), the law's constants material.<constant> by ds_law_read
+ * (as `deshell run` does: required unless the law gives a default; without material.law the
+ * neo-Hooke constants default to their representative values, mu = 1e5 Pa) and material.eps
  * (default 4e-11 F/m). Keys of other laws that are set are reported with a warning in the log.
  * Returns DS_OK or DS_ERR_INPUT. */
 int ds_reference_material_from_params(ds_ctx *ctx, const ds_params *p, ds_ref_material *m);
@@ -69,11 +77,12 @@ typedef struct ds_plate_roots {
   int has_upper;          /* 1 if s_upper exists (a stiffening law may stay above V after the peak) */
 } ds_plate_roots;
 
-/* Keys read by ds_reference_plate_from_params: table[*n], static const. */
+/* Keys read by ds_reference_plate_from_params but the law constants material.<constant>: table[*n],
+ * static const (check a store with ds_law_check_known, which adds the constants of every law). */
 const ds_keyspec *ds_reference_plate_keys(int *n);
 
 /* Read geometry.t (default 0.001 m), the material keys, and the optional load.V, load.stretch.
- * Does not reject unknown keys (call ds_params_check_known with ds_reference_plate_keys for that).
+ * Does not reject unknown keys (call ds_law_check_known with ds_reference_plate_keys for that).
  * [out] *in, *load (may be NULL). Returns DS_OK or DS_ERR_INPUT. */
 int ds_reference_plate_from_params(ds_ctx *ctx, const ds_params *p, ds_plate_in *in, ds_plate_load *load);
 
@@ -132,7 +141,8 @@ typedef struct ds_sector_out {
   int iterations_pi;        /* root-finder iterations of the stationarity solve */
 } ds_sector_out;
 
-/* Keys read by ds_reference_sector_from_params: table[*n], static const. */
+/* Keys read by ds_reference_sector_from_params but the law constants: table[*n], static const
+ * (check a store with ds_law_check_known). */
 const ds_keyspec *ds_reference_sector_keys(int *n);
 
 /* Read geometry.R, geometry.t, geometry.a, load.V, model.efield and the material keys (defaults

@@ -4,6 +4,10 @@
  * headers so a generated file compiles on its own. Any change here must be made in
  * derive/emit.py at the same time (the emitted descriptors fill this struct field by field).
  *
+ * The registry (generated/registry.c) holds two tables: dsk_registry, one dsk_kernel per generated
+ * kernel, and dsk_laws, one dsk_law per material law of derive/laws.py with its constants' metadata
+ * (runtime/kernels/laws.c reads, validates and documents the constants from it).
+ *
  * Every generated pointwise kernel has one flat signature:
  *
  *     int fn(const double *restrict prm, int nq,
@@ -45,14 +49,16 @@
 #define DSK_CLONES
 #endif
 
-#define DSK_ABI_VERSION 1
+#define DSK_ABI_VERSION 2
 
 typedef int (*dsk_fn)(const double *restrict prm, int nq, const double *restrict geo,
                       const double *restrict in, double *restrict out);
 
 /* What a kernel computes (dsk_kernel.kind). */
 enum dsk_kind {
-  DSK_KIND_LAW = 0,    /* Psi(I1, I2) and its derivatives; in = (I1, I2), no geo */
+  DSK_KIND_LAW = 0,    /* the law's strain energy and its derivatives, no geo: Psi(I1, I2) with
+                          in = (I1, I2) (law form DSK_LAW_INVARIANTS), or Psi(l1, l2, l3) in the
+                          principal stretches, in = (l1, l2, l3) (DSK_LAW_STRETCHES) */
   DSK_KIND_SHELL = 1,  /* 3D-stretch shell density at one thickness point xi (FORMULATION §3-5):
                           in = (E11,E12,E22, K11,K12,K22, zeta, lam, p [, E3]),
                           geo = (a11,a12,a22 [, b11,b12,b22], Gi11,Gi12,Gi22 [, Q11,Q12,Q22, dfp]);
@@ -90,6 +96,44 @@ typedef struct dsk_kernel {
   long ops;                        /* floating-point operations per point (count of the C body) */
   long code_bytes;                 /* size of the generated function body in bytes */
 } dsk_kernel;
+
+/* Form of a law's strain energy (dsk_law.form, derive/laws.py). */
+enum dsk_law_form {
+  DSK_LAW_INVARIANTS = 0,  /* Psi(I1, I2) of the invariants of C */
+  DSK_LAW_STRETCHES = 1    /* Psi = w(l1) + w(l2) + w(l3) of the principal stretches (Valanis-Landel) */
+};
+
+/* One constant of a law (dsk_law.prm), in the order of prm[] of the law's kernels. */
+typedef struct dsk_constant {
+  const char *name;    /* "mu", "alpha1"; the case key is material.<name> */
+  const char *unit;    /* "Pa", "-" */
+  const char *help;    /* one line */
+  double lo, hi;       /* bounds; -HUGE_VAL / HUGE_VAL: none */
+  int lo_open;         /* 1: value > lo, 0: value >= lo */
+  int hi_open;         /* 1: value < hi, 0: value <= hi */
+  int has_default;     /* 0: the constant must be given */
+  double def;          /* default (has_default) */
+  int group;           /* > 0: the constants of a group are given together or not at all (then each
+                          takes its default); 0: on its own */
+  double sample;       /* a representative value (tests, examples); within the bounds and admissible */
+} dsk_constant;
+
+/* Descriptor of one material law (one entry of dsk_laws). */
+typedef struct dsk_law {
+  const char *name;               /* "neohooke", ...: the kernels law_<name>, shell_<name>_..., kl_<name>_... */
+  const char *title;              /* one line with the strain energy */
+  const char *reference;          /* literature */
+  int form;                       /* enum dsk_law_form (the inputs of the law_<name> kernel) */
+  int domain;                     /* 1: Psi has a domain beyond positive stretches (e.g. Gent lock-up) */
+  int nprm;                       /* number of constants */
+  const dsk_constant *prm;        /* [nprm] */
+  int ncond;                      /* number of admissibility conditions */
+  const char *const *cond;        /* [ncond] their text; cond[0] is mu0 > 0 */
+  const int *cond_prm;            /* [ncond] the constant a violated condition is reported at */
+  void (*check)(const double *restrict prm, double *restrict out);
+                                  /* out[ncond]: condition i holds iff out[i] > 0; out[0] = mu0, the
+                                     initial shear modulus [Pa] */
+} dsk_law;
 
 /* Index of entry (i,j) of a packed upper-triangular n x n matrix (any order of i, j). */
 static inline int dsk_sym_index(int n, int i, int j)

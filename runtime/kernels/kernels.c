@@ -30,3 +30,9 @@ int ds_law_eval(const dsk_kernel *k, const double *prm, double I1, double I2, do
   const double in[2] = {I1, I2};
   return k->fn(prm, 1, NULL, in, out);
 }
+
+int ds_law_eval_stretches(const dsk_kernel *k, const double *prm, double l1, double l2, double l3, double out[10])
+{
+  const double in[3] = {l1, l2, l3};
+  return k->fn(prm, 1, NULL, in, out);
+}

@@ -336,7 +336,7 @@ def law_check_source(law):
                      if any(e.has(s_) for e, _ in conds))
     body = "\n".join("  out[%d] = %s;" % (i, cprint(e)) for i, (e, _) in enumerate(conds))
     return LAW_CHECK_TEMPLATE.format(
-        law=law, conds="\n".join(" *   out[%d] = %s  (%s)" % (i, str(e), t) for i, (e, t) in enumerate(conds)),
+        law=law, conds="\n".join(" *   out[%d]: %s" % (i, t) for i, (e, t) in enumerate(conds)),
         unpack=unpack, body=body)
 
 
@@ -418,7 +418,7 @@ def law_descriptors(c):
                 int(k.default is not None), c_double(k.default), k.group, c_double(k.sample)))
         c.append("};")
         c.append("static const char *const law_%s_conditions[] = {%s};" % (
-            name, ", ".join(c_string("%s (%s)" % (t, str(e))) for e, t in conds)))
+            name, ", ".join(c_string(t) for e, t in conds)))
         # the constant a violated condition is reported at: the first one it involves
         c.append("static const int law_%s_cond_prm[] = {%s};" % (
             name, ", ".join(str(next((i for i, s_ in enumerate(syms) if e.has(s_)), 0)) for e, _ in conds)))

@@ -82,14 +82,15 @@ class Law:
         if self.form == "invariants":
             I1, I2 = sp.symbols("I1 I2", real=True)
             psi = self.fn(I1, I2, p)
-            return sp.simplify((2 * (sp.diff(psi, I1) + sp.diff(psi, I2))).subs({I1: 3, I2: 3}))
+            return sp.expand((2 * (sp.diff(psi, I1) + sp.diff(psi, I2))).subs({I1: 3, I2: 3}))
         l = sp.Symbol("l", positive=True)
         w = self.fn(l, p)
-        return sp.simplify(((sp.diff(w, l, 2) + sp.diff(w, l)) / 2).subs(l, 1))
+        return sp.expand(((sp.diff(w, l, 2) + sp.diff(w, l)) / 2).subs(l, 1))
 
     def conditions(self, p):
         """[(expr, text)]: admissibility of the constants, each expr > 0; the first is mu0 > 0."""
-        out = [(self.mu0(p), "the initial shear modulus mu0 > 0")]
+        mu0 = self.mu0(p)
+        out = [(mu0, "mu0 = %s > 0 (initial shear modulus)" % sp.sstr(mu0).replace("**", "^"))]
         if self.admissible_fn:
             out += self.admissible_fn(p)
         return out
@@ -130,8 +131,8 @@ def neohooke(I1, I2, p):
 
 @law("mooneyrivlin", "invariants", "Mooney-Rivlin: Psi = mu1/2 (I1 - 3) + mu2/2 (I2 - 3)",
      "M. Mooney, J. Appl. Phys. 11 (1940) 582; R. S. Rivlin, Phil. Trans. R. Soc. A 241 (1948) 379",
-     [C("mu1", "Pa", "modulus of the I1 term (mu0 = mu1 + mu2 > 0; either may be negative)", 4e4),
-      C("mu2", "Pa", "modulus of the I2 term", 6e4)])
+     [C("mu1", "Pa", "modulus of the I1 term", 4e4),
+      C("mu2", "Pa", "modulus of the I2 term (a negative fit is accepted while mu1 + mu2 > 0)", 6e4)])
 def mooneyrivlin(I1, I2, p):
     return p["mu1"] / 2 * (I1 - 3) + p["mu2"] / 2 * (I2 - 3)
 
@@ -144,8 +145,8 @@ AB_C = (sp.Rational(1, 2), sp.Rational(1, 20), sp.Rational(11, 1050),
 @law("arrudaboyce", "invariants",
      "Arruda-Boyce (eight-chain, five-term series): Psi = mu sum_i c_i N^(1-i) (I1^i - 3^i)",
      "E. M. Arruda, M. C. Boyce, J. Mech. Phys. Solids 41 (1993) 389",
-     [C("mu", "Pa", "shear modulus of the chain network (mu0 = mu (1 + 3/(5N) + ...))", 1e5, lo=0),
-      C("N", "-", "chain segments; the locking stretch sqrt(N) exceeds the unstretched chain's 1", 8.0, lo=1)])
+     [C("mu", "Pa", "shear modulus of the chain network", 1e5, lo=0),
+      C("N", "-", "segments per chain (locking stretch sqrt(N) above the unstretched chain's 1)", 8.0, lo=1)])
 def arrudaboyce(I1, I2, p):
     N = p["N"]
     return p["mu"] * sum(c * N ** (1 - i) * (I1 ** i - 3 ** i)
@@ -163,9 +164,8 @@ def gent(I1, I2, p):
 
 def _ogden_term(k, mu, alpha, optional):
     g = k if optional else 0
-    return [C("mu%d" % k, "Pa", "modulus of term %d%s" % (k, " (optional pair with alpha%d)" % k if optional else ""),
-              mu, default=0.0 if optional else None, group=g),
-            C("alpha%d" % k, "-", "exponent of term %d, 0 < |alpha%d| <= 20" % (k, k), alpha, lo=-20, hi=20,
+    return [C("mu%d" % k, "Pa", "modulus of term %d" % k, mu, default=0.0 if optional else None, group=g),
+            C("alpha%d" % k, "-", "exponent of term %d (nonzero)" % k, alpha, lo=-20, hi=20,
               lo_open=False, hi_open=False, default=1.0 if optional else None, group=g)]
 
 

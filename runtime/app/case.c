@@ -13,6 +13,7 @@
  */
 #include "app/case_impl.h"
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -470,36 +471,11 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     if ((rc = ds_params_set(ctx, c->p, sets[i])))
       goto fail;
   {
-    /* the declared keys plus material.<constant> of every generated law (adding a law needs no
-     * runtime edit) */
-    int NK, nk;
+    /* the declared keys plus material.<constant> of every law of the registry (adding a law needs
+     * no runtime edit) */
+    int NK;
     const ds_keyspec *keys = ds_case_keys(&NK);
-    ds_keyspec *table = ds_malloc(ctx, (size_t)NK + 64, sizeof *table);
-    char names[64][80];
-    if (!table) {
-      rc = DS_ERR_MEMORY;
-      goto fail;
-    }
-    int n = NK;
-    memcpy(table, keys, sizeof *table * (size_t)NK);
-    const dsk_kernel *all = ds_kernels_all(&nk);
-    for (int i = 0; i < nk && n < NK + 64; i++) {
-      if (all[i].kind != DSK_KIND_LAW)
-        continue;
-      for (int j = 0; j < all[i].nprm && n < NK + 64; j++) {
-        snprintf(names[n - NK], sizeof names[0], "material.%s", all[i].prm_names[j]);
-        int dup = 0;
-        for (int l = 0; l < n; l++)
-          dup |= !strcmp(table[l].name, names[n - NK]);
-        if (!dup) {
-          table[n] = (ds_keyspec){names[n - NK], DS_KEY_DOUBLE, "constant of a material law"};
-          n++;
-        }
-      }
-    }
-    rc = ds_params_check_known(ctx, c->p, table, n);
-    ds_free(ctx, table);
-    if (rc)
+    if ((rc = ds_law_check_known(ctx, c->p, keys, NK)))
       goto fail;
   }
   ds_params *p = c->p;
@@ -526,19 +502,17 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_params_get_int(ctx, p, "model.nxi", 0, 1, DS_THICK_MAX_NXI, DS_PARAM_DEFAULT, &nxi));
   CALL(ds_params_get_int(ctx, p, "model.qdeg", 0, 1, 31, DS_PARAM_DEFAULT, &qdeg));
   CALL(ds_params_get_string(ctx, p, "material.law", "neohooke", DS_PARAM_DEFAULT, &lawname));
-  const dsk_kernel *lawk = NULL;
+  const dsk_law *lawd = NULL;
   law = !strcmp(lawname, "koiter") ? 4 : 0;
   if (law != 4) {
-    char kn[80];
-    snprintf(kn, sizeof kn, "law_%s", lawname);
-    lawk = ds_kernel_find(kn);
-    if (!lawk || strlen(lawname) >= sizeof c->law) {
+    lawd = ds_law_find(lawname);
+    if (!lawd || strlen(lawname) >= sizeof c->law) {
       char list[512] = "";
-      int nk;
-      const dsk_kernel *all = ds_kernels_all(&nk);
-      for (int i = 0; i < nk; i++)
-        if (all[i].kind == DSK_KIND_LAW && strlen(list) + strlen(all[i].law) + 3 < sizeof list) {
-          strcat(list, all[i].law);
+      int nl;
+      const dsk_law *all = ds_laws_all(&nl);
+      for (int i = 0; i < nl; i++)
+        if (strlen(list) + strlen(all[i].name) + 3 < sizeof list) {
+          strcat(list, all[i].name);
           strcat(list, ", ");
         }
       rc = DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT, "unknown law '%s' (generated: %skoiter)", lawname,
@@ -607,19 +581,14 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     c->prm[np++] = E;
     c->prm[np++] = nu;
   } else {
-    /* the law's constants by the names the generator gave them: each must be > 0, except N > 1
-     * (Arruda-Boyce chain segments) and mu2 >= 0 (a Mooney-Rivlin law may have no I2 term) */
-    for (int j = 0; j < lawk->nprm; j++) {
-      char key[80];
-      const char *pname = lawk->prm_names[j];
-      snprintf(key, sizeof key, "material.%s", pname);
-      if (!strcmp(pname, "mu2"))
-        CALL(ds_params_get_double(ctx, p, key, 0, 0, INFINITY, 0, &c->prm[np]));
-      else
-        CALL(ds_params_get_double(ctx, p, key, 0, !strcmp(pname, "N") ? 1.0 : 0.0, INFINITY, DS_PARAM_LO_OPEN,
-                                  &c->prm[np]));
-      np++;
+    /* the law's constants with the bounds and admissibility of its metadata (runtime/kernels/laws.h) */
+    if (lawd->nprm + 1 > (int)(sizeof c->prm / sizeof c->prm[0])) {
+      rc = DS_ERROR(ctx, DS_ERR_INTERNAL, "law %s has %d constants (at most %d)", lawname, lawd->nprm,
+                    (int)(sizeof c->prm / sizeof c->prm[0]) - 1);
+      goto fail;
     }
+    CALL(ds_law_read(ctx, p, lawd, 0, c->prm, NULL));
+    np = lawd->nprm;
     if (efield != 0) {
       double eps;
       CALL(ds_params_get_double(ctx, p, "material.eps", 4e-11, 0, INFINITY, DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &eps));
@@ -628,25 +597,10 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   }
   snprintf(c->law, sizeof c->law, "%s", lawname);
   /* a constant of another law is a mistake, not something to ignore */
-  for (int i = 0; i < ds_params_count(p); i++) {
-    const char *sec, *key, *val, *org;
-    int eff;
-    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
-    if (strcmp(sec, "material") || !strcmp(key, "law") || !strcmp(key, "eps") || !strcmp(key, "density") ||
-        !strncmp(key, "prestretch", 10))
-      continue;
-    int ok = 0;
-    if (koiter)
-      ok = !strcmp(key, "E") || !strcmp(key, "nu");
-    else
-      for (int j = 0; j < lawk->nprm; j++)
-        ok |= !strcmp(key, lawk->prm_names[j]);
-    if (!ok) {
-      char full[96];
-      snprintf(full, sizeof full, "material.%s", key);
-      rc = DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", lawname);
-      goto fail;
-    }
+  {
+    static const char *const also_law[] = {"law", "eps", "density", "prestretch*", NULL};
+    static const char *const also_koiter[] = {"law", "eps", "density", "prestretch*", "E", "nu", NULL};
+    CALL(ds_law_check_foreign(ctx, p, lawname, lawd, koiter ? also_koiter : also_law, 0));
   }
   /* pre-stretch */
   if (ds_params_has(p, "material.prestretch")) {

@@ -59,12 +59,11 @@ static void print_laws(FILE *f)
     fprintf(f, "  %-14s %s\n  %-14s %s\n", L->name, L->title, "", L->reference);
     for (int j = 0; j < L->nprm; j++) {
       char d[512];
-      ds_law_describe_constant(&L->prm[j], d, sizeof d);
+      ds_law_describe_constant(L, j, d, sizeof d);
       fprintf(f, "    material.%-10s %s\n", L->prm[j].name, d);
     }
-    for (int j = 1; j < L->ncond; j++)
-      fprintf(f, "    and %s\n", L->cond[j]);
-    fprintf(f, "    and %s\n", L->cond[0]);
+    for (int j = 0; j < L->ncond; j++)
+      fprintf(f, "    %s %s\n", j ? "and" : "with", L->cond[j]);
   }
 }
 

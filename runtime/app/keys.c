@@ -22,9 +22,8 @@ static const ds_keyspec KEYS[] = {
     {"geometry.ly", DS_KEY_DOUBLE, "rectangle width along y [m]"},
     {"geometry.x0", DS_KEY_DOUBLE, "rectangle origin x [m] (default 0)"},
     {"geometry.y0", DS_KEY_DOUBLE, "rectangle origin y [m] (default 0)"},
-    {"material.law", DS_KEY_CHOICE, "a generated law (deshell kernels: law_*) or koiter; its constants are "
-                                    "material.<name> (neohooke: mu; mooneyrivlin: mu1, mu2; arrudaboyce: mu, N; "
-                                    "gent: mu, Jm)"},
+    {"material.law", DS_KEY_CHOICE, "a law of the registry (listed below with its constants material.<constant>) "
+                                    "or koiter (default neohooke)"},
     {"material.E", DS_KEY_DOUBLE, "Young's modulus of the Koiter law [Pa]"},
     {"material.nu", DS_KEY_DOUBLE, "Poisson's ratio of the Koiter law"},
     {"material.eps", DS_KEY_DOUBLE, "permittivity [F/m] (default 4e-11)"},

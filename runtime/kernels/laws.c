@@ -77,7 +77,9 @@ static int check_conditions(ds_ctx *ctx, const dsk_law *law, const double *prm, 
   DS_CHECK(ctx, law->ncond >= 1 && law->ncond <= (int)(sizeof out / sizeof out[0]), DS_ERR_INTERNAL,
            "law %s: %d admissibility conditions", law->name, law->ncond);
   law->check(prm, out);
-  for (int i = 0; i < law->ncond; i++) {
+  /* the law's own conditions first (they say why, e.g. alpha1 != 0), mu0 > 0 last */
+  for (int ii = 1; ii <= law->ncond; ii++) {
+    const int i = ii % law->ncond;
     if (out[i] > 0.0)
       continue;
     const dsk_constant *c = &law->prm[law->cond_prm[i]];
@@ -155,9 +157,26 @@ static int key_listed(const char *key, const char *const *also)
   return 0;
 }
 
+/* origin of the effective entry of section.key, or NULL if absent */
+static const char *effective_origin(const ds_params *p, const char *sec_, const char *key_)
+{
+  for (int i = 0; i < ds_params_count(p); i++) {
+    const char *sec, *key, *val, *org;
+    int eff;
+    ds_params_entry(p, i, &sec, &key, &val, &org, &eff);
+    if (eff && !strcmp(sec, sec_) && !strcmp(key, key_))
+      return org;
+  }
+  return NULL;
+}
+
 int ds_law_check_foreign(ds_ctx *ctx, const ds_params *p, const char *lawname, const dsk_law *law,
                          const char *const *also, int warn_only)
 {
+  /* a law chosen by --set over a case file's law leaves the file's constants behind: those are
+   * ignored with a warning, so a scene runs with another law from the command line */
+  const char *lorg = effective_origin(p, "material", "law");
+  const int law_by_set = lorg && !strcmp(lorg, "--set");
   for (int i = 0; i < ds_params_count(p); i++) {
     const char *sec, *key, *val, *org;
     int eff;
@@ -166,9 +185,10 @@ int ds_law_check_foreign(ds_ctx *ctx, const ds_params *p, const char *lawname, c
       continue;
     char full[96];
     snprintf(full, sizeof full, "material.%s", key);
-    if (!warn_only)
+    if (!warn_only && !(law_by_set && strcmp(org, "--set")))
       return DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", lawname);
-    ds_log(ctx, DS_LOG_WARN, "%s is not a constant of the law '%s'; ignored", full, lawname);
+    ds_log(ctx, DS_LOG_WARN, "%s: [material] %s = %s is not a constant of the law '%s'; ignored", org, key, val,
+           lawname);
   }
   return DS_OK;
 }
@@ -199,13 +219,22 @@ int ds_law_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *table,
   return ds_params_check_known(ctx, p, all, m);
 }
 
-void ds_law_describe_constant(const dsk_constant *c, char *buf, size_t n)
+void ds_law_describe_constant(const dsk_law *law, int i, char *buf, size_t n)
 {
-  char b[96], d[64];
+  const dsk_constant *c = &law->prm[i];
+  char b[96], d[160];
   bounds_text(c, b, sizeof b);
-  if (c->has_default)
-    snprintf(d, sizeof d, "default %.10g%s", c->def, c->group > 0 ? ", given with the others of its group" : "");
-  else
+  if (c->has_default && c->group > 0) {
+    int w = snprintf(d, sizeof d, "default %.10g, set together with", c->def);
+    for (int j = 0, first = 1; j < law->nprm && w > 0 && (size_t)w < sizeof d; j++)
+      if (j != i && law->prm[j].group == c->group) {
+        w += snprintf(d + w, sizeof d - (size_t)w, "%s material.%s", first ? "" : ",", law->prm[j].name);
+        first = 0;
+      }
+  } else if (c->has_default) {
+    snprintf(d, sizeof d, "default %.10g", c->def);
+  } else {
     snprintf(d, sizeof d, "required");
+  }
   snprintf(buf, n, "[%s] %s; %s; %s (e.g. %.6g)", c->unit, c->help, b, d, c->sample);
 }

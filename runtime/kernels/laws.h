@@ -49,7 +49,9 @@ int ds_law_check(ds_ctx *ctx, const dsk_law *law, const double *prm, const ds_pa
 /* Keys material.<key> set in p that are neither constants of `law` (NULL: no law constants,
  * e.g. a law outside the registry) nor listed in also[] (a NULL-terminated list of key names
  * without the section, e.g. {"law", "eps", NULL}; a name ending in '*' matches as a prefix).
- * warn_only = 0: the first one is an error "not a constant of the law '<lawname>'";
+ * warn_only = 0: the first one is an error "not a constant of the law '<lawname>'", except keys of a
+ * case file when material.law itself comes from --set (the file's constants of its own law: a
+ * warning, so a scene runs with another law from the command line);
  * warn_only = 1: each is logged as a warning and ignored. Returns DS_OK or DS_ERR_INPUT. */
 int ds_law_check_foreign(ds_ctx *ctx, const ds_params *p, const char *lawname, const dsk_law *law,
                          const char *const *also, int warn_only);
@@ -58,6 +60,6 @@ int ds_law_check_foreign(ds_ctx *ctx, const ds_params *p, const char *lawname, c
  * Returns DS_OK or DS_ERR_INPUT (the unknown key with the closest valid one). */
 int ds_law_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *table, int n);
 
-/* One line describing constant c for help texts: "[Pa] shear modulus; > 0; required", written
- * into buf[n] (truncated if needed). */
-void ds_law_describe_constant(const dsk_constant *c, char *buf, size_t n);
+/* One line describing constant i of law for help texts: "[Pa] shear modulus; > 0; required (e.g.
+ * 100000)", written into buf[n] (truncated if needed). */
+void ds_law_describe_constant(const dsk_law *law, int i, char *buf, size_t n);

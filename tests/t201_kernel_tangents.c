@@ -2,9 +2,22 @@
  *
  * For each registry entry and a set of states (random admissible ones and extreme ones:
  * in-plane stretch 3 and 1/3, thickness stretch 0.2, t/R from 1e-1 to 1e-4, fields up to the
- * pull-in value; for the 3D solid kernels the same stretches as principal stretches of a rotated F),
- * the gradient is compared with central differences of the value and the
- * Hessian with central differences of the gradient.
+ * pull-in value, equal in-plane stretches and stretches 1e-4 and 1e-8 apart; for the 3D solid
+ * kernels the same stretches as principal stretches of a rotated F), the gradient is compared
+ * with central differences of the value and the Hessian with central differences of the gradient.
+ * The constants of a law kernel are the representative values of the law's metadata (the
+ * registry's dsk_law), so every law of the registry is covered without naming it here; the
+ * model constants (eps, Koiter's t, E, nu) are set by name and an unknown one is a failure.
+ * Every output at every state must be finite, and the worst errors propagate NaN.
+ *
+ * Laws in principal stretches (derive/stretches.py): the shell kernel's in-plane sum
+ * w(l1) + w(l2), evaluated without eigenvalues, is compared with the law's own kernel law_<name>
+ * at the eigenvalues (computed here from the construction) for stretch differences from 0 to 0.8
+ * (both sides of the series/closed-form switch at u = ((c1 - c2)/(c1 + c2))^2 = 1e-2): relative
+ * error 1e-13 (each side rounds a few times in the sum of O(1) terms; measured ~1e-15). Across
+ * the switch (u = 1e-2 (1 -+ 2e-12)) value, gradient and Hessian must be continuous to 1e-11 of
+ * their largest entry: the closed form's derivatives lose at most eps/u^(3/2) = 2e-13 there, the
+ * state changes by ~2e-12.
  *
  * Errors are measured in scaled variables: every input x_i has a scale s_i (its magnitude or
  * a typical value), the step is h_i = 6e-6 s_i ~ eps_mach^(1/3) s_i, and
@@ -21,6 +34,7 @@
  * "floor". The worst error per kernel is printed.
  */
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include "testutil.h"
 #include <string.h>
 
@@ -40,28 +54,89 @@ static int eval(const dsk_kernel *k, const double *prm, const double *geo, const
   return k->fn(prm, 1, geo, in, out);
 }
 
-/* fill prm with plausible constants by name */
-static void fill_prm(const dsk_kernel *k, double *prm)
+/* NaN-propagating maximum: a NaN error is never lost */
+static double wmax(double a, double b)
 {
-  for (int i = 0; i < k->nprm; i++) {
+  return isnan(a) || isnan(b) ? NAN : fmax(a, b);
+}
+
+/* The constants of kernel k: the law's representative values (its first nprm constants, in the
+ * law's order), then the model constants by name. Returns 0, or -1 for an unknown constant. */
+static int fill_prm(const dsk_kernel *k, double *prm)
+{
+  int j0 = 0;
+  const dsk_law *law = k->law[0] ? ds_law_find(k->law) : NULL;
+  if (k->law[0] && !law)
+    return -1;
+  if (law) {
+    for (; j0 < law->nprm; j0++) {
+      if (j0 >= k->nprm || strcmp(k->prm_names[j0], law->prm[j0].name))
+        return -1;
+      prm[j0] = law->prm[j0].sample;
+    }
+  }
+  for (int i = j0; i < k->nprm; i++) {
     const char *n = k->prm_names[i];
-    if (!strcmp(n, "mu")) prm[i] = 1e5;
-    else if (!strcmp(n, "mu1")) prm[i] = 4e4;
-    else if (!strcmp(n, "mu2")) prm[i] = 6e4;
-    else if (!strcmp(n, "N")) prm[i] = 8.0;
-    else if (!strcmp(n, "Jm")) prm[i] = 50.0;
-    else if (!strcmp(n, "eps")) prm[i] = 4e-11;
+    if (!strcmp(n, "eps")) prm[i] = 4e-11;
     else if (!strcmp(n, "t")) prm[i] = 0.1;
     else if (!strcmp(n, "E")) prm[i] = 1.2e6;
     else if (!strcmp(n, "nu")) prm[i] = 0.3;
-    else prm[i] = 1.0;
+    else return -1;
   }
+  return 0;
+}
+
+/* symmetric 2x2 (m11, m12, m22) helpers */
+static void sym_sqrt(const double m[3], double r[3])
+{
+  double s = sqrt(m[0] * m[2] - m[1] * m[1]), t = sqrt(m[0] + m[2] + 2 * s);
+  r[0] = (m[0] + s) / t;
+  r[1] = m[1] / t;
+  r[2] = (m[2] + s) / t;
+}
+
+static void sym_inv(const double m[3], double r[3])
+{
+  double d = m[0] * m[2] - m[1] * m[1];
+  r[0] = m[2] / d;
+  r[1] = -m[1] / d;
+  r[2] = m[0] / d;
+}
+
+/* r = A B A for symmetric A, B */
+static void sym_aba(const double A[3], const double B[3], double r[3])
+{
+  double a[2][2] = {{A[0], A[1]}, {A[1], A[2]}}, b[2][2] = {{B[0], B[1]}, {B[1], B[2]}}, t[2][2], o[2][2];
+  for (int i = 0; i < 2; i++)
+    for (int j = 0; j < 2; j++)
+      t[i][j] = a[i][0] * b[0][j] + a[i][1] * b[1][j];
+  for (int i = 0; i < 2; i++)
+    for (int j = 0; j < 2; j++)
+      o[i][j] = t[i][0] * a[0][j] + t[i][1] * a[1][j];
+  r[0] = o[0][0];
+  r[1] = 0.5 * (o[0][1] + o[1][0]);
+  r[2] = o[1][1];
+}
+
+/* The in-plane metric g whose mixed tensor Q g has the eigenvalues c (1 + d), c (1 - d) with
+ * eigenvectors rotated by phi: g = Q^-1/2 H Q^-1/2, H = c R diag(1 + d, 1 - d) R^T. */
+static void metric_with_eigenvalues(const double Q[3], double c, double d, double phi, double g[3])
+{
+  double cs = cos(phi), sn = sin(phi), H[3], Qh[3], Qhi[3];
+  H[0] = c * ((1 + d) * cs * cs + (1 - d) * sn * sn);
+  H[1] = c * 2 * d * cs * sn;
+  H[2] = c * ((1 + d) * sn * sn + (1 - d) * cs * cs);
+  sym_sqrt(Q, Qh);
+  sym_inv(Qh, Qhi);
+  sym_aba(Qhi, H, g);
 }
 
 /* Build a state: in-plane stretches (s1, s2) of a metric a, curvature radius R (b = -a/R, 0 if
- * R = 0), thickness t, thickness stretch lam, normalised field f = E3 t... as E3 sqrt(eps/mu). */
+ * R = 0), thickness t, thickness stretch lam, normalised field f = E3 t... as E3 sqrt(eps/mu).
+ * iso >= 0: equal in-plane stretches s1 (relative difference ~ iso) at the point: the deformed
+ * metric g is built from the eigenvalues of Q g (zeta = 0 for the 3D-stretch shell). */
 static void make_state(const dsk_kernel *k, trng *r, double s1, double s2, double R, double t,
-                       double lam, double fnorm, int randomise, state *st)
+                       double lam, double fnorm, int randomise, double iso, state *st)
 {
   memset(st, 0, sizeof *st);
   /* reference metric: a random SPD matrix near the identity */
@@ -135,8 +210,35 @@ static void make_state(const dsk_kernel *k, trng *r, double s1, double s2, doubl
     else if (!strcmp(n, "E3")) { v = fnorm * sqrt(mu / eps); s = sqrt(mu / eps); }
     else if (!strcmp(n, "I1")) { v = 3.0 + (randomise ? trng_range(r, 0, 5) : 2.0); s = 1.0; }
     else if (!strcmp(n, "I2")) { v = 3.0 + (randomise ? trng_range(r, 0, 5) : 2.5); s = 1.0; }
+    else if (!strcmp(n, "l1")) { v = s1 * (randomise ? trng_range(r, 0.9, 1.1) : 1.0); s = v; }
+    else if (!strcmp(n, "l2")) { v = (iso >= 0 ? s1 * (1 + iso) : s2) * (randomise ? trng_range(r, 0.9, 1.1) : 1.0); s = v; }
+    else if (!strcmp(n, "l3")) { v = lam; s = v; }
     st->in[i] = v;
     st->scale[i] = fixed ? s : fmax(fabs(v), s);
+  }
+  if (iso >= 0 && (k->kind == DSK_KIND_SHELL || k->kind == DSK_KIND_KL)) {
+    /* Q (the pre-stretched inverse metric or G^-1) and xi from the data, g from the eigenvalues */
+    double Q[3] = {0, 0, 0}, xi0 = 0, g[3];
+    for (int i = 0; i < k->ngeo; i++) {
+      const char *n = gn[i];
+      int pre = k->prestretch;
+      if (!strcmp(n, pre ? "Q11" : "Gi11")) Q[0] = st->geo[i];
+      else if (!strcmp(n, pre ? "Q12" : "Gi12")) Q[1] = st->geo[i];
+      else if (!strcmp(n, pre ? "Q22" : "Gi22")) Q[2] = st->geo[i];
+      else if (!strcmp(n, "xi")) xi0 = st->geo[i];
+    }
+    metric_with_eigenvalues(Q, s1 * s1, iso, randomise ? trng_range(r, 0, M_PI) : 0.4, g);
+    double a[3] = {a11, a12, a22}, b[3] = {b11, b12, b22}, K[3] = {K11, K12, K22};
+    for (int i = 0; i < k->nin; i++) {
+      const char *n = k->in_names[i];
+      for (int c = 0; c < 3; c++) {
+        static const char *const En[3] = {"E11", "E12", "E22"};
+        if (!strcmp(n, En[c]))
+          st->in[i] = 0.5 * (g[c] - a[c]) + (k->kind == DSK_KIND_KL ? xi0 * ((k->flat ? 0.0 : b[c]) + K[c]) : 0.0);
+      }
+      if (!strcmp(n, "zeta"))
+        st->in[i] = 0.0;
+    }
   }
 }
 
@@ -254,6 +356,11 @@ static int check(const dsk_kernel *k, const double *prm, const state *st, double
   double out[MAXOUT], op[MAXOUT], om[MAXOUT], x[MAXIN];
   if (eval(k, prm, st->geo, st->in, out) != 0)
     return -1;
+  for (int i = 0; i < k->nout; i++)
+    if (!isfinite(out[i])) {
+      *eg = *eh = *floor_ = NAN;
+      return 0;
+    }
   double h[MAXIN], gref = 0, href = 0;
   for (int i = 0; i < n; i++) {
     h[i] = 6e-6 * st->scale[i];
@@ -274,7 +381,7 @@ static int check(const dsk_kernel *k, const double *prm, const state *st, double
       return -1;
     double fd = 0.5 * (op[0] - om[0]);
     if (gref > 0)
-      *eg = fmax(*eg, fabs(out[1 + j] * h[j] - fd) / gref);
+      *eg = wmax(*eg, fabs(out[1 + j] * h[j] - fd) / gref);
     /* Hessian column j: fourth-order central difference of the gradient, step H = 100 h */
     const double hh = 100.0 * h[j];
     double xs[4] = {st->in[j] + hh, st->in[j] - hh, st->in[j] + 2 * hh, st->in[j] - 2 * hh};
@@ -289,12 +396,74 @@ static int check(const dsk_kernel *k, const double *prm, const state *st, double
       double an = out[1 + n + dsk_sym_index(n, i, j)] * h[i] * h[j];
       double fl = 1e2 * 2.2e-16 * fabs(out[1 + i] * h[i]) * (h[j] / hh);
       if (href > 0) {
-        *eh = fmax(*eh, fmax(fabs(an - fdh) - fl, 0.0) / href);
-        *floor_ = fmax(*floor_, fl / href);
+        double e = fabs(an - fdh) - fl;
+        *eh = wmax(*eh, (isnan(e) ? e : fmax(e, 0.0)) / href);
+        *floor_ = wmax(*floor_, fl / href);
       }
     }
   }
   return 0;
+}
+
+/* Laws in principal stretches: the flat shell kernel (p = 0, no field, zeta = 0) against the law
+ * kernel at the eigenvalues, for every stretch difference d (c1, c2 = c (1 +- d)), and continuity
+ * across the series/closed-form switch. */
+static void inplane_sum_checks(void)
+{
+  int nl;
+  const dsk_law *laws = ds_laws_all(&nl);
+  for (int il = 0; il < nl; il++) {
+    const dsk_law *L = &laws[il];
+    if (L->form != DSK_LAW_STRETCHES)
+      continue;
+    char kn[96];
+    snprintf(kn, sizeof kn, "shell_%s_nofield_exact_flat", L->name);
+    const dsk_kernel *ks = ds_kernel_find(kn), *kl = ds_law_kernel(L);
+    TCHECK(ks && kl && ks->nin == 9 && kl->nin == 3, "%s: kernels %s and law_%s", L->name, kn, L->name);
+    if (!ks || !kl || ks->nin != 9 || kl->nin != 3)
+      continue;
+    double prm[16];
+    TCHECK(fill_prm(ks, prm) == 0, "%s: constants", kn);
+    const double a[3] = {1.3, 0.2, 0.8}, c = 1.44, lam = 0.7;
+    double Q[3];
+    sym_inv(a, Q);
+    double worst = 0;
+    static const double ds[] = {0, 1e-12, 1e-8, 1e-4, 1e-2, 0.05, 0.1 * (1 - 1e-9), 0.1 * (1 + 1e-9), 0.2, 0.5, 0.8};
+    for (size_t i = 0; i < sizeof ds / sizeof ds[0]; i++) {
+      double g[3], in[9] = {0}, geo[6] = {a[0], a[1], a[2], Q[0], Q[1], Q[2]}, out[MAXOUT], lo[10];
+      metric_with_eigenvalues(Q, c, ds[i], 0.7, g);
+      for (int j = 0; j < 3; j++)
+        in[j] = 0.5 * (g[j] - a[j]);
+      in[7] = lam;
+      int rc = ks->fn(prm, 1, geo, in, out);
+      int rl = ds_law_eval_stretches(kl, prm, sqrt(c * (1 + ds[i])), sqrt(c * (1 - ds[i])), lam, lo);
+      double e = fabs(out[0] - lo[0]) / fabs(lo[0]);
+      TCHECK(rc == 0 && rl == 0 && e < 1e-13, "%s: d = %g: in-plane sum %.17g vs law kernel %.17g (%.2e)", kn, ds[i],
+             out[0], lo[0], e);
+      worst = wmax(worst, e);
+    }
+    /* continuity across the switch u = d^2 = 1e-2 */
+    double o2[2][MAXOUT], jump[2] = {0, 0}, ref[2] = {0, 0};
+    for (int side = 0; side < 2; side++) {
+      double g[3], in[9] = {0}, geo[6] = {a[0], a[1], a[2], Q[0], Q[1], Q[2]};
+      metric_with_eigenvalues(Q, c, 0.1 * (side ? 1 + 1e-12 : 1 - 1e-12), 0.7, g);
+      for (int j = 0; j < 3; j++)
+        in[j] = 0.5 * (g[j] - a[j]);
+      in[7] = lam;
+      TCHECK(ks->fn(prm, 1, geo, in, o2[side]) == 0, "%s: switch state", kn);
+    }
+    for (int m = 0; m < ks->nout; m++) {
+      int blk = m < 1 + ks->nin ? 0 : 1;
+      jump[blk] = wmax(jump[blk], fabs(o2[1][m] - o2[0][m]));
+      ref[blk] = wmax(ref[blk], fabs(o2[0][m]));
+    }
+    double jv = fabs(o2[1][0] - o2[0][0]) / fabs(o2[0][0]);
+    printf("%-46s in-plane sum vs law kernel %.2e; jump at the switch: value %.2e, gradient %.2e, Hessian %.2e\n",
+           kn, worst, jv, jump[0] / ref[0], jump[1] / ref[1]);
+    TCHECK(jv < 1e-11 && jump[0] / ref[0] < 1e-11 && jump[1] / ref[1] < 1e-11,
+           "%s: discontinuous at the series/closed-form switch (%.2e %.2e %.2e)", kn, jv, jump[0] / ref[0],
+           jump[1] / ref[1]);
+  }
 }
 
 int main(void)
@@ -309,22 +478,28 @@ int main(void)
     TCHECK(k->nout == 1 + k->nin + k->nin * (k->nin + 1) / 2, "%s: nout", k->name);
     TCHECK(k->nin <= MAXIN, "%s: too many inputs", k->name);
     double prm[16];
-    fill_prm(k, prm);
+    TCHECK(k->nprm <= 16 && fill_prm(k, prm) == 0, "%s: constants of law '%s' not in the registry's order, or an "
+           "unknown model constant", k->name, k->law);
+    const dsk_law *law = k->law[0] ? ds_law_find(k->law) : NULL;
     double wg = 0, wh = 0, wf = 0;
     const char *wl = "-";
     int nst = 0;
-    struct { double s1, s2, R, t, lam, f; int rnd; const char *label; } cases[] = {
-        {1.1, 0.95, 0.02, 1e-3, 1.0, 0.3, 1, "random"},
-        {1.3, 1.2, 0.05, 1e-3, 0.8, 0.5, 1, "random"},
-        {0.9, 1.1, 0.01, 1e-3, 1.2, 0.1, 1, "random"},
-        {3.0, 3.0, 0.02, 1e-3, 1.0 / 9.0, 0.3, 0, "stretch 3"},
-        {1.0 / 3.0, 1.0 / 3.0, 0.02, 1e-3, 9.0, 0.3, 0, "stretch 1/3"},
-        {1.2, 1.2, 0.02, 1e-3, 0.2, 0.3, 0, "lam 0.2"},
-        {1.1, 1.0, 1e-2, 1e-3, 1.0, 0.3, 0, "t/R 1e-1"},
-        {1.1, 1.0, 1e-1, 1e-3, 1.0, 0.3, 0, "t/R 1e-2"},
-        {1.1, 1.0, 1.0, 1e-3, 1.0, 0.3, 0, "t/R 1e-3"},
-        {1.1, 1.0, 10.0, 1e-3, 1.0, 0.3, 0, "t/R 1e-4"},
-        {1.26, 1.26, 0.02, 1e-3, 0.63, 0.6874, 0, "pull-in field"},
+    struct { double s1, s2, R, t, lam, f; int rnd; double iso; const char *label; } cases[] = {
+        {1.1, 0.95, 0.02, 1e-3, 1.0, 0.3, 1, -1, "random"},
+        {1.3, 1.2, 0.05, 1e-3, 0.8, 0.5, 1, -1, "random"},
+        {0.9, 1.1, 0.01, 1e-3, 1.2, 0.1, 1, -1, "random"},
+        {3.0, 3.0, 0.02, 1e-3, 1.0 / 9.0, 0.3, 0, -1, "stretch 3"},
+        {1.0 / 3.0, 1.0 / 3.0, 0.02, 1e-3, 9.0, 0.3, 0, -1, "stretch 1/3"},
+        {1.2, 1.2, 0.02, 1e-3, 0.2, 0.3, 0, -1, "lam 0.2"},
+        {1.1, 1.0, 1e-2, 1e-3, 1.0, 0.3, 0, -1, "t/R 1e-1"},
+        {1.1, 1.0, 1e-1, 1e-3, 1.0, 0.3, 0, -1, "t/R 1e-2"},
+        {1.1, 1.0, 1.0, 1e-3, 1.0, 0.3, 0, -1, "t/R 1e-3"},
+        {1.1, 1.0, 10.0, 1e-3, 1.0, 0.3, 0, -1, "t/R 1e-4"},
+        {1.26, 1.26, 0.02, 1e-3, 0.63, 0.6874, 0, -1, "pull-in field"},
+        {1.2, 1.2, 0.02, 1e-3, 0.7, 0.3, 0, 0.0, "equal stretches"},
+        {1.2, 1.2, 0.02, 1e-3, 0.7, 0.3, 1, 0.0, "equal stretches"},
+        {1.2, 1.2, 0.02, 1e-3, 0.7, 0.3, 1, 1e-4, "stretches 1e-4 apart"},
+        {1.2, 1.2, 0.02, 1e-3, 0.7, 0.3, 1, 1e-8, "stretches 1e-8 apart"},
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
       for (int rep = 0; rep < (cases[c].rnd ? 4 : 1); rep++) {
@@ -337,28 +512,31 @@ int main(void)
         else if (k->kind == DSK_KIND_SOLID)
           make_solid_state(k, &r, s1, s2, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         else
-          make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
+          make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, cases[c].iso,
+                     &st);
         double eg, eh, fl;
         if (check(k, prm, &st, &eg, &eh, &fl) != 0) {
-          /* Gent lock-up (I1 - 3 >= Jm = 50) at the extreme stretches is a legitimate domain exit;
-           * anything else must evaluate */
-          TCHECK(!strcmp(k->law, "gent") && !strncmp(cases[c].label, "stretch", 7),
+          /* the lock-up of a law with a domain (Gent: I1 - 3 >= Jm) at the extreme stretches is a
+           * legitimate domain exit; anything else must evaluate */
+          TCHECK(law && law->domain && !strncmp(cases[c].label, "stretch ", 8),
                  "%s: state '%s' reported outside the domain", k->name, cases[c].label);
           continue;
         }
         nst++;
-        if (eg > wg || eh > wh)
+        if (!(eg <= wg && eh <= wh))
           wl = cases[c].label;
-        wg = fmax(wg, eg);
-        wh = fmax(wh, eh);
-        wf = fmax(wf, fl);
+        wg = wmax(wg, eg);
+        wh = wmax(wh, eh);
+        wf = wmax(wf, fl);
       }
     }
     printf("%-46s %6d %10.3e %10.3e %10.3e %s\n", k->name, nst, wg, wh, wf, wl);
     TCHECK(nst >= 8, "%s: only %d states evaluated", k->name, nst);
-    TCHECK(wg < TOL && wh < TOL, "%s: tangent error grad %.3e hess %.3e > %.0e", k->name, wg, wh, TOL);
-    worst_all = fmax(worst_all, fmax(wg, wh));
+    TCHECK(wg < TOL && wh < TOL, "%s: tangent error grad %.3e hess %.3e > %.0e (or not finite)", k->name, wg, wh,
+           TOL);
+    worst_all = wmax(worst_all, wmax(wg, wh));
   }
+  inplane_sum_checks();
   /* domain reporting: a state with det g <= 0 must give a positive status */
   const dsk_kernel *k = ds_kernel_find("shell_neohooke_field_exact");
   TCHECK(k != NULL, "shell_neohooke_field_exact missing");

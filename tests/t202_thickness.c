@@ -1,7 +1,9 @@
 /* tests/t202_thickness.c: the through-thickness shell density w (runtime/shell/thickness.c) against
  * finite differences, for every model/field/kinematics family and K = 1..4, K_E = 1..3, at
- * random and extreme states (stretch 3 and 1/3, lam 0.2, t/R 1e-1..1e-4, field near pull-in);
- * d(grad)/dV against differences in V; and convergence of w in the number of thickness points.
+ * random and extreme states (stretch 3 and 1/3, lam 0.2, t/R 1e-1..1e-4, field near pull-in,
+ * equal in-plane stretches); d(grad)/dV against differences in V; and convergence of w in the
+ * number of thickness points. Every law of the registry is checked with the representative
+ * constants of its metadata (a new law is covered without editing this test); errors propagate NaN.
  *
  * Tolerances: scaled central differences as in t201 (step 6e-6 s for the gradient, a fourth-order
  * rule with 6e-4 s for the Hessian and gV): truncation and round-off ~ 4e-11 M with M <= 1e3 -> 1e-7.
@@ -10,20 +12,24 @@
  * t/R = 1/20 and a monotone decrease of the error from n = K+1 to n = 8.
  */
 #include "testutil.h"
+#include "kernels/laws.h"
 #include "shell/thickness.h"
 #include <string.h>
 
 #define TOL 1e-7
 
+/* NaN-propagating maximum */
+static double wmax(double a, double b)
+{
+  return isnan(a) || isnan(b) ? NAN : fmax(a, b);
+}
 
-static int law_prm(const char *law, int field, double *prm)
+/* the law's representative constants, then eps with a field */
+static int law_prm(const dsk_law *law, int field, double *prm)
 {
   int n = 0;
-  if (!strcmp(law, "neohooke")) prm[n++] = 1e5;
-  else if (!strcmp(law, "mooneyrivlin")) { prm[n++] = 4e4; prm[n++] = 6e4; }
-  else if (!strcmp(law, "arrudaboyce")) { prm[n++] = 1e5; prm[n++] = 8.0; }
-  else if (!strcmp(law, "gent")) { prm[n++] = 1e5; prm[n++] = 50.0; }
-  else if (!strcmp(law, "koiter")) { prm[n++] = 1e-3; prm[n++] = 1.2e6; prm[n++] = 0.3; }
+  for (; n < law->nprm; n++)
+    prm[n] = law->prm[n].sample;
   if (field)
     prm[n++] = 4e-11;
   return n;
@@ -47,6 +53,16 @@ static int fdcheck(setup *s, int n, const double *y, const double *sc, double *e
   double wp, wm, gp[64], gm[64], gp2[64], gm2[64];
   if (ev(s, y, s->V, &w, g, H, gV) != 0)
     return -1;
+  int fin = isfinite(w);
+  for (int i = 0; i < n; i++) {
+    fin &= isfinite(g[i]) && isfinite(gV[i]);
+    for (int j = 0; j < n; j++)
+      fin &= isfinite(H[i * n + j]);
+  }
+  if (!fin) {
+    *eg = *eh = *ev_ = NAN;
+    return 0;
+  }
   double h[64], gref = 0, href = 0;
   for (int i = 0; i < n; i++) {
     h[i] = 6e-6 * sc[i];
@@ -62,7 +78,7 @@ static int fdcheck(setup *s, int n, const double *y, const double *sc, double *e
     if (ev(s, yp, s->V, &wp, NULL, NULL, NULL)) return -1;
     yp[j] = y[j] - h[j];
     if (ev(s, yp, s->V, &wm, NULL, NULL, NULL)) return -1;
-    *eg = fmax(*eg, fabs(g[j] * h[j] - 0.5 * (wp - wm)) / gref);
+    *eg = wmax(*eg, fabs(g[j] * h[j] - 0.5 * (wp - wm)) / gref);
     double hh = 100 * h[j];
     double ys[4] = {y[j] + hh, y[j] - hh, y[j] + 2 * hh, y[j] - 2 * hh};
     double *gs[4] = {gp, gm, gp2, gm2};
@@ -74,7 +90,8 @@ static int fdcheck(setup *s, int n, const double *y, const double *sc, double *e
     for (int i = 0; i < n; i++) {
       double fd = (8 * (gp[i] - gm[i]) - (gp2[i] - gm2[i])) / 12.0 * h[i] * (h[j] / hh);
       double fl = 1e2 * 2.2e-16 * fabs(g[i] * h[i]) * (h[j] / hh);
-      *eh = fmax(*eh, fmax(fabs(H[i * n + j] * h[i] * h[j] - fd) - fl, 0.0) / href);
+      double e = fabs(H[i * n + j] * h[i] * h[j] - fd) - fl;
+      *eh = wmax(*eh, (isnan(e) ? e : fmax(e, 0.0)) / href);
     }
   }
   /* gV: fourth-order difference of g in V */
@@ -90,8 +107,10 @@ static int fdcheck(setup *s, int n, const double *y, const double *sc, double *e
     for (int i = 0; i < n; i++) {
       double fd = (8 * (gp[i] - gm[i]) - (gp2[i] - gm2[i])) / 12.0 * h[i];
       double fl = 1e2 * 2.2e-16 * fabs(g[i] * h[i]);
-      if (vref > 0)
-        *ev_ = fmax(*ev_, fmax(fabs(gV[i] * h[i] * hv - fd) - fl, 0.0) / vref);
+      if (vref > 0) {
+        double e = fabs(gV[i] * h[i] * hv - fd) - fl;
+        *ev_ = wmax(*ev_, (isnan(e) ? e : fmax(e, 0.0)) / vref);
+      }
     }
   }
   return 0;
@@ -103,7 +122,8 @@ int main(void)
   if (ds_ctx_create(&ctx))
     return 1;
   trng r = {12345};
-  const char *laws[] = {"neohooke", "mooneyrivlin", "arrudaboyce", "gent"};
+  int nlaw;
+  const dsk_law *laws = ds_laws_all(&nlaw);
   struct { int model, K, KE, efield, kin, flat, pre; } fam[] = {
       {DS_MODEL_SHELL, 1, 1, DS_EFIELD_CONSTANT, DS_KIN_EXACT, 0, 0},
       {DS_MODEL_SHELL, 2, 1, DS_EFIELD_COUPLED, DS_KIN_EXACT, 0, 0},
@@ -118,26 +138,29 @@ int main(void)
       {DS_MODEL_KL, 0, 0, DS_EFIELD_CONSTANT, DS_KIN_TRUNCATED, 1, 1},
       {DS_MODEL_KL, 0, 0, DS_EFIELD_NONE, DS_KIN_TRUNCATED, 0, 0},
   };
-  struct { double s1, s2, R, lamf, f; int rnd; const char *label; } st[] = {
-      {1.1, 0.95, 0.02, 1.0, 0.3, 1, "random"},
-      {1.3, 1.2, 0.05, 1.0, 0.5, 1, "random"},
-      {3.0, 3.0, 0.02, 1.0, 0.3, 0, "stretch 3"},
-      {1.0 / 3.0, 1.0 / 3.0, 0.2, 1.0, 0.3, 0, "stretch 1/3"}, /* lam = 9: R = 200 t keeps det g > 0 */
-      {1.2, 1.2, 0.02, 0.2 * 1.44, 0.3, 0, "lam 0.2"},
-      {1.1, 1.0, 1e-2, 1.0, 0.3, 0, "t/R 1e-1"},
-      {1.1, 1.0, 10.0, 1.0, 0.3, 0, "t/R 1e-4"},
-      {1.26, 1.26, 0.02, 1.0, 0.68, 0, "near pull-in"},
+  /* iso: equal in-plane stretches s1 at every thickness point (b = 0, kappa = 0 and abar = s1^2 Q^-1) */
+  struct { double s1, s2, R, lamf, f; int rnd, iso; const char *label; } st[] = {
+      {1.1, 0.95, 0.02, 1.0, 0.3, 1, 0, "random"},
+      {1.3, 1.2, 0.05, 1.0, 0.5, 1, 0, "random"},
+      {3.0, 3.0, 0.02, 1.0, 0.3, 0, 0, "stretch 3"},
+      {1.0 / 3.0, 1.0 / 3.0, 0.2, 1.0, 0.3, 0, 0, "stretch 1/3"}, /* lam = 9: R = 200 t keeps det g > 0 */
+      {1.2, 1.2, 0.02, 0.2 * 1.44, 0.3, 0, 0, "lam 0.2"},
+      {1.1, 1.0, 1e-2, 1.0, 0.3, 0, 0, "t/R 1e-1"},
+      {1.1, 1.0, 10.0, 1.0, 0.3, 0, 0, "t/R 1e-4"},
+      {1.26, 1.26, 0.02, 1.0, 0.68, 0, 0, "near pull-in"},
+      {1.2, 1.2, INFINITY, 1.0, 0.3, 0, 1, "equal stretches"},
   };
   const double t = 1e-3, mu = 1e5, eps = 4e-11;
   double worst = 0;
   printf("%-48s %4s %10s %10s %10s\n", "kernel (K, KE, field)", "n", "err_grad", "err_hess", "err_gV");
-  for (size_t lf = 0; lf < 4 * (sizeof fam / sizeof fam[0]); lf++) {
-    const char *law = laws[lf % 4];
-    size_t fi = lf / 4;
-    double prm[8];
+  for (size_t lf = 0; lf < (size_t)nlaw * (sizeof fam / sizeof fam[0]); lf++) {
+    const dsk_law *L = &laws[lf % (size_t)nlaw];
+    const char *law = L->name;
+    size_t fi = lf / (size_t)nlaw;
+    double prm[DS_LAW_MAX_PRM + 1];
     ds_thick_opts o = {fam[fi].model, law, fam[fi].K, fam[fi].KE, fam[fi].efield, fam[fi].kin, 0,
                        fam[fi].flat, fam[fi].pre, t, prm, 0};
-    o.nprm = law_prm(law, fam[fi].efield != DS_EFIELD_NONE, prm);
+    o.nprm = law_prm(L, fam[fi].efield != DS_EFIELD_NONE, prm);
     setup s = {0};
     if (ds_thick_create(ctx, &o, &s.th) != 0) {
       TCHECK(0, "create %s: %s", law, ds_ctx_message(ctx));
@@ -148,7 +171,7 @@ int main(void)
     double wg = 0, wh = 0, wv = 0;
     int nok = 0;
     for (size_t c = 0; c < sizeof st / sizeof st[0]; c++) {
-      if (!strcmp(law, "gent") && !strncmp(st[c].label, "stretch", 7)) /* I1 - 3 > Jm = 50: Gent lock-up */
+      if (L->domain && !strncmp(st[c].label, "stretch ", 8)) /* a lock-up (Gent: I1 - 3 > Jm = 50) */
         continue;
       for (int rep = 0; rep < (st[c].rnd ? 3 : 1); rep++) {
         double a11 = st[c].rnd ? trng_range(&r, 0.7, 1.4) : 1.0, a22 = st[c].rnd ? trng_range(&r, 0.7, 1.4) : 1.0;
@@ -168,6 +191,14 @@ int main(void)
         y[2] = 0.5 * (s2 * s2 - 1) * s.a[2];
         double kap = 0.2 / fmax(st[c].R, 10 * t);
         y[3] = kap; y[4] = 0.3 * kap; y[5] = -0.5 * kap;
+        if (st[c].iso) {
+          /* abar = s1^2 Q^-1 with Q = diag(pre[0], pre[2]) (pre-stretch, a12 = 0) or a^-1 */
+          y[0] = 0.5 * (s1 * s1 * (s.usepre ? 1.0 / s.pre[0] : s.a[0]) - s.a[0]);
+          y[1] = 0.5 * (s1 * s1 - 1) * s.a[1];
+          y[2] = 0.5 * (s1 * s1 * (s.usepre ? 1.0 / s.pre[2] : s.a[2]) - s.a[2]);
+          y[3] = y[4] = y[5] = 0.0;
+          kap = 0.2 / (10 * t);
+        }
         double es = 0.1 * fmin(1.0, fmin(s1 * s1, s2 * s2));
         for (int i = 0; i < 3; i++) sc[i] = es;
         for (int i = 3; i < 6; i++) sc[i] = kap;
@@ -186,15 +217,15 @@ int main(void)
           continue;
         }
         nok++;
-        wg = fmax(wg, eg); wh = fmax(wh, eh); wv = fmax(wv, evv);
+        wg = wmax(wg, eg); wh = wmax(wh, eh); wv = wmax(wv, evv);
       }
     }
     char lab[96];
     snprintf(lab, sizeof lab, "%s (K=%d KE=%d f=%d)", ds_thick_kernel(s.th)->name, o.K, o.KE, o.efield);
     printf("%-48s %4d %10.3e %10.3e %10.3e\n", lab, n, wg, wh, wv);
     TCHECK(nok >= 5, "%s: only %d states", lab, nok);
-    TCHECK(wg < TOL && wh < TOL && wv < TOL, "%s: errors %.3e %.3e %.3e", lab, wg, wh, wv);
-    worst = fmax(worst, fmax(wg, fmax(wh, wv)));
+    TCHECK(wg < TOL && wh < TOL && wv < TOL, "%s: errors %.3e %.3e %.3e (or not finite)", lab, wg, wh, wv);
+    worst = wmax(worst, wmax(wg, wmax(wh, wv)));
     ds_thick_destroy(&s.th);
   }
 

@@ -12,8 +12,15 @@
  * coupled (K,KE) = (2,1) < 1e-2, (3,2) < 1e-5, (4,3) < 1e-9, K = 1 > 0.5; constant field with
  * K = 1 exact (the 3D solution is homogeneous, representable with constant lam): < 1e-10;
  * uncoupled K = 2 < 1e-2.
+ * Every law of the registry, with the representative constants of its metadata (their initial
+ * shear moduli are 1e5 Pa within 10 %, so the state is as strained as the neo-Hooke one): the
+ * constant field with K = 1 is exact for any law (< 1e-12; measured <= 1.5e-13, round-off of the
+ * two solves), the coupled field with (K, K_E) = (2, 1) is within 1e-2 (measured <= 2.9e-3) and
+ * each step to (3, 2) and (4, 3) reduces the error at least 1e3-fold (measured >= 5.5e3: the
+ * through-thickness expansion converges geometrically for every smooth law).
  */
 #include "app/reference.h"
+#include "kernels/laws.h"
 #include "testutil.h"
 #include "testuniform.h"
 #include "shell/thickness.h"
@@ -73,6 +80,65 @@ int main(void)
              cases[c].lo, cases[c].hi);
     }
     ds_thick_destroy(&th);
+  }
+  /* every law of the registry */
+  int nl;
+  const dsk_law *laws = ds_laws_all(&nl);
+  /* hi: bound on the error; 0: at most 1e-3 of the previous case's error */
+  struct { int K, KE, efield, ref; double hi; const char *label; } lc[] = {
+      {1, 0, DS_EFIELD_CONSTANT, DS_REF_CONSTANT, 1e-12, "constant K=1"},
+      {2, 1, DS_EFIELD_COUPLED, DS_REF_COUPLED, 1e-2, "coupled K=2 KE=1"},
+      {3, 2, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, "coupled K=3 KE=2"},
+      {4, 3, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, "coupled K=4 KE=3"},
+  };
+  for (int il = 0; il < nl; il++) {
+    const dsk_law *L = &laws[il];
+    double lp[DS_LAW_MAX_PRM + 1];
+    for (int j = 0; j < L->nprm; j++)
+      lp[j] = L->prm[j].sample;
+    lp[L->nprm] = eps;
+    double prev = NAN;
+    for (size_t c = 0; c < sizeof lc / sizeof lc[0]; c++) {
+      ds_sector_in in;
+      memset(&in, 0, sizeof in);
+      TCHECK(ds_reference_material_init(ctx, &in.mat, L->name, lp, eps) == 0, "material %s: %s", L->name,
+             ds_ctx_message(ctx));
+      in.R = R;
+      in.t = t;
+      in.a_half = 0.01;
+      in.V = V;
+      in.efield = lc[c].ref;
+      ds_sector_out ref;
+      if (ds_reference_sector(ctx, &in, &ref)) {
+        TCHECK(0, "%s reference: %s", L->name, ds_ctx_message(ctx));
+        ds_ctx_clear(ctx);
+        continue;
+      }
+      ds_thick_opts o = {DS_MODEL_SHELL, L->name, lc[c].K, lc[c].KE, lc[c].efield, DS_KIN_EXACT, 8, 0, 0, t, lp,
+                         L->nprm + 1};
+      ds_thick *th;
+      if (ds_thick_create(ctx, &o, &th)) {
+        TCHECK(0, "%s", ds_ctx_message(ctx));
+        ds_ctx_clear(ctx);
+        continue;
+      }
+      double om, l0;
+      int its;
+      int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its, NULL);
+      TCHECK(rc == 0, "%s %s: uniform solve failed (%d)", L->name, lc[c].label, rc);
+      double err = NAN;
+      if (rc == 0) {
+        err = fabs(om - ref.omega) / fabs(ref.omega - 1);
+        printf("%-13s %-20s %14.10f %14.10f %12.3e  (mu0 %.4g Pa, %.4e, %d Newton its)\n", L->name, lc[c].label, om,
+               ref.omega, err, in.mat.mu0, ref.omega - 1, its);
+      }
+      double hi = lc[c].hi > 0 ? lc[c].hi : 1e-3 * prev;
+      TCHECK(err < hi, "%s %s: error %.3e not below %.3e", L->name, lc[c].label, err, hi);
+      TCHECK(fabs(in.mat.mu0 / 1e5 - 1) < 0.1, "%s: representative mu0 %g not 1e5 Pa within 10 %%", L->name,
+             in.mat.mu0);
+      prev = err;
+      ds_thick_destroy(&th);
+    }
   }
   printf("%d failures\n", t_failures);
   ds_ctx_destroy(&ctx);

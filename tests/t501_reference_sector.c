@@ -156,7 +156,7 @@ int main(void)
     ds_params_create(ctx, &p);
     int nk;
     const ds_keyspec *keys = ds_reference_sector_keys(&nk);
-    TCHECK(ds_params_check_known(ctx, p, keys, nk) == DS_OK, "empty store");
+    TCHECK(ds_law_check_known(ctx, p, keys, nk) == DS_OK, "empty store");
     TCHECK(ds_reference_sector_from_params(ctx, p, &in) == DS_OK, "defaults: %s", ds_ctx_message(ctx));
     TCHECK(in.R == 0.02 && in.t == 0.001 && in.a_half == 0.01 && in.V == 25000 && in.efield == DS_REF_COUPLED &&
                in.mat.eps == 4e-11 && in.mat.prm[0] == 1e5 && strcmp(in.mat.law->law, "neohooke") == 0,
@@ -165,8 +165,9 @@ int main(void)
            "defaults reproduce the neo-Hooke coupled case");
     ds_params_set(ctx, p, "model.efield=uncoupled");
     ds_params_set(ctx, p, "material.law=gent");
+    ds_params_set(ctx, p, "material.mu=1e5");
     ds_params_set(ctx, p, "material.Jm=50");
-    TCHECK(ds_params_check_known(ctx, p, keys, nk) == DS_OK, "known keys: %s", ds_ctx_message(ctx));
+    TCHECK(ds_law_check_known(ctx, p, keys, nk) == DS_OK, "known keys: %s", ds_ctx_message(ctx));
     TCHECK(ds_reference_sector_from_params(ctx, p, &in) == DS_OK && in.efield == DS_REF_UNCOUPLED &&
                in.mat.prm[1] == 50.0,
            "gent uncoupled from keys: %s", ds_ctx_message(ctx));
@@ -183,7 +184,7 @@ int main(void)
     ds_ctx_clear(ctx);
     ds_params_set(ctx, p, "geometry.a=0.01");
     ds_params_set(ctx, p, "model.field=coupled");
-    rc = ds_params_check_known(ctx, p, keys, nk);
+    rc = ds_law_check_known(ctx, p, keys, nk);
     TCHECK(rc == DS_ERR_INPUT && strstr(ds_ctx_message(ctx), "closest valid key: model.efield"), "unknown key: %s",
            ds_ctx_message(ctx));
     ds_ctx_clear(ctx);

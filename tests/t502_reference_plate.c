@@ -228,7 +228,7 @@ int main(void)
     ds_params_set(ctx, p, "material.mu2=6e4");
     int nk;
     const ds_keyspec *keys = ds_reference_plate_keys(&nk);
-    TCHECK(ds_params_check_known(ctx, p, keys, nk) == DS_OK, "plate keys: %s", ds_ctx_message(ctx));
+    TCHECK(ds_law_check_known(ctx, p, keys, nk) == DS_OK, "plate keys: %s", ds_ctx_message(ctx));
     TCHECK(ds_reference_plate_from_params(ctx, p, &in, &load) == DS_OK && load.has_V && load.V == 30000 &&
                load.has_stretch && load.stretch == 1.5 && in.mat.mu0 == 1e5,
            "plate keys read: %s", ds_ctx_message(ctx));
@@ -238,7 +238,7 @@ int main(void)
            "stretch < 1: %s", ds_ctx_message(ctx));
     ds_ctx_clear(ctx);
     ds_params_set(ctx, p, "model.efield=coupled");
-    rc = ds_params_check_known(ctx, p, keys, nk);
+    rc = ds_law_check_known(ctx, p, keys, nk);
     TCHECK(rc == DS_ERR_INPUT && strstr(ds_ctx_message(ctx), "unknown key model.efield"),
            "sector key rejected by the plate table: %s", ds_ctx_message(ctx));
     ds_ctx_clear(ctx);

@@ -8,6 +8,7 @@
  */
 #include "benchutil.h"
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include "shell/thickness.h"
 #include <stdio.h>
 #include <stdlib.h>
@@ -31,9 +32,11 @@ int main(int argc, char **argv)
     if (filt && !strstr(k->name, filt))
       continue;
     double prm[16];
+    const dsk_law *law = k->law[0] ? ds_law_find(k->law) : NULL;
     for (int j = 0; j < k->nprm; j++) {
       const char *n = k->prm_names[j];
-      prm[j] = !strcmp(n, "eps") ? 4e-11 : !strcmp(n, "N") ? 8 : !strcmp(n, "Jm") ? 50 : !strcmp(n, "nu") ? 0.3
+      int lj = law ? ds_law_prm_index(law, n) : -1;   /* a law constant: its representative value */
+      prm[j] = lj >= 0 ? law->prm[lj].sample : !strcmp(n, "eps") ? 4e-11 : !strcmp(n, "nu") ? 0.3
              : !strcmp(n, "t") ? 0.1 : 1e5;
     }
     double *geo = malloc(sizeof(double) * (size_t)(k->ngeo + 1) * nq);

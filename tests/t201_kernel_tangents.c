@@ -25,13 +25,15 @@
  *     err_H = max_ij |H_ij h_i h_j - (g_i(x+h_j e_j) - g_i(x-h_j e_j)) h_i/2| / max_kl |H_kl h_k h_l|
  * Central differences have truncation error (h/s)^2 M/6 and round-off eps_mach |f| / (h/s)
  * (relative), both ~ 4e-11 M where M bounds the scaled third derivatives relative to the first;
- * M <= 1e3 for the states used (1/lam^3 at lam = 0.2 is 125), so the tolerance is 1e-7.
+ * M <= 1e3 for the states used (1/lam^3 at lam = 0.2 is 125), so the tolerance is 1e-7. The
+ * round-off of the values themselves, 1e2 eps_mach |f| (cancellation of at most 1e2), is subtracted
+ * (it dominates where the gradient is small against f) and is part of the printed "floor".
  * The Hessian check differences the gradient, whose entries can exceed the scaled Hessian by
  * orders of magnitude (a large pressure or field term, or lam^2 = 81 at stretch 1/3), so it uses
  * the fourth-order rule [8(g(x+H)-g(x-H)) - (g(x+2H)-g(x-2H))]/12H with H = 100 h = 6e-4 s:
  * truncation (H/s)^4 M/30 ~ 4e-15 M, round-off 1e2 eps_mach |g_i h_i| h/H (evaluation with
  * cancellation of at most 1e2), which is subtracted before the comparison and printed as
- * "floor". The worst error per kernel is printed.
+ * "floor" (the larger of the two floors). The worst error per kernel is printed.
  */
 #include "kernels/kernels.h"
 #include "kernels/laws.h"
@@ -380,8 +382,13 @@ static int check(const dsk_kernel *k, const double *prm, const state *st, double
     if (eval(k, prm, st->geo, x, om) != 0)
       return -1;
     double fd = 0.5 * (op[0] - om[0]);
-    if (gref > 0)
-      *eg = wmax(*eg, fabs(out[1 + j] * h[j] - fd) / gref);
+    /* round-off of the values (evaluation with cancellation of at most 1e2), as for the Hessian */
+    double flg = 1e2 * 2.2e-16 * fmax(fabs(op[0]), fabs(om[0]));
+    if (gref > 0) {
+      double e = fabs(out[1 + j] * h[j] - fd) - flg;
+      *eg = wmax(*eg, (isnan(e) ? e : fmax(e, 0.0)) / gref);
+      *floor_ = wmax(*floor_, flg / gref);
+    }
     /* Hessian column j: fourth-order central difference of the gradient, step H = 100 h */
     const double hh = 100.0 * h[j];
     double xs[4] = {st->in[j] + hh, st->in[j] - hh, st->in[j] + 2 * hh, st->in[j] - 2 * hh};

@@ -6,7 +6,9 @@
  * constants of its metadata (a new law is covered without editing this test); errors propagate NaN.
  *
  * Tolerances: scaled central differences as in t201 (step 6e-6 s for the gradient, a fourth-order
- * rule with 6e-4 s for the Hessian and gV): truncation and round-off ~ 4e-11 M with M <= 1e3 -> 1e-7.
+ * rule with 6e-4 s for the Hessian and gV): truncation and round-off ~ 4e-11 M with M <= 1e3 -> 1e-7;
+ * the round-off of the values, 1e2 eps |w|, is subtracted before the comparison (it dominates where
+ * the gradient is small against w, e.g. near a law's pull-in).
  * n_xi convergence: the density is smooth in xi (rational in xi with poles at |xi| ~ R), so the
  * Gauss error decays geometrically; we require |w(n) - w(16)| <= 1e-12 |w(16)| for n = 12 at
  * t/R = 1/20 and a monotone decrease of the error from n = K+1 to n = 8.
@@ -78,7 +80,9 @@ static int fdcheck(setup *s, int n, const double *y, const double *sc, double *e
     if (ev(s, yp, s->V, &wp, NULL, NULL, NULL)) return -1;
     yp[j] = y[j] - h[j];
     if (ev(s, yp, s->V, &wm, NULL, NULL, NULL)) return -1;
-    *eg = wmax(*eg, fabs(g[j] * h[j] - 0.5 * (wp - wm)) / gref);
+    /* round-off of the values (evaluation with cancellation of at most 1e2), as for the Hessian */
+    double flg = 1e2 * 2.2e-16 * fmax(fabs(wp), fabs(wm)), e = fabs(g[j] * h[j] - 0.5 * (wp - wm)) - flg;
+    *eg = wmax(*eg, (isnan(e) ? e : fmax(e, 0.0)) / gref);
     double hh = 100 * h[j];
     double ys[4] = {y[j] + hh, y[j] - hh, y[j] + 2 * hh, y[j] - 2 * hh};
     double *gs[4] = {gp, gm, gp2, gm2};

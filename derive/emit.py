@@ -12,17 +12,20 @@ kernel's problem as built by derive/ (its law, its variant, the shared kinematic
 exact srepr form, so a comment or an unrelated law in derive/ does not enter), this file's own
 source and the SymPy version. A file whose banner already has the hash it would get is kept as it
 is without differentiating (--force: re-derive everything); so adding a law derives, writes and
-rebuilds only that law's kernels and the registry, and a change of the shared shell kinematics
-changes every shell kernel. Derivatives are chained forward through the problem's nodes (forward-mode
-differentiation with symbolic placeholders): for a node q(s) of earlier quantities s,
+rebuilds only that law's kernels and the registry, a change of the shared shell kinematics
+changes every shell kernel, and a change of this file changes every file.
+
+Derivatives are chained forward through the problem's nodes (forward-mode differentiation with
+symbolic placeholders): for a node q(s) of earlier quantities s,
 
     grad q = sum_s q_s grad s,      hess q = sum_{s,t} q_st grad s grad t^T + sum_s q_s hess s,
 
 with exact zeros propagated, and each stage is reduced by common-subexpression elimination.
 The emitted point loop has no early exit (a point outside the model's domain is found by a
 min-reduction), carries DSK_IVDEP (the out rows of one point do not alias) and the function
-DSK_CLONES (runtime/kernels/kernel_abi.h: an AVX2 clone without FMA next to the baseline one, chosen at
-load time; both round identically), so the loop over a batch of points vectorises.
+DSK_CLONES (runtime/kernels/kernel_abi.h: an AVX2 clone without FMA next to the baseline one,
+chosen at load time; both round identically), so the loop over a batch of points vectorises. A
+two-branch Piecewise (derive/stretches.py) is printed as a select, both branches evaluated.
 Output is deterministic: every iteration order is explicit (lists, never sets or dicts keyed by
 hash), CSE temporaries are numbered in one sequence, and nothing depends on PYTHONHASHSEED.
 """

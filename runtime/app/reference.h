@@ -35,7 +35,7 @@ enum ds_ref_efield {
 typedef struct ds_ref_material {
   const dsk_law *desc;               /* the law (metadata), borrowed from the registry */
   const dsk_kernel *law;             /* its kernel law_<name> (kind DSK_KIND_LAW), borrowed */
-  double prm[DS_REFERENCE_MAX_PRM];  /* law constants in law->prm_names order [Pa or -] */
+  double prm[DS_REFERENCE_MAX_PRM];  /* law constants in desc->prm order [Pa or -] */
   double eps;                        /* permittivity [F/m] */
   double mu0;                        /* initial shear modulus [Pa]: 2(Psi_1 + Psi_2) at I1 = I2 = 3, or
                                         (W_11 + W_1)/2 at l = (1, 1, 1) for a law in stretches

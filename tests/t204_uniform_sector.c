@@ -26,13 +26,58 @@
 #include "shell/thickness.h"
 #include <string.h>
 
+#define R_MID 0.02
+#define THICK 1e-3
+#define EPS 4e-11
+
+/* The relative error |omega_shell - omega_3D| / |omega_3D - 1| of the uniform state of `law`
+ * (constants prm[nprm], eps last) with (K, K_E, efield) against the 3D sector with field `ref` at
+ * voltage V; NAN if a solve fails (a failed check). [out] *mu0, *om3 (3D omega), *om (shell), *its. */
+static double sector_error(ds_ctx *ctx, const char *law, const double *prm, int nprm, int K, int KE, int efield,
+                           int ref, double V, double *mu0, double *om3, double *om, int *its)
+{
+  ds_sector_in in;
+  memset(&in, 0, sizeof in);
+  *mu0 = *om3 = *om = NAN;
+  if (ds_reference_material_init(ctx, &in.mat, law, prm, EPS)) {
+    TCHECK(0, "material %s: %s", law, ds_ctx_message(ctx));
+    ds_ctx_clear(ctx);
+    return NAN;
+  }
+  *mu0 = in.mat.mu0;
+  in.R = R_MID;
+  in.t = THICK;
+  in.a_half = 0.01;
+  in.V = V;
+  in.efield = ref;
+  ds_sector_out out;
+  if (ds_reference_sector(ctx, &in, &out)) {
+    TCHECK(0, "%s reference: %s", law, ds_ctx_message(ctx));
+    ds_ctx_clear(ctx);
+    return NAN;
+  }
+  *om3 = out.omega;
+  ds_thick_opts o = {DS_MODEL_SHELL, law, K, KE, efield, DS_KIN_EXACT, 8, 0, 0, THICK, prm, nprm};
+  ds_thick *th;
+  if (ds_thick_create(ctx, &o, &th)) {
+    TCHECK(0, "%s: %s", law, ds_ctx_message(ctx));
+    ds_ctx_clear(ctx);
+    return NAN;
+  }
+  double l0;
+  int rc = solve_uniform(ctx, th, R_MID, V, om, &l0, its, NULL);
+  ds_thick_destroy(&th);
+  TCHECK(rc == 0, "%s (K=%d KE=%d field %d): uniform solve failed (%d)", law, K, KE, efield, rc);
+  return rc == 0 ? fabs(*om - out.omega) / fabs(out.omega - 1) : NAN;
+}
+
 int main(void)
 {
   ds_ctx *ctx;
   if (ds_ctx_create(&ctx))
     return 1;
-  const double R = 0.02, t = 1e-3, mu = 1e5, eps = 4e-11, V = 0.5 * t * sqrt(mu / eps);
-  double prm[2] = {mu, eps};
+  const double mu = 1e5, V = 0.5 * THICK * sqrt(mu / EPS);
+  double prm[2] = {mu, EPS};
   struct { int K, KE, efield, ref; double lo, hi; const char *label; } cases[] = {
       {2, 1, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, 1e-2, "coupled K=2 KE=1"},
       {3, 2, DS_EFIELD_COUPLED, DS_REF_COUPLED, 0, 1e-5, "coupled K=3 KE=2"},
@@ -46,45 +91,17 @@ int main(void)
   };
   printf("%-20s %14s %14s %12s  (3D omega-1)\n", "model", "omega shell", "omega 3D", "rel.err");
   for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
-    ds_sector_in in;
-    memset(&in, 0, sizeof in);
-    TCHECK(ds_reference_material_init(ctx, &in.mat, "neohooke", prm, eps) == 0, "material");
-    in.R = R;
-    in.t = t;
-    in.a_half = 0.01;
-    in.V = V;
-    in.efield = cases[c].ref;
-    ds_sector_out ref;
-    if (ds_reference_sector(ctx, &in, &ref)) {
-      TCHECK(0, "reference: %s", ds_ctx_message(ctx));
-      ds_ctx_clear(ctx);
-      continue;
-    }
-    ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", cases[c].K, cases[c].KE, cases[c].efield, DS_KIN_EXACT,
-                       8, 0, 0, t, prm, 2};
-    ds_thick *th;
-    if (ds_thick_create(ctx, &o, &th)) {
-      TCHECK(0, "%s", ds_ctx_message(ctx));
-      ds_ctx_clear(ctx);
-      continue;
-    }
-    double om, l0;
-    int its;
-    int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its, NULL);
-    TCHECK(rc == 0, "%s: uniform solve failed (%d)", cases[c].label, rc);
-    if (rc == 0) {
-      double err = fabs(om - ref.omega) / fabs(ref.omega - 1);
-      printf("%-20s %14.10f %14.10f %12.3e  (%.4e, %d Newton its)\n", cases[c].label, om, ref.omega, err,
-             ref.omega - 1, its);
-      TCHECK(err >= cases[c].lo && err < cases[c].hi, "%s: error %.3e not in [%g, %g)", cases[c].label, err,
-             cases[c].lo, cases[c].hi);
-    }
-    ds_thick_destroy(&th);
+    double mu0, om3, om;
+    int its = 0;
+    double err = sector_error(ctx, "neohooke", prm, 2, cases[c].K, cases[c].KE, cases[c].efield, cases[c].ref, V, &mu0,
+                              &om3, &om, &its);
+    printf("%-20s %14.10f %14.10f %12.3e  (%.4e, %d Newton its)\n", cases[c].label, om, om3, err, om3 - 1, its);
+    TCHECK(err >= cases[c].lo && err < cases[c].hi, "%s: error %.3e not in [%g, %g)", cases[c].label, err,
+           cases[c].lo, cases[c].hi);
   }
-  /* every law of the registry */
+  /* every law of the registry; hi: bound on the error, 0: at most 1e-3 of the previous case's error */
   int nl;
   const dsk_law *laws = ds_laws_all(&nl);
-  /* hi: bound on the error; 0: at most 1e-3 of the previous case's error */
   struct { int K, KE, efield, ref; double hi; const char *label; } lc[] = {
       {1, 0, DS_EFIELD_CONSTANT, DS_REF_CONSTANT, 1e-12, "constant K=1"},
       {2, 1, DS_EFIELD_COUPLED, DS_REF_COUPLED, 1e-2, "coupled K=2 KE=1"},
@@ -96,48 +113,19 @@ int main(void)
     double lp[DS_LAW_MAX_PRM + 1];
     for (int j = 0; j < L->nprm; j++)
       lp[j] = L->prm[j].sample;
-    lp[L->nprm] = eps;
+    lp[L->nprm] = EPS;
     double prev = NAN;
     for (size_t c = 0; c < sizeof lc / sizeof lc[0]; c++) {
-      ds_sector_in in;
-      memset(&in, 0, sizeof in);
-      TCHECK(ds_reference_material_init(ctx, &in.mat, L->name, lp, eps) == 0, "material %s: %s", L->name,
-             ds_ctx_message(ctx));
-      in.R = R;
-      in.t = t;
-      in.a_half = 0.01;
-      in.V = V;
-      in.efield = lc[c].ref;
-      ds_sector_out ref;
-      if (ds_reference_sector(ctx, &in, &ref)) {
-        TCHECK(0, "%s reference: %s", L->name, ds_ctx_message(ctx));
-        ds_ctx_clear(ctx);
-        continue;
-      }
-      ds_thick_opts o = {DS_MODEL_SHELL, L->name, lc[c].K, lc[c].KE, lc[c].efield, DS_KIN_EXACT, 8, 0, 0, t, lp,
-                         L->nprm + 1};
-      ds_thick *th;
-      if (ds_thick_create(ctx, &o, &th)) {
-        TCHECK(0, "%s", ds_ctx_message(ctx));
-        ds_ctx_clear(ctx);
-        continue;
-      }
-      double om, l0;
-      int its;
-      int rc = solve_uniform(ctx, th, R, V, &om, &l0, &its, NULL);
-      TCHECK(rc == 0, "%s %s: uniform solve failed (%d)", L->name, lc[c].label, rc);
-      double err = NAN;
-      if (rc == 0) {
-        err = fabs(om - ref.omega) / fabs(ref.omega - 1);
-        printf("%-13s %-20s %14.10f %14.10f %12.3e  (mu0 %.4g Pa, %.4e, %d Newton its)\n", L->name, lc[c].label, om,
-               ref.omega, err, in.mat.mu0, ref.omega - 1, its);
-      }
+      double mu0, om3, om;
+      int its = 0;
+      double err = sector_error(ctx, L->name, lp, L->nprm + 1, lc[c].K, lc[c].KE, lc[c].efield, lc[c].ref, V, &mu0,
+                                &om3, &om, &its);
+      printf("%-13s %-20s %14.10f %14.10f %12.3e  (mu0 %.4g Pa, %.4e, %d Newton its)\n", L->name, lc[c].label, om, om3,
+             err, mu0, om3 - 1, its);
       double hi = lc[c].hi > 0 ? lc[c].hi : 1e-3 * prev;
       TCHECK(err < hi, "%s %s: error %.3e not below %.3e", L->name, lc[c].label, err, hi);
-      TCHECK(fabs(in.mat.mu0 / 1e5 - 1) < 0.1, "%s: representative mu0 %g not 1e5 Pa within 10 %%", L->name,
-             in.mat.mu0);
+      TCHECK(fabs(mu0 / 1e5 - 1) < 0.1, "%s: representative mu0 %g not 1e5 Pa within 10 %%", L->name, mu0);
       prev = err;
-      ds_thick_destroy(&th);
     }
   }
   printf("%d failures\n", t_failures);

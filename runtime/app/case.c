@@ -329,6 +329,24 @@ static int make_solid(ds_case *c, int efield, int koiter, int nvreg, int layers)
     return DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT,
                            "model.solid = 3d: this part of the scene has no 3D counterpart yet (supported: a "
                            "generated law, load.V on the whole body, bc.*, monitor.*, the path methods and stages)");
+  /* the 3D kernels exist for the laws in the invariants (derive/variants.py); the laws with them are listed
+   * from the registry */
+  char kn[96], have[256] = "";
+  snprintf(kn, sizeof kn, "solid_%s_%s", c->law, efield == DS_EFIELD_COUPLED ? "coupled" : "prescribed");
+  if (!ds_kernel_find(kn)) {
+    int nlaw;
+    const dsk_law *laws = ds_laws_all(&nlaw);
+    for (int l = 0; l < nlaw; l++) {
+      snprintf(kn, sizeof kn, "solid_%s_%s", laws[l].name, efield == DS_EFIELD_COUPLED ? "coupled" : "prescribed");
+      if (ds_kernel_find(kn))
+        snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", have[0] ? ", " : "", laws[l].name);
+    }
+    const dsk_law *law = ds_law_find(c->law);
+    return DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT,
+                           "model.solid = 3d: the 3D solid has no kernels for %s (3D laws: %s); the shell models "
+                           "(model.solid = shell) take every law",
+                           law && law->form == DSK_LAW_STRETCHES ? "a law in principal stretches" : "this law", have);
+  }
   static const char *const gens[] = {"rectangle", "arc", "sphere", "file", NULL};
   int gen;
   DS_CALL(ctx, ds_params_get_choice(ctx, p, "mesh.generator", "rectangle", DS_PARAM_DEFAULT, gens, &gen));

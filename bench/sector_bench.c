@@ -141,10 +141,10 @@ static void run_solve(ds_ctx *ctx, const char *path, const setting *s, double om
   if (!r->rc) {
     /* the scene's monitors: ux_edge = mean u_x of the edge "right", uy_apex = u_y at the apex */
     const double apex[3] = {0, R0, 0.005};
-    r->rc = ds_problem_point_value(ctx, ds_case_problem(c), apex, 1, &r->uy);
+    r->rc = ds_problem_node_value(ctx, ds_case_problem(c), ds_mesh_nearest_node(ds_case_mesh(c), apex), DS_COMP_UY, &r->uy);
     const ds_mesh_label *right = ds_mesh_label_find(ds_case_mesh(c), "right");
     if (!r->rc)
-      r->rc = right ? ds_problem_edge_value(ctx, ds_case_problem(c), right, 0, &r->ux, NULL) : DS_ERR_INPUT;
+      r->rc = right ? ds_problem_edge_value(ctx, ds_case_problem(c), right, DS_COMP_UX, &r->ux, NULL) : DS_ERR_INPUT;
   }
   if (!r->rc) {
     const double w = omega_of(r->ux, r->uy);
@@ -454,7 +454,7 @@ int main(int argc, char **argv)
   }
   printf("(medians of %d; setup = ds_case_load, other = the rest of ds_solve_path, output = ds_case_run minus the "
          "solve; no-out = setup + solve without output (min: the fastest of the %d); total = load + run + destroy, in "
-         "process: a `deshell run` process adds its start-up, mostly loading libgmsh)\n",
+         "process: a `deshell run` process adds its start-up, bench/process_bench)\n",
          reps, reps);
 
   /* side by side with the 3D counterpart (model.solid = 3d: Taylor-Hood tetrahedra through the

@@ -212,7 +212,7 @@ int ds_law_check_known(ds_ctx *ctx, const ds_params *p, const ds_keyspec *table,
       DS_CHECK(ctx, m - n < MAX_LAW_KEYS, DS_ERR_INTERNAL, "more than %d law constants in the registry",
                MAX_LAW_KEYS);
       snprintf(names[m - n], sizeof names[0], "%s", nm);
-      all[m] = (ds_keyspec){names[m - n], DS_KEY_DOUBLE, dsk_laws[l].prm[j].help};
+      all[m] = (ds_keyspec){names[m - n], DS_KEY_DOUBLE, .help = dsk_laws[l].prm[j].help};
       m++;
     }
   }

@@ -46,6 +46,17 @@ typedef struct ds_mesh_label {
   int *items;   /* [n] edge or element ids, ascending and distinct; owned */
 } ds_mesh_label;
 
+/* The exact surface a generator meshed (deal.II's manifold): what the mesh knows of its geometry beyond
+ * the nodes. The 3D counterpart takes the exact normals from it, the thickness checks the radius. */
+typedef struct ds_manifold {
+  const char *name;     /* "plane", "cylinder", "sphere"; NULL: none (a mesh file: only its nodes are known) */
+  /* the exact unit normal at a point X of the surface, on the side of the mesh's normals */
+  void (*normal)(const struct ds_manifold *mf, const double X[3], double n[3]);
+  double c[3];          /* plane: the unit normal; cylinder: a point of the axis (axis along z); sphere: the centre */
+  double radius;        /* smallest radius of curvature [m], 0 for a plane */
+  int outward;          /* cylinder, sphere: +1 normals point away from the axis / centre, -1 towards it */
+} ds_manifold;
+
 /* A conforming mesh of curved triangles of order k. Fields marked "topology" are derived from x and elem
  * by ds_mesh_build(). */
 typedef struct ds_mesh {
@@ -84,7 +95,12 @@ typedef struct ds_mesh {
 
   int nlabel;           /* number of labels */
   ds_mesh_label *label; /* [nlabel] named edge sets and element regions; owned */
+
+  ds_manifold manifold; /* the generator's exact surface (manifold.name NULL: none) */
 } ds_mesh;
+
+/* The exact normal of m's surface at X into n: 1 if m has a manifold, else 0 (n untouched). */
+int ds_mesh_exact_normal(const ds_mesh *m, const double X[3], double n[3]);
 
 /* ---- construction -------------------------------------------------------------------------- */
 
@@ -186,6 +202,20 @@ int ds_mesh_check_ex(ds_ctx *ctx, const ds_mesh *m, int flags, int *n_unlabelled
 /* ds_mesh_check_ex with DS_MESH_CHECK_LABELS_WARN. */
 int ds_mesh_check(ds_ctx *ctx, const ds_mesh *m);
 
+/* ---- thickness offset (runtime/mesh/mesh_offset.c) ----------------------------------------------- */
+
+/* Unit normals at the nodes, n[nnode][3]: the exact ones of the mesh's manifold when exact = 1 and it has
+ * one, else the normalised sum of the unit element normals at the node (each element evaluated at its own
+ * nodes, elements in order). Returns DS_OK or DS_ERR_INPUT (a node whose normal vanishes). */
+int ds_mesh_node_normals(ds_ctx *ctx, const ds_mesh *m, int exact, double (*n)[3]);
+
+/* The body X + xi n, |xi| <= t/2, of the midsurface with the node normals above (exact when known) must not
+ * fold: its area factor mu(xi) (the shifter det(I - xi b) of the interpolated geometry) stays > 0 at the
+ * nodes and 4 interior points of every element. [out] *mu_min (may be NULL): the smallest area factor found
+ * (1 for a plane; a measure of how thick the shell is for its curvature). Returns DS_OK or DS_ERR_INPUT
+ * naming the element, the point and the limit on t. */
+int ds_mesh_check_offset(ds_ctx *ctx, const ds_mesh *m, double t, double *mu_min);
+
 /* ---- generators (runtime/mesh/mesh_gen.c) -------------------------------------------------------- *
  * Nodes are placed on the exact surface at the images of each element's Lagrange points under the exact
  * parametrisation, so the isoparametric map interpolates the exact surface. Every boundary edge is labelled.
@@ -238,16 +268,42 @@ int ds_mesh_sphere(ds_ctx *ctx, int k, double R, int part, int n, ds_mesh **m);
 
 /* ---- Gmsh reader (runtime/mesh/mesh_gmsh.c) ----------------------------------------------------- */
 
-/* Read a triangle mesh of order k with Gmsh 4.8 (C API): a ".msh" file (any version Gmsh reads) is loaded
- * as is; any other file (".geo", or CAD Gmsh can open) is meshed at run time with Mesh.ElementOrder = k
- * (nodes of curved elements placed by Gmsh on the CAD). Gmsh is initialised and finalised inside the call
- * (its state is process-global: do not hold a Gmsh session across this call; not thread-safe). The session
- * runs in a forked child process, so a file that crashes Gmsh is reported as bad input.
+/* Trust and limits of one Gmsh read (the case keys mesh.trust_geo, mesh.time_limit, mesh.memory_limit,
+ * mesh.file_limit). */
+typedef struct ds_mesh_gmsh_limits {
+  int trust_geo;     /* 1: a .geo may run commands and write files (SystemCall, Printf > file, Save, ...);
+                        0: such a .geo is refused, and the Gmsh process cannot do it */
+  double time_s;     /* wall-clock limit of the Gmsh process [s], > 0 */
+  double memory_mb;  /* address-space limit of the Gmsh process [MB], 0 = none */
+  double file_mb;    /* largest mesh file (and .geo include) read [MB], > 0 */
+} ds_mesh_gmsh_limits;
+
+#define DS_MESH_GMSH_TIME_S 300.0
+#define DS_MESH_GMSH_MEMORY_MB 8192.0
+#define DS_MESH_GMSH_FILE_MB 1024.0
+
+/* The defaults: no trust, DS_MESH_GMSH_TIME_S, DS_MESH_GMSH_MEMORY_MB, DS_MESH_GMSH_FILE_MB. */
+void ds_mesh_gmsh_limits_default(ds_mesh_gmsh_limits *lim);
+
+/* Read a triangle mesh of order k with Gmsh 4.8: a ".msh" file (any version Gmsh reads) is loaded as is;
+ * any other file (".geo", or CAD Gmsh can open) is meshed with Mesh.ElementOrder = k (nodes of curved
+ * elements placed by Gmsh on the CAD). deshell does not link Gmsh: the read runs in the helper program
+ * deshell-gmsh (next to the deshell binary, or $DESHELL_GMSH_HELPER), a separate process with a time and a
+ * memory limit that dies with deshell and, unless lim->trust_geo, cannot start programs, write or delete
+ * files or open network connections; its mesh comes back through a pipe and is validated here. A file that
+ * crashes Gmsh, hangs it or exceeds a limit is reported as bad input naming the file and the limit's key.
+ * Refused before Gmsh starts: a file that is not a regular file (a FIFO, a device such as /dev/zero, a
+ * directory), one larger than lim->file_mb, and (unless lim->trust_geo) a .geo, or a .geo it Includes, that
+ * uses SystemCall, System, NonBlockingSystemCall, OnelabRun, CreateDir, Print, Save, SendToServer or
+ * Printf(...) > file, naming the file, line and command.
  * Node tags become contiguous indices (ascending tag order, only nodes used by triangles); element order is
- * Gmsh's. Physical groups of dimension 1 become edge labels, of dimension 2 element labels (regions), by
- * their physical names (an unnamed group is named by its tag number). Line elements of physical curves
- * are matched to mesh edges by their end nodes. Orientation is made consistent (ds_mesh_orient) and the
- * mesh is checked (ds_mesh_check_ex).
+ * Gmsh's; a node id or triangle id that appears twice in the file is refused. Physical groups of dimension 1
+ * become edge labels, of dimension 2 element labels (regions), by their physical names (an unnamed group is
+ * named by its tag number). Line elements of physical curves are matched to mesh edges by their end nodes.
+ * Orientation is made consistent (ds_mesh_orient) and the mesh is checked (ds_mesh_check_ex); an unlabelled
+ * boundary edge is reported with the Gmsh curves that have no physical name and how to give them one.
+ * A .msh whose triangles are of lower order than k is raised by Gmsh when the mesh is flat (exact) or with
+ * raise=linear; a curved one is refused with the ways to get order k (gmsh_session.c).
  * [in] path: the file; k: element order 1..4, or 0 = the order found in a .msh file (order 1 for others
  *      unless the file sets Mesh.ElementOrder);
  *      opts: NULL or "" or a list of key=value separated by ',' ';' or blanks:
@@ -257,19 +313,30 @@ int ds_mesh_sphere(ds_ctx *ctx, int k, double R, int part, int n, ds_mesh **m);
  *                           components are always outward
  *        unlabelled=error|warn|ignore
  *                           a boundary edge in no physical curve (default error)
+ *        raise=flat|linear  a .msh of lower order than k: raised only when flat (default), or also when
+ *                           curved, with straight-sided elements (linear)
  *        gmsh.NAME=VALUE    any Gmsh option (number if VALUE parses as one, else string), set after the
  *                           file is opened and before meshing, e.g. gmsh.Mesh.MeshSizeFactor=0.5
  *        set.NAME=VALUE     define the .geo number NAME = VALUE before the file is parsed (through a
  *                           temporary wrapper file that Includes it), e.g. set.R=10
+ *      lim: trust and limits, NULL = ds_mesh_gmsh_limits_default.
  * [out] *m new mesh owned by the caller, NULL on failure; m->source = path.
- * Returns DS_OK; DS_ERR_INPUT with the file name and the entity for a missing or unreadable file, a meshing
- * failure, no triangles, an element of another order or type, a physical curve that is not made of mesh
- * edges, a boundary edge without a label, or any ds_mesh_check failure; DS_ERR_LIBRARY if Gmsh cannot be
+ * Returns DS_OK; DS_ERR_INPUT with the file name and the entity for a missing, unreadable, refused or too
+ * large file, a Gmsh crash, time or memory limit, a meshing failure, no triangles, an element of another
+ * order or type, a physical curve that is not made of mesh edges, a boundary edge without a label, or any
+ * ds_mesh_check failure; DS_ERR_LIBRARY if the helper cannot be found or started or Gmsh cannot be
  * initialised; DS_ERR_MEMORY. */
+int ds_mesh_read_gmsh_ex(ds_ctx *ctx, const char *path, int k, const char *opts, const ds_mesh_gmsh_limits *lim,
+                         ds_mesh **m);
+/* ds_mesh_read_gmsh_ex with the default limits. */
 int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **m);
 
-/* Monitor quantities of a nodal displacement field (mesh_monitor.c). comp: 0, 1, 2 = x, y, z component,
- * 3 = spherical radial (u . X/|X|), 4 = cylindrical radial about z. */
+/* Monitor quantities of a nodal displacement field (mesh_monitor.c): the components of a displacement. */
+enum ds_mesh_comp {
+  DS_COMP_UX = 0, DS_COMP_UY = 1, DS_COMP_UZ = 2,
+  DS_COMP_UR = 3,   /* spherical radial about the origin: u . X/|X| */
+  DS_COMP_URHO = 4  /* cylindrical radial about the z axis: (u_x X + u_y Y)/sqrt(X^2 + Y^2) */
+};
 /* comp of a displacement u[3] at the reference point X[3]. */
 double ds_mesh_comp_value(const double X[3], const double u[3], int comp);
 /* Mean (length-weighted, 4-point Gauss per edge on the P^k interpolation) and nodal maximum of comp of a

@@ -36,7 +36,7 @@ static double thickness_stretch_solid(void *d, int a) { return ds_solid_normal_s
 static int output_mesh_solid(void *d, ds_output_mesh *om)
 {
   const ds_solid *s = S(d);
-  *om = (ds_output_mesh){ds_solid_nnode(s), ds_solid_x(s), ds_solid_nelem(s), 10, ds_solid_conn(s)};
+  *om = (ds_output_mesh){ds_solid_nnode(s), ds_solid_x(s), ds_solid_nelem(s), 10, ds_solid_conn(s), "m"};
   return DS_OK;
 }
 
@@ -46,9 +46,9 @@ static int fields_solid(void *d, double V, const double *mode, ds_output_field *
   (void)mode;
   solid_problem *sp = d;
   ds_solid_nodal_fields(sp->s, sp->u, sp->p, sp->phi);
-  f[0] = (ds_output_field){"displacement", DS_OUTPUT_NODE, 3, sp->u};
-  f[1] = (ds_output_field){"pressure", DS_OUTPUT_NODE, 1, sp->p};
-  f[2] = (ds_output_field){"potential", DS_OUTPUT_NODE, 1, sp->phi};
+  f[0] = (ds_output_field){"displacement", DS_OUTPUT_NODE, 3, sp->u, "m"};
+  f[1] = (ds_output_field){"pressure", DS_OUTPUT_NODE, 1, sp->p, "Pa"};
+  f[2] = (ds_output_field){"potential", DS_OUTPUT_NODE, 1, sp->phi, "V"};
   *nf = sp->coupled ? 3 : 2;
   return DS_OK;
 }

@@ -61,8 +61,6 @@ def parse_spec(s):
         raise ValueError("specialisation '%s': field must be one of %s" % (s, ", ".join(FIELDS)))
     if spec["kinematics"] not in ("exact", "truncated"):
         raise ValueError("specialisation '%s': kinematics must be exact or truncated" % s)
-    if spec["law"] not in ("neohooke", "mooneyrivlin", "arrudaboyce", "gent"):
-        raise ValueError("specialisation '%s': unknown law %s" % (s, spec["law"]))
     if not (1 <= spec["K"] <= 8 and 1 <= spec["KE"] <= 8 and 1 <= spec["nxi"] <= 32 and spec["flat"] in (0, 1)):
         raise ValueError("specialisation '%s': K, KE in 1..8, nxi in 1..32, flat 0 or 1" % s)
     if spec["field"] != "coupled":

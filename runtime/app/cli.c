@@ -7,6 +7,7 @@
 #include "app/case.h"
 #include "core/ctx.h"
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include "core/params.h"
 #include "app/reference.h"
 #include "core/registry.h"
@@ -65,6 +66,7 @@ static const struct {
 #define NELEM(a) ((int)(sizeof(a) / sizeof((a)[0])))
 
 static void wrap(FILE *f, const char *s, int indent, int width, int col);
+static void md_cell(FILE *f, const char *s);
 
 static void usage(FILE *f)
 {
@@ -168,22 +170,36 @@ static void print_keys(FILE *f, const char *title, const ds_keyspec *keys, int n
     print_key(f, &keys[i]);
 }
 
-/* The laws of the kernel registry with their constants (material.law = NAME, material.<constant>). */
+/* The laws of the registry (generated/registry.c, derive/laws.py) with their constants' metadata:
+ * material.law = NAME, material.<constant> = value. */
 static void print_laws(FILE *f, int markdown)
 {
-  int nk;
-  const dsk_kernel *all = ds_kernels_all(&nk);
-  fputs(markdown ? "\n## Material laws\n\nmaterial.law = NAME selects a law; its constants are "
-                   "material.<constant> (each required):\n\n"
-                 : "material laws (material.law = NAME; constants material.<constant>, each required):\n",
+  int nl;
+  const dsk_law *laws = ds_laws_all(&nl);
+  fputs(markdown ? "\n## Material laws\n\n`material.law = NAME` selects a law; its constants are "
+                   "`material.<constant>` (docs/laws.md). The 3D solid (`model.solid = 3d`) takes the laws in "
+                   "the invariants.\n\n"
+                 : "material laws (material.law = NAME; constants material.<constant> = value; docs/laws.md):\n",
         f);
-  for (int i = 0; i < nk; i++) {
-    if (all[i].kind != DSK_KIND_LAW)
-      continue;
-    fprintf(f, markdown ? "- `%s`:" : "  %-14s", all[i].law);
-    for (int j = 0; j < all[i].nprm; j++)
-      fprintf(f, markdown ? " `material.%s`%s" : " material.%s%s", all[i].prm_names[j], j + 1 < all[i].nprm ? "," : "");
-    fputc('\n', f);
+  for (int i = 0; i < nl; i++) {
+    const dsk_law *L = &laws[i];
+    const char *form = L->form == DSK_LAW_STRETCHES ? "principal stretches; shell models only" : "invariants";
+    if (markdown)
+      fprintf(f, "- `%s`: %s (%s; %s)\n", L->name, L->title, form, L->reference);
+    else
+      fprintf(f, "  %-14s %s\n  %-14s %s (%s)\n", L->name, L->title, "", L->reference, form);
+    for (int j = 0; j < L->nprm; j++) {
+      char d[512];
+      ds_law_describe_constant(L, j, d, sizeof d);
+      if (markdown) {
+        fprintf(f, "  - `material.%s`: ", L->prm[j].name);
+        md_cell(f, d);
+        fputc('\n', f);
+      } else
+        fprintf(f, "    material.%-10s %s\n", L->prm[j].name, d);
+    }
+    for (int j = 0; j < L->ncond; j++)
+      fprintf(f, markdown ? "  - %s %s\n" : "    %s %s\n", j ? "and" : "with", L->cond[j]);
   }
   fputs(markdown ? "- `koiter`: `material.E`, `material.nu` (an elastic Koiter shell; no field)\n"
                  : "  koiter         material.E, material.nu (an elastic Koiter shell; no field)\n",
@@ -391,6 +407,16 @@ static void help_reference(FILE *f)
   print_keys(f, "'deshell reference sector'", k, n);
   k = ds_reference_plate_keys(&n);
   print_keys(f, "'deshell reference plate'", k, n);
+  print_laws(f, 0);
+}
+
+/* the law and its constants as used */
+static void put_material(const ds_ref_material *m)
+{
+  printf("law = %s\n", m->desc->name);
+  for (int i = 0; i < m->desc->nprm; i++)
+    printf("material.%s = %.17g\n", m->desc->prm[i].name, m->prm[i]);
+  printf("material.eps = %.17g\n", m->eps);
 }
 
 static int exit_code(int status)
@@ -463,12 +489,12 @@ static int cmd_sector(ds_ctx *ctx, const ds_params *p)
 {
   int n;
   const ds_keyspec *keys = ds_reference_sector_keys(&n);
-  DS_CALL(ctx, ds_params_check_known(ctx, p, keys, n));
+  DS_CALL(ctx, ds_law_check_known(ctx, p, keys, n));
   ds_sector_in in;
   ds_sector_out out;
   DS_CALL(ctx, ds_reference_sector_from_params(ctx, p, &in));
   DS_CALL(ctx, ds_reference_sector(ctx, &in, &out));
-  printf("law = %s\n", in.mat.law->law);
+  put_material(&in.mat);
   printf("efield = %s\n", ds_reference_efield_name(in.efield));
   put("R", in.R);
   put("t", in.t);
@@ -499,14 +525,14 @@ static int cmd_plate(ds_ctx *ctx, const ds_params *p)
 {
   int n;
   const ds_keyspec *keys = ds_reference_plate_keys(&n);
-  DS_CALL(ctx, ds_params_check_known(ctx, p, keys, n));
+  DS_CALL(ctx, ds_law_check_known(ctx, p, keys, n));
   ds_plate_in in;
   ds_plate_load load;
   DS_CALL(ctx, ds_reference_plate_from_params(ctx, p, &in, &load));
   double s_peak, V_peak;
   DS_CALL(ctx, ds_reference_plate_peak(ctx, &in, &s_peak, &V_peak));
   double norm = sqrt(in.mat.eps / in.mat.mu0) / in.t;
-  printf("law = %s\n", in.mat.law->law);
+  put_material(&in.mat);
   put("t", in.t);
   put("mu0", in.mat.mu0);
   put("s_peak", s_peak);
@@ -532,11 +558,11 @@ static int cmd_plate(ds_ctx *ctx, const ds_params *p)
 static int cmd_kernels(void)
 {
   int n;
-  static const char *const kinds[] = {"law", "shell", "kl", "koiter", "geom"};
+  static const char *const kinds[] = {"law", "shell", "kl", "koiter", "geom", "solid"};
   const dsk_kernel *k = ds_kernels_all(&n);
   printf("# %-44s %-7s %4s %5s %5s %8s\n", "name", "kind", "nin", "ngeo", "nprm", "ops");
   for (int i = 0; i < n; i++) {
-    const char *kind = k[i].kind >= 0 && k[i].kind <= DSK_KIND_GEOM ? kinds[k[i].kind] : "?";
+    const char *kind = k[i].kind >= 0 && k[i].kind <= DSK_KIND_SOLID ? kinds[k[i].kind] : "?";
     printf("  %-44s %-7s %4d %5d %5d %8ld\n", k[i].name, kind, k[i].nin, k[i].ngeo, k[i].nprm, k[i].ops);
   }
   printf("# %d kernels\n", n);

@@ -265,7 +265,7 @@ static void element_case(ds_ctx *ctx, const dss_density *d, int k, trng *r)
     }
     double *p = buf[v];
     ds_elem_out out = {0, p, p + nU, p + nU + nY, p + nU + nY + (size_t)nU * nU,
-                       p + nU + nY + (size_t)nU * nU + (size_t)nU * nY, NULL, NULL};
+                       p + nU + nY + (size_t)nU * nU + (size_t)nU * nY, NULL, NULL, NULL};
     out.rVU = out.KYY + (size_t)nY * nY;
     out.rVY = out.rVU + nU;
     TCHECK(ds_elem_eval(S, th[v], w, &in, &out) == 0, "element k = %d: eval %d", k, v);

@@ -1,6 +1,6 @@
 # CMakeLists.txt: build of deshell (generated kernels + runtime library + CLI + tests + benchmarks).
 cmake_minimum_required(VERSION 3.18)
-project(deshell C)
+project(deshell VERSION 0.1.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
@@ -128,6 +128,36 @@ endif()
 add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
 target_link_libraries(deshell PRIVATE deshell_core)
 
+# ---- the shared library: libdeshell.so, the interface of runtime/deshell.h -----------------------
+# The static libraries above are compiled position-independent (as the PIE executables already are; no
+# semantic interposition, so the code and its results are the same) and linked whole into libdeshell.so,
+# which exports only the functions runtime/deshell.h declares (a version script made from that header).
+# Programs use it through deshell.h and pkg-config; the Python package loads it with ctypes.
+set_target_properties(dsk_generated deshell_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(dsk_generated PRIVATE -fno-semantic-interposition)
+  target_compile_options(deshell_core PRIVATE -fno-semantic-interposition)
+endif()
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/deshell.h)
+file(STRINGS ${CMAKE_SOURCE_DIR}/runtime/deshell.h api_lines REGEX "^[a-z].*[ *]ds_[a-z0-9_]+\\(")
+set(DESHELL_API_SYMBOLS "")
+foreach(line ${api_lines})
+  string(REGEX MATCH "(ds_[a-z0-9_]+)\\(" _m "${line}")
+  list(APPEND DESHELL_API_SYMBOLS ${CMAKE_MATCH_1})
+endforeach()
+file(STRINGS ${CMAKE_SOURCE_DIR}/runtime/deshell.h api_version REGEX "^#define DESHELL_API_VERSION [0-9]+")
+string(REGEX REPLACE "^#define DESHELL_API_VERSION ([0-9]+).*" "\\1" DESHELL_API_VERSION "${api_version}")
+list(JOIN DESHELL_API_SYMBOLS ";\n    " api_list)
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/deshell.map CONTENT
+     "/* exported symbols of libdeshell.so: the functions of runtime/deshell.h (made by CMake) */\nDESHELL_${DESHELL_API_VERSION} {\n  global:\n    ${api_list};\n  local:\n    *;\n};\n")
+add_library(deshell_shared SHARED ${CMAKE_SOURCE_DIR}/runtime/deshell.h)
+set_target_properties(deshell_shared PROPERTIES OUTPUT_NAME deshell LINKER_LANGUAGE C
+                      VERSION ${DESHELL_API_VERSION}.${PROJECT_VERSION_MINOR}.${PROJECT_VERSION_PATCH} SOVERSION ${DESHELL_API_VERSION}
+                      LINK_DEPENDS ${CMAKE_BINARY_DIR}/deshell.map)
+target_link_libraries(deshell_shared PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,deshell_core>")
+target_link_options(deshell_shared PRIVATE "LINKER:--version-script=${CMAKE_BINARY_DIR}/deshell.map"
+                    "LINKER:--no-undefined")
+
 # ---- tests: one executable and one ctest per tests/t*.c ------------------------------------
 # A test source may declare, in its first 30 lines:
 #   TEST_LABELS: long            (ctest labels; "long" tests are skipped by the default run)
@@ -141,7 +171,12 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t*.c)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE deshell_core)
+  if(name MATCHES "^t9[0-9][0-9]_")   # t9xx: the public interface, through libdeshell.so and deshell.h alone
+    target_link_libraries(${name} PRIVATE deshell_shared)
+    target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
+  else()
+    target_link_libraries(${name} PRIVATE deshell_core)
+  endif()
   file(STRINGS ${src} head LIMIT_COUNT 30)
   set(labels "")
   set(args "")
@@ -238,3 +273,78 @@ foreach(src ${BENCH_SOURCES})
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE deshell_core)
 endforeach()
+
+# ---- the Python package (python/deshell: ctypes on libdeshell.so) ------------------------------
+# Built into build/python/deshell (PYTHONPATH=build/python), with deshell/_paths.py pointing at this
+# build's library and the source tree's cases; installed with its own _paths.py pointing at the installed
+# library and cases, by paths relative to the package, so a moved or DESTDIR-staged prefix still works.
+include(GNUInstallDirs)
+if(CMAKE_INSTALL_PREFIX STREQUAL "/usr")
+  set(py_default "lib/python3/dist-packages")
+elseif(CMAKE_INSTALL_PREFIX STREQUAL "/usr/local")
+  set(py_default "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages")
+else()
+  set(py_default "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/site-packages")
+endif()
+set(DESHELL_PYTHON_INSTALL_DIR "${py_default}" CACHE STRING
+    "Where `cmake --install` puts the Python package deshell, relative to the prefix (Debian's python3 reads
+     lib/python3/dist-packages under /usr and lib/python3.X/dist-packages under /usr/local)")
+file(GLOB PY_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/python/deshell/*.py)
+set(PY_BUILD_DIR ${CMAKE_BINARY_DIR}/python/deshell)
+set(py_outputs "")
+foreach(src ${PY_SOURCES})
+  get_filename_component(f ${src} NAME)
+  add_custom_command(OUTPUT ${PY_BUILD_DIR}/${f} COMMAND ${CMAKE_COMMAND} -E copy ${src} ${PY_BUILD_DIR}/${f}
+                     DEPENDS ${src} COMMENT "python/deshell/${f}")
+  list(APPEND py_outputs ${PY_BUILD_DIR}/${f})
+endforeach()
+set(DESHELL_PY_LIBRARY $<TARGET_FILE:deshell_shared>)
+set(DESHELL_PY_CASES ${CMAKE_SOURCE_DIR}/cases)
+configure_file(${CMAKE_SOURCE_DIR}/python/deshell/_paths.py.in ${CMAKE_BINARY_DIR}/_paths.build.py.in @ONLY)
+file(GENERATE OUTPUT ${PY_BUILD_DIR}/_paths.py INPUT ${CMAKE_BINARY_DIR}/_paths.build.py.in)
+file(RELATIVE_PATH DESHELL_PY_LIBRARY /p/${DESHELL_PYTHON_INSTALL_DIR}/deshell
+     /p/${CMAKE_INSTALL_LIBDIR}/libdeshell.so.${DESHELL_API_VERSION})
+file(RELATIVE_PATH DESHELL_PY_CASES /p/${DESHELL_PYTHON_INSTALL_DIR}/deshell /p/${CMAKE_INSTALL_DATADIR}/deshell/cases)
+configure_file(${CMAKE_SOURCE_DIR}/python/deshell/_paths.py.in ${CMAKE_BINARY_DIR}/python-install/_paths.py @ONLY)
+add_custom_target(python_package ALL DEPENDS ${py_outputs} deshell_shared)
+# the package's tests (python/tests, unittest) on the built package; under the sanitizers the ASan runtime
+# must be loaded before the Python interpreter's libraries
+set(py_test_env "PYTHONPATH=${CMAKE_BINARY_DIR}/python;DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR}")
+if(DESHELL_SANITIZE)
+  execute_process(COMMAND ${CMAKE_C_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE asan_lib
+                  OUTPUT_STRIP_TRAILING_WHITESPACE)
+  string(APPEND py_test_env ";LD_PRELOAD=${asan_lib};ASAN_OPTIONS=detect_leaks=0")
+endif()
+add_test(NAME t903_python COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/python/tests -v
+         WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(t903_python PROPERTIES TIMEOUT 600 ENVIRONMENT "${py_test_env}")
+
+# ---- install (GNUInstallDirs: bin, lib, include, share/deshell, share/doc/deshell) ------------------
+# cmake --install build [--prefix DIR]: deshell, libdeshell.so with deshell.h and deshell.pc (relocatable:
+# its prefix is found from the .pc file's own folder), the example scenes, the documentation with its
+# figures (in the source tree's layout, so its links work), the examples and the Python package.
+install(TARGETS deshell RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS deshell_shared LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES ${CMAKE_SOURCE_DIR}/runtime/deshell.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+file(RELATIVE_PATH pc_prefix /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)
+string(REGEX REPLACE "/$" "" pc_prefix "${pc_prefix}")
+file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/deshell.pc @ONLY CONTENT "prefix=\${pcfiledir}/@pc_prefix@
+libdir=\${prefix}/@CMAKE_INSTALL_LIBDIR@
+includedir=\${prefix}/@CMAKE_INSTALL_INCLUDEDIR@
+
+Name: deshell
+Description: finite elements for thin dielectric elastomer shells (runtime/deshell.h)
+Version: @PROJECT_VERSION@
+Libs: -L\${libdir} -ldeshell
+Cflags: -I\${includedir}
+")
+install(FILES ${CMAKE_BINARY_DIR}/deshell.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+file(GLOB INSTALL_CASES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cases/*.ini ${CMAKE_SOURCE_DIR}/cases/*.geo)
+install(FILES ${INSTALL_CASES} DESTINATION ${CMAKE_INSTALL_DATADIR}/deshell/cases)
+install(FILES ${CMAKE_SOURCE_DIR}/README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/docs ${CMAKE_SOURCE_DIR}/examples DESTINATION ${CMAKE_INSTALL_DOCDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/study DESTINATION ${CMAKE_INSTALL_DOCDIR} FILES_MATCHING PATTERN "*.png")
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/bench/results DESTINATION ${CMAKE_INSTALL_DOCDIR}/bench FILES_MATCHING PATTERN "*.png")
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/python/deshell DESTINATION ${DESHELL_PYTHON_INSTALL_DIR}
+        FILES_MATCHING PATTERN "*.py" PATTERN "__pycache__" EXCLUDE)
+install(FILES ${CMAKE_BINARY_DIR}/python-install/_paths.py DESTINATION ${DESHELL_PYTHON_INSTALL_DIR}/deshell)

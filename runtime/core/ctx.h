@@ -17,23 +17,14 @@
  * one trace line "file:line function".
  */
 #pragma once
+#include "deshell.h"
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdio.h>
 
-/* Status codes returned by every fallible deshell routine. */
-typedef enum ds_status {
-  DS_OK = 0,
-  DS_ERR_INPUT = -1,      /* bad input: case file, key value, argument */
-  DS_ERR_MEMORY = -2,     /* allocation failed or size overflow */
-  DS_ERR_IO = -3,         /* read/write failure */
-  DS_ERR_LIBRARY = -4,    /* an external library reported an error */
-  DS_ERR_INTERNAL = -5,   /* a bug: violated invariant */
-  DS_NOT_CONVERGED = 1,   /* iteration did not converge */
-  DS_NOT_POSDEF = 2,      /* matrix not positive definite */
-  DS_DOMAIN = 3,          /* a point left the model's domain (J <= 0, Gent lock-up, ...) */
-  DS_STEP_TOO_SMALL = 4   /* load step cut below its minimum */
-} ds_status;
+/* The status codes (enum ds_status) and the public context functions are declared in deshell.h, the
+ * library's public interface; the declarations below repeat those functions for the runtime, and the
+ * compiler checks that both agree. */
 
 /* Log levels for ds_log(): a message is written when level <= verbosity. */
 enum ds_log_level {

@@ -318,6 +318,11 @@ endif()
 add_test(NAME t903_python COMMAND ${Python3_EXECUTABLE} -m unittest discover -s ${CMAKE_SOURCE_DIR}/python/tests -v
          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 set_tests_properties(t903_python PROPERTIES TIMEOUT 600 ENVIRONMENT "${py_test_env}")
+# the example of the arc study's a/R sweep on two openings, each run checked against `deshell run`
+add_test(NAME t904_example_arc_sweep COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/examples/arc_sweep.py
+         --variants coupled --aspect 1 0.5 --check --bin $<TARGET_FILE:deshell>
+         --out ${CMAKE_BINARY_DIR}/t904_arc_sweep WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+set_tests_properties(t904_example_arc_sweep PROPERTIES TIMEOUT 600 ENVIRONMENT "${py_test_env}")
 
 # ---- install (GNUInstallDirs: bin, lib, include, share/deshell, share/doc/deshell) ------------------
 # cmake --install build [--prefix DIR]: deshell, libdeshell.so with deshell.h and deshell.pc (relocatable:

@@ -10,10 +10,14 @@ import csv
 import math
 import sys
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+except ImportError as e:  # e.g. a pyenv python3 first on PATH
+    sys.exit("%s: %s; run it with /usr/bin/python3 (Debian: python3-numpy, python3-h5py, python3-matplotlib)"
+             % (sys.argv[0], e))
 
 
 def fit(xs, ys):
@@ -62,14 +66,15 @@ def main():
     ref = sorted(float(r["nfree"]) for r in rows)
     ax.set_xlabel("free (condensed) dofs N")
     ax.set_ylabel("time per Newton iteration [s]")
-    ax.set_title("Newton iteration (assembly + factorisation + solve + recovery), median")
+    ax.set_title("Time per Newton iteration (median)\nassembly + factorisation + solve + recovery", fontsize=11)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.legend(fontsize=8, loc="upper left", title="series: fitted exponent", title_fontsize=8)
     ax.set_xlim(ref[0] / 1.5, ref[-1] * 1.5)
     bx.set_xticks(range(len(labels)))
     bx.set_xticklabels(labels, fontsize=8)
     bx.set_ylabel("seconds (serial phases, medians)")
-    bx.set_title("largest mesh of each series: where the time goes")
+    bx.set_title("Largest mesh of each series: where the time goes\n(bars: serial phases; line: threaded iteration)",
+                 fontsize=11)
     bx.set_ylim(0, 1.45 * max(tops))
     bx.legend(fontsize=8, ncol=2, loc="upper left")
     fig.tight_layout()

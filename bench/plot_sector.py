@@ -1,18 +1,23 @@
 #!/usr/bin/python3
 """bench/plot_sector.py: plot of bench/sector_bench's CSV: relative error of the opening-angle change
 of the plane-strain sector against the in-process run time (setup + load path, no output) of every
-swept setting, coloured by (K, K_E), with the 1e-3 target and the issue's reference costs (3D solid
-1.3-2 s, 2D plane strain 0.1 s, target 0.01 s).
+swept setting, coloured by (K, K_E), with the 1e-3 target and the reference costs of other models of the
+same sector (a general-purpose 3D solid code 1.3-2 s, a 2D plane-strain model 0.1 s; the shell's target
+0.01 s).
 
 Usage: /usr/bin/python3 bench/plot_sector.py [CSV=bench/results/sector_bench.csv] [PNG=<CSV>.png]
 """
 import csv
 import sys
 
-import matplotlib
+try:
+    import matplotlib
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+except ImportError as e:  # e.g. a pyenv python3 first on PATH
+    sys.exit("%s: %s; run it with /usr/bin/python3 (Debian: python3-numpy, python3-h5py, python3-matplotlib)"
+             % (sys.argv[0], e))
 
 
 def main():
@@ -20,7 +25,7 @@ def main():
     png = sys.argv[2] if len(sys.argv) > 2 else path.rsplit(".", 1)[0] + ".png"
     with open(path) as f:
         rows = [r for r in csv.DictReader(f) if r["status"] == "0" and r["err_angle"] not in ("nan", "")]
-    fig, ax = plt.subplots(figsize=(8, 5.5))
+    fig, ax = plt.subplots(figsize=(9.5, 5.5))
     groups = {}
     for r in rows:
         groups.setdefault((int(r["K"]), int(r["KE"])), []).append(r)
@@ -40,9 +45,9 @@ def main():
         ax.text(x * 1.05, 2e-7, name, rotation=90, fontsize=8, color="grey")
     ax.set_xlabel("setup + load path [s] (in process, no output, 1 thread)")
     ax.set_ylabel("relative error of the opening-angle change")
-    ax.set_title("plane-strain sector at 25 kV: shell path vs exact 3D")
+    ax.set_title("Plane-strain sector at 25 kV: error of the shell against its run time")
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7, ncol=2)
+    ax.legend(fontsize=7.5, loc="center left", bbox_to_anchor=(1.02, 0.5), title="terms, order", title_fontsize=8)
     fig.tight_layout()
     fig.savefig(png, dpi=120)
     print("wrote", png)

@@ -1,7 +1,9 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """cases/arc_study.py: the paper's cylindrical-arc study (§5.1, Figs. 7-9) and error against run time.
 
-Usage:  python3 cases/arc_study.py [--bin build/deshell] [--out study/arc] [--quick]
+Usage:  cases/arc_study.py [--bin build/deshell] [--out study/arc] [--quick] [--only fig7|thickness]
+        cases/arc_study.py --replot [--out study/arc]     redraw every PNG from the CSVs in --out
+(the script runs with /usr/bin/python3, Debian's interpreter with python3-matplotlib)
 
 Runs `deshell run` on cases/arc_planestrain.ini (plane strain: exact 3D from `deshell reference
 sector`) and cases/arc.ini (the paper's free curved edges: its 3D rows come from the in-code 3D
@@ -97,10 +99,13 @@ def main():
     ap.add_argument("--out", default=os.path.join(ROOT, "study", "arc"))
     ap.add_argument("--quick", action="store_true", help="fewer meshes and repeats (smoke test)")
     ap.add_argument("--only", choices=["thickness", "fig7"], help="run only this study (needs nothing else)")
+    ap.add_argument("--replot", action="store_true", help="draw the figures from the CSVs in --out, run nothing")
     ap.add_argument("--solid", default=os.path.join(ROOT, "study", "solid", "arc_paths.csv"),
                     help="3D rows of the free-edge arc (cases/solid_study.py), drawn in Fig. 7 if the file exists")
     args = ap.parse_args()
     os.makedirs(args.out, exist_ok=True)
+    if args.replot:
+        return replot(args.out)
     tmp = os.path.join(args.out, "tmp_run")
     try:
         return studies(args, tmp)
@@ -151,32 +156,7 @@ def studies(args, tmp):
                 rows7.append(["arc", "%s %s" % (model, ef), float(r["V"]), float(r["ux_edge"]), float(r["uy_apex"])])
     write_csv(os.path.join(args.out, "fig7_paths.csv"), ["case", "model", "V", "ux_edge", "uy_apex"], rows7)
     if plt:
-        fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-        for (case_name, label), hist in paths.items():
-            ls = "-" if case_name == "planestrain" else "--"
-            for i, key in enumerate(("ux_edge", "uy_apex")):
-                ax[i].plot([r["V"] / 1e3 for r in hist], [1e3 * r[key] for r in hist], ls,
-                           label="%s (%s)" % (label, case_name))
-        for ef, mk in (("coupled", "o"), ("uncoupled", "s"), ("constant", "^")):
-            for i, key in enumerate(("ux_edge_material", "uy_apex_material")):
-                ax[i].plot([V / 1e3 for V in Vs], [1e3 * r[key] for r in refs[ef]], mk, mfc="none",
-                           label="3D %s (plane strain)" % ef)
-        for (ef, model), rs in sorted(solid.items()):
-            mk = {"coupled": "o", "uncoupled": "s", "constant": "^"}.get(ef, "x")
-            for i, key in enumerate(("ux_edge", "uy_apex")):
-                ax[i].plot([float(r["V"]) / 1e3 for r in rs], [1e3 * float(r[key]) for r in rs], mk, ms=7,
-                           label="%s %s (arc, free edges)" % (model.replace("3d", "3D"), ef))
-        for i, key in enumerate(("ux_edge [mm]", "uy_apex [mm]")):
-            ax[i].set_xlabel("V [kV]")
-            ax[i].set_ylabel(key)
-            ax[i].grid(True, alpha=0.3)
-        ax[1].legend(fontsize=6)
-        fig.suptitle("Arc, Fig. 7 analogue (solid lines: plane strain with its exact 3D; dashed: the paper's "
-                     "supports, free edges, with the in-code 3D counterpart%s)" % ("" if solid else " - not found"),
-                     fontsize=9)
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "fig7_paths.png"), dpi=130)
-        plt.close(fig)
+        plot_fig7(plt, args.out)
 
     if args.only == "fig7":
         return 0
@@ -184,30 +164,16 @@ def studies(args, tmp):
     # ---- Fig. 8: error over V for K, K_E ------------------------------------------------------
     combos = [(1, 1), (2, 1), (2, 2), (3, 1), (3, 2), (4, 1), (4, 3)] if not args.quick else [(1, 1), (2, 1), (3, 2)]
     rows8 = []
-    curves = {}
     for K, KE in combos:
         hist, _ = run(b, PS, ["model.K=%d" % K, "model.KE=%d" % KE, "model.nxi=%d" % (K + 4), "mesh.nx=16",
                               "model.order=3"], tmp)
-        e = []
         for r, rf in zip(hist, refs["coupled"]):
             eu = relerr(r["ux_edge"], rf["ux_edge_material"])
             ev = relerr(r["uy_apex"], rf["uy_apex_material"])
             rows8.append([K, KE, r["V"], eu, ev])
-            e.append(max(eu, ev))
-        curves[(K, KE)] = e
     write_csv(os.path.join(args.out, "fig8_error_K.csv"), ["K", "KE", "V", "err_ux_edge", "err_uy_apex"], rows8)
     if plt:
-        fig, ax = plt.subplots(figsize=(6, 4.2))
-        for (K, KE), e in curves.items():
-            ax.semilogy([V / 1e3 for V in Vs], e, label="K=%d, K_E=%d" % (K, KE))
-        ax.set_xlabel("V [kV]")
-        ax.set_ylabel("max rel. error vs exact 3D (ux_edge, uy_apex)")
-        ax.set_title("Fig. 8 analogue: plane-strain arc, coupled field, 16 cells k=3", fontsize=9)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "fig8_error_K.png"), dpi=130)
-        plt.close(fig)
+        plot_fig8(plt, args.out)
 
     # ---- Fig. 9: aspect ratio a/R -------------------------------------------------------------
     rows9 = []
@@ -222,22 +188,7 @@ def studies(args, tmp):
     write_csv(os.path.join(args.out, "fig9_aspect.csv"),
               ["a_over_R", "model", "ux_edge", "uy_apex", "ux_edge_3D", "uy_apex_3D", "err_ux", "err_uy"], rows9)
     if plt:
-        fig, ax = plt.subplots(1, 2, figsize=(11, 4.2))
-        for label, _, _ in variants:
-            pts = [r for r in rows9 if r[1] == label]
-            ax[0].plot([p[0] for p in pts], [1e3 * p[2] for p in pts], "o-", label=label)
-            ax[1].plot([p[0] for p in pts], [1e3 * p[3] for p in pts], "o-", label=label)
-        pts = [r for r in rows9 if r[1] == "coupled K=2"]
-        ax[0].plot([p[0] for p in pts], [1e3 * p[4] for p in pts], "kx", label="3D coupled")
-        ax[1].plot([p[0] for p in pts], [1e3 * p[5] for p in pts], "kx", label="3D coupled")
-        for i, key in enumerate(("ux_edge [mm] at 25 kV", "uy_apex [mm] at 25 kV")):
-            ax[i].set_xlabel("a/R")
-            ax[i].set_ylabel(key)
-            ax[i].grid(True, alpha=0.3)
-        ax[1].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "fig9_aspect.png"), dpi=130)
-        plt.close(fig)
+        plot_fig9(plt, args.out)
 
     # ---- exact vs truncated kinematics ---------------------------------------------------------
     rowsk = []
@@ -288,20 +239,7 @@ def studies(args, tmp):
     write_csv(os.path.join(args.out, "error_time_best.csv"),
               ["target_error", "cheapest_setting", "global_dofs", "solver_wall_s", "error"], best)
     if plt:
-        fig, ax = plt.subplots(figsize=(6.5, 4.5))
-        for K, KE in ((2, 1), (3, 2)):
-            for k in (1, 2, 3, 4):
-                pts = [r for r in done if r[0] == K and r[1] == KE and r[2] == k]
-                ax.loglog([p[8] for p in pts], [p[9] for p in pts], "o-" if K == 2 else "s--",
-                          label="k=%d, K=%d, K_E=%d" % (k, K, KE))
-        ax.set_xlabel("solver wall time of the load path [s] (median of %d)" % reps)
-        ax.set_ylabel("max rel. error vs exact 3D")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=6, ncol=2)
-        ax.set_title("plane-strain arc at 25 kV: error against run time", fontsize=9)
-        fig.tight_layout()
-        fig.savefig(os.path.join(args.out, "error_time.png"), dpi=130)
-        plt.close(fig)
+        plot_error_time(plt, args.out, reps)
 
     thickness_study(b, args.out, tmp)
 
@@ -337,6 +275,139 @@ def thickness_study(b, outdir, tmp):
     write_csv(os.path.join(outdir, "thickness.csv"),
               ["t_over_R", "order", "nx", "V", "status", "lambda_reached", "newton_min", "newton_max", "newton_mean",
                "neg_eig_max", "err_ux", "err_uy", "omega_minus_1_3D"], rowsth)
+
+
+# ---- figures, drawn from the CSVs (so --replot draws exactly what a run draws) ------------------------
+MODEL_COLOUR = {"coupled": "C0", "uncoupled": "C1", "constant": "C2", "KL": "C3"}
+
+
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def colour(model):
+    return MODEL_COLOUR.get(model.split()[0], MODEL_COLOUR.get(model.split()[-1], "k"))
+
+
+def plot_fig7(plt, out):
+    """ux_edge and uy_apex over V: the shell models on the plane-strain arc (solid) and on the paper's arc with
+    free curved edges (dashed), the exact 3D plane-strain sector (open markers) and the in-code 3D
+    counterpart of the free-edge arc (filled markers); one colour per field model, one legend below."""
+    rows = read_rows(os.path.join(out, "fig7_paths.csv"))
+    series = {}
+    for r in rows:
+        series.setdefault((r["case"], r["model"]), []).append(r)
+    fig, ax = plt.subplots(1, 2, figsize=(11, 5.4))
+    marks = {"coupled": "o", "uncoupled": "s", "constant": "^"}
+    for (case, model), rs in series.items():
+        V = [float(r["V"]) / 1e3 for r in rs]
+        for i, key in enumerate(("ux_edge", "uy_apex")):
+            y = [1e3 * float(r[key]) for r in rs]
+            if model.startswith("3D "):          # exact plane-strain sector
+                ef = model.split()[1]
+                ax[i].plot(V, y, marks[ef], mfc="none", color=colour(ef), label="3D %s, plane strain (exact)" % ef)
+            elif model.startswith("3d "):        # in-code 3D counterpart of the free-edge arc
+                ef = model.split()[-1]
+                nx, ny, layers = model.split()[1].split("x")
+                ax[i].plot(V, y, marks[ef], ms=7, color=colour(ef),
+                           label="3D %s, free edges (%s x %s cells, %s layers)" % (ef, nx, ny, layers))
+            else:
+                ax[i].plot(V, y, "-" if case == "planestrain" else "--", color=colour(model),
+                           label="shell %s, %s" % (model, "plane strain" if case == "planestrain" else "free edges"))
+    for i, key in enumerate(("ux_edge: horizontal displacement of the roller edge [mm]",
+                             "uy_apex: vertical displacement of the apex [mm]")):
+        ax[i].set_xlabel("V [kV]")
+        ax[i].set_ylabel(key)
+        ax[i].grid(True, alpha=0.3)
+    fig.suptitle("Arc under voltage (paper Fig. 7): shell models against 3D, plane strain and free edges")
+    handles, labels = ax[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=7.5, frameon=False)
+    fig.tight_layout(rect=(0, 0.17, 1, 1))
+    save(fig, plt, out, "fig7_paths.png")
+
+
+def plot_fig8(plt, out):
+    """max relative error against the exact 3D sector over V, one line per (K, K_E)."""
+    curves = {}
+    for r in read_rows(os.path.join(out, "fig8_error_K.csv")):
+        curves.setdefault((int(r["K"]), int(r["KE"])), []).append(
+            (float(r["V"]) / 1e3, max(float(r["err_ux_edge"]), float(r["err_uy_apex"]))))
+    fig, ax = plt.subplots(figsize=(7.6, 4.4))
+    for (K, KE), pts in curves.items():
+        ax.semilogy([p[0] for p in pts], [p[1] for p in pts], label="K = %d, K_E = %d" % (K, KE))
+    ax.set_xlabel("V [kV]")
+    ax.set_ylabel("max relative error against 3D\n(ux_edge, uy_apex)")
+    ax.set_title("Plane-strain arc, coupled field (paper Fig. 8): terms K of the thickness\n"
+                 "stretch and K_E of the field, 16 cells k = 3", fontsize=10)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5))
+    fig.tight_layout()
+    save(fig, plt, out, "fig8_error_K.png")
+
+
+def plot_fig9(plt, out):
+    """ux_edge and uy_apex at V_max over a/R, per model, with the 3D coupled sector."""
+    rows = read_rows(os.path.join(out, "fig9_aspect.csv"))
+    models = list(dict.fromkeys(r["model"] for r in rows))
+    fig, ax = plt.subplots(1, 2, figsize=(11, 4.6))
+    for m in models:
+        pts = [r for r in rows if r["model"] == m]
+        for i, key in enumerate(("ux_edge", "uy_apex")):
+            ax[i].plot([float(p["a_over_R"]) for p in pts], [1e3 * float(p[key]) for p in pts], "o-",
+                       color=colour(m), label="shell " + m)
+    pts = [r for r in rows if r["model"] == models[0]]
+    for i, key in enumerate(("ux_edge_3D", "uy_apex_3D")):
+        ax[i].plot([float(p["a_over_R"]) for p in pts], [1e3 * float(p[key]) for p in pts], "kx", ms=8,
+                   label="3D %s (exact)" % models[0].split()[0])
+        ax[i].set_xlabel("a/R (half-width of the arc over its radius)")
+        ax[i].set_ylabel(key.replace("_3D", "") + " at 25 kV [mm]")
+        ax[i].grid(True, alpha=0.3)
+    fig.suptitle("Plane-strain arc at 25 kV over its opening (paper Fig. 9)")
+    handles, labels = ax[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=len(labels), fontsize=8, frameon=False)
+    fig.tight_layout(rect=(0, 0.07, 1, 1))
+    save(fig, plt, out, "fig9_aspect.png")
+
+
+def plot_error_time(plt, out, reps=3):
+    """error at V_max against the solver's wall time of the load path, per order k and (K, K_E)."""
+    rows = [r for r in read_rows(os.path.join(out, "error_time.csv")) if r["err_vs_3D"] != "failed"]
+    fig, ax = plt.subplots(figsize=(8.2, 4.8))
+    for K, KE in ((2, 1), (3, 2)):
+        for k in (1, 2, 3, 4):
+            pts = [r for r in rows if (int(r["K"]), int(r["KE"]), int(r["k"])) == (K, KE, k)]
+            if pts:
+                ax.loglog([float(p["solver_wall_s_median"]) for p in pts], [float(p["err_vs_3D"]) for p in pts],
+                          "o-" if K == 2 else "s--", color="C%d" % (k - 1),
+                          label="k = %d, K = %d, K_E = %d" % (k, K, KE))
+    ax.set_xlabel("solver wall time of the 18-step load path [s] (median of %d)" % reps)
+    ax.set_ylabel("max relative error against 3D")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5),
+              title="order, terms\n(points: 4, 8, 16, 32 cells)", title_fontsize=8)
+    ax.set_title("Plane-strain arc at 25 kV: error against run time", fontsize=10)
+    fig.tight_layout()
+    save(fig, plt, out, "error_time.png")
+
+
+def save(fig, plt, out, name):
+    path = os.path.join(out, name)
+    fig.savefig(path, dpi=130)
+    plt.close(fig)
+    print("wrote", os.path.relpath(path, ROOT))
+
+
+def replot(out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plot_fig7(plt, out)
+    for name, fn in (("fig8_error_K.csv", plot_fig8), ("fig9_aspect.csv", plot_fig9),
+                     ("error_time.csv", plot_error_time)):
+        if os.path.exists(os.path.join(out, name)):
+            fn(plt, out)
+    return 0
 
 
 if __name__ == "__main__":

@@ -1,24 +1,29 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """cases/hemisphere_report.py: report of a cases/hemisphere.ini run: critical voltage and type,
 wrinkle count, load paths, radial-displacement profiles and pictures of the pattern.
 
-Usage: python3 cases/hemisphere_report.py OUTDIR [--png DIR] [--t 0.0005 --mu 15000 --eps 4.144e-11]
-Reads OUTDIR/history.csv and OUTDIR/solution.h5 (h5py, matplotlib: Debian python3-h5py,
-python3-matplotlib). Prints a summary and writes load_path.png, wrinkle_amplitude.png, profiles.png, pattern.png and
+Usage: cases/hemisphere_report.py OUTDIR [--png DIR] [--t 0.0005 --mu 15000 --eps 4.144e-11]
+Reads OUTDIR/history.csv and OUTDIR/solution.h5 (h5py, matplotlib: runs with /usr/bin/python3 and Debian's
+python3-h5py, python3-matplotlib). Prints a summary and writes load_path.png, wrinkle_amplitude.png, profiles.png, pattern.png and
 profiles.csv into --png (default OUTDIR).
 The wrinkles are counted on the critical mode: sign changes / 2 of its radial component (2-degree
 azimuth bins, mean removed) along the circle of polar angle where it varies most (60..88 deg).
 """
 import argparse
 import csv
+import sys
 import math
 import os
 
-import h5py
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+try:
+    import h5py
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+    import numpy as np  # noqa: E402
+except ImportError as e:  # e.g. a pyenv python3 first on PATH
+    sys.exit("%s: %s; run it with /usr/bin/python3 (Debian: python3-numpy, python3-h5py, python3-matplotlib)"
+             % (sys.argv[0], e))
 
 
 def ring(X, polar_deg, tol_deg):
@@ -84,16 +89,17 @@ def main():
                   kind, V, V * norm, c["neg_eig"], "n/a" if wr is None else "%.1f" % wr))
     # load paths
     V = np.array([float(r["V"]) for r in rows])
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for name in ("ur_P1", "ur_P2", "ur_pole"):
         if name in rows[0]:
             ax.plot(np.array([float(r[name]) for r in rows]) * 1e3, V, ".-", label=name)
-    for c in crit:
-        ax.axhline(float(c["V"]), color="k", lw=0.5, ls="--")
-    ax.set_xlabel("radial displacement [mm]")
+    for i, c in enumerate(crit):
+        ax.axhline(float(c["V"]), color="k", lw=0.6, ls="--", label="located critical point" if i == 0 else None)
+    ax.set_xlabel("radial displacement u_r [mm]")
     ax.set_ylabel("V [V]")
-    ax.legend()
-    ax.set_title("clamped hemisphere: load paths (dashed: located critical points)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right")
+    ax.set_title("Clamped hemisphere: load paths at P1, P2 and the pole")
     fig.tight_layout()
     fig.savefig(os.path.join(png, "load_path.png"), dpi=120)
     # wrinkles along the ring (the critical mode's, else 84 degrees) at several voltages: the
@@ -118,23 +124,25 @@ def main():
         prof, _ = wrinkles(f["step%d/displacement" % st][...])
         amp.append(np.nanmax(prof) - np.nanmin(prof))
     Vs = np.array([float(rows[st - 1]["V"]) for st in steps])
-    fig, ax = plt.subplots(figsize=(6, 4))
-    ax.plot(np.array(amp) * 1e3, Vs, ".-")
-    for c in crit:
-        ax.axhline(float(c["V"]), color="k", lw=0.5, ls="--")
-    ax.set_xlabel("wrinkle height [mm] (non-axisymmetric u_r, peak to peak, polar angle %.0f deg)" % pol0)
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    ax.plot(np.array(amp) * 1e3, Vs, ".-", label="saved steps")
+    for i, c in enumerate(crit):
+        ax.axhline(float(c["V"]), color="k", lw=0.6, ls="--", label="located critical point" if i == 0 else None)
+    ax.set_xlabel("wrinkle height [mm]\n(peak to peak of the non-axisymmetric u_r at polar angle %.0f deg)" % pol0)
     ax.set_ylabel("V [V]")
-    ax.set_title("clamped hemisphere: wrinkle growth along the path")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="lower right")
+    ax.set_title("Clamped hemisphere: wrinkle growth along the path")
     fig.tight_layout()
     fig.savefig(os.path.join(png, "wrinkle_amplitude.png"), dpi=120)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = plt.subplots(figsize=(8.4, 4.4))
     pick = steps[:: max(1, len(steps) // 6)] + [steps[-1]]
     with open(os.path.join(png, "profiles.csv"), "w") as fo:
         fo.write("step,V,polar_deg,azimuth_deg,ur_axisymmetric,ur_wrinkle\n")
         for st in sorted(set(pick)):
             prof, base = wrinkles(f["step%d/displacement" % st][...])
             Vst = float(rows[st - 1]["V"]) if st - 1 < len(rows) else float("nan")
-            ax.plot(centres, prof * 1e3, ".-", label="V = %.0f (mean u_r %.2f mm)" % (Vst, base * 1e3))
+            ax.plot(centres, prof * 1e3, ".-", label="%.0f V (mean u_r %.2f mm)" % (Vst, base * 1e3))
             for q, w in zip(centres, prof):
                 fo.write("%d,%.6g,%.6g,%.6g,%.9g,%.9g\n" % (st, Vst, pol0, q, base, w))
     last, _ = wrinkles(f["step%d/displacement" % steps[-1]][...])
@@ -143,14 +151,16 @@ def main():
     print("last step (V = %.1f V): wrinkle height %.3g mm at polar angle %.0f deg, %.1f waves per quarter; "
           "largest wrinkle height on the path %.3g mm" % (Vs[-1], (np.nanmax(last) - np.nanmin(last)) * 1e3, pol0,
                                                           np.sum(sg[1:] * sg[:-1] < 0) / 2.0, max(amp) * 1e3))
-    ax.set_xlabel("azimuth [deg] (polar angle %.0f deg)" % pol0)
-    ax.set_ylabel("non-axisymmetric radial displacement [mm]")
-    ax.legend(fontsize=7)
+    ax.set_xlabel("azimuth [deg] (along the ring at polar angle %.0f deg)" % pol0)
+    ax.set_ylabel("non-axisymmetric u_r [mm]")
+    ax.set_title("Clamped hemisphere: wrinkles along the ring next to the clamp")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5), title="voltage", title_fontsize=8)
     fig.tight_layout()
     fig.savefig(os.path.join(png, "profiles.png"), dpi=120)
     # pattern: radial displacement of the last step and the critical mode on the surface
     conn = f["mesh/topology"][...][:, :3]
-    fig = plt.figure(figsize=(10, 4.5))
+    fig = plt.figure(figsize=(11, 5))
     fields = [("last step", f["step%d/displacement" % steps[-1]][...])]
     if crit and "critical_mode" in f["step%d" % int(crit[0]["step"])]:
         fields.append(("critical mode", f["step%d/critical_mode" % int(crit[0]["step"])][...]))
@@ -164,12 +174,20 @@ def main():
             # the wrinkles: u_r minus its mean over the nodes of the same polar angle (0.5 degree bins)
             mean = np.bincount(pbin, weights=ur) / np.maximum(np.bincount(pbin), 1)
             ur = ur - mean[pbin]
-            title = "V = %.0f V, wrinkles (u_r minus ring mean)" % float(rows[-1]["V"])
+            title = "last step, %.0f V: wrinkles\n(u_r minus its mean at the same polar angle)" % float(rows[-1]["V"])
         tri = axx.plot_trisurf(xs[:, 0], xs[:, 1], xs[:, 2], triangles=conn, cmap="coolwarm", linewidth=0)
-        tri.set_array(ur[conn].mean(axis=1))
-        axx.set_title(title if title.startswith("V =") else "%s: radial component" % title)
+        scale = 1e3 if title.startswith("last step") else 1.0
+        tri.set_array(scale * ur[conn].mean(axis=1))
+        axx.set_title(title if title.startswith("last step") else "%s at the first instability:\nradial component" % title,
+                      fontsize=10)
         axx.view_init(elev=25, azim=45)
-        fig.colorbar(tri, ax=axx, shrink=0.6)
+        axx.set_xlabel("x [m]")
+        axx.set_ylabel("y [m]")
+        axx.set_zlabel("z [m]")
+        axx.tick_params(labelsize=7)
+        cb = fig.colorbar(tri, ax=axx, shrink=0.6, pad=0.12)
+        cb.set_label("u_r [mm]" if scale != 1.0 else "radial component (mode of arbitrary scale)")
+    fig.suptitle("Clamped hemisphere: the wrinkle pattern (quarter model)")
     fig.tight_layout()
     fig.savefig(os.path.join(png, "pattern.png"), dpi=120)
 

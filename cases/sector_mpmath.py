@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """cases/sector_mpmath.py: independent 50-digit solve of the plane-strain dielectric sector (FORMULATION §8;
 coupled field, neo-Hooke, R = 20 mm, a = 10 mm, mu = 1e5 Pa, eps = 4e-11 F/m, normalised field 0.5) with
 mpmath, to check `deshell reference sector` (runtime/app/reference.c, long double + GSL) in the thin limit.

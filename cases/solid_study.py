@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """cases/solid_study.py: the in-code 3D counterpart (model.solid = 3d) under refinement and next to the shell.
 
 Usage:  python3 cases/solid_study.py [--bin build/deshell] [--out study/solid] [--quick]

@@ -1,10 +1,12 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """cases/wrinkling_report.py: report of cases/wrinkling.ini runs (paper §5.2, Figs. 10-12): wrinkle
 amplitude along the symmetry line x = 0 against voltage, out-of-plane profiles along that line, pictures
 of the pattern, onset against the exact tension-field value, and the cost of each run.
 
-Usage: /usr/bin/python3 cases/wrinkling_report.py --run NAME=OUTDIR[:T0,MU1,MU2] ... [--png DIR]
+Usage: cases/wrinkling_report.py --run NAME=OUTDIR[:T0,MU1,MU2] ... [--png DIR]
            [--profiles NAME] [--pattern NAME]
+       cases/wrinkling_report.py --replot [--png DIR]   redraw amplitude.png and profiles.png from the CSVs
+(runs with /usr/bin/python3 and Debian's python3-h5py, python3-matplotlib)
 NAME is a membrane of the paper's Table 1 (VHB9473, VHB4905, VHB4910: their t0, mu1, mu2 are known) or
 any name with :T0,MU1,MU2 [m, Pa, Pa]. Reads OUTDIR/history.csv, OUTDIR/solution.h5 and, if present, the
 run's log OUTDIR.log (for the dof count). Writes into --png (default study/wrinkling):
@@ -18,16 +20,21 @@ gravity stage. V_w = t0 l3 sqrt((mu1 + mu2 lp1^2)(lp2^2 - l3^2)/eps), l3 = 1/(lp
 """
 import argparse
 import csv
+import sys
 import math
 import os
 import re
 
-import h5py
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import matplotlib.tri as mtri  # noqa: E402
-import numpy as np  # noqa: E402
+try:
+    import h5py
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt  # noqa: E402
+    import matplotlib.tri as mtri  # noqa: E402
+    import numpy as np  # noqa: E402
+except ImportError as e:  # e.g. a pyenv python3 first on PATH
+    sys.exit("%s: %s; run it with /usr/bin/python3 (Debian: python3-numpy, python3-h5py, python3-matplotlib)"
+             % (sys.argv[0], e))
 
 TABLE1 = {"VHB9473": (0.25e-3, 9000.0, 17810.0), "VHB4905": (0.50e-3, 8960.0, 19050.0),
           "VHB4910": (1.00e-3, 6830.0, 19270.0)}
@@ -87,39 +94,35 @@ class Run:
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--run", action="append", required=True)
+    ap.add_argument("--run", action="append", default=[])
+    ap.add_argument("--replot", action="store_true", help="draw amplitude.png and profiles.png from the CSVs in --png")
     ap.add_argument("--png", default="study/wrinkling")
     ap.add_argument("--profiles", default="VHB4905")
     ap.add_argument("--pattern", default="VHB4905")
     a = ap.parse_args()
     os.makedirs(a.png, exist_ok=True)
+    if a.replot:
+        plot_amplitude(a.png, {name: v_w(*c) for name, c in TABLE1.items()})
+        plot_profiles(a.png)
+        return
+    if not a.run:
+        ap.error("--run NAME=OUTDIR is needed (or --replot)")
     runs = [Run(s) for s in a.run]
     # amplitude against voltage (Fig. 10)
-    fig, ax = plt.subplots(figsize=(6.5, 4.2))
     with open(os.path.join(a.png, "amplitude.csv"), "w") as fo:
         fo.write("membrane,step,V,max_abs_uz_symx,crest_uz_symx,trough_uz_symx\n")
         for r in runs:
-            V, A = [], []
             for row in r.volt:
                 st = int(row["step"])
                 if st not in r.saved:
                     continue
                 w = r.uz(st)[r.line]
-                V.append(float(row["V"]))
-                A.append(np.max(np.abs(w)))
-                fo.write("%s,%d,%.6g,%.9g,%.9g,%.9g\n" % (r.name, st, V[-1], A[-1], w.max(), w.min()))
-            ln, = ax.plot(np.array(V) / 1e3, np.array(A) * 1e3, ".-", ms=3, label=r.name)
-            ax.axvline(r.Vw / 1e3, color=ln.get_color(), ls=":", lw=1)
-    ax.set_xlabel("V [kV]  (dotted: tension-field onset V_w)")
-    ax.set_ylabel("max |u_z| along x = 0 [mm]")
-    ax.set_title("wrinkle amplitude on the symmetry line (paper Fig. 10)")
-    ax.legend()
-    fig.tight_layout()
-    fig.savefig(os.path.join(a.png, "amplitude.png"), dpi=130)
+                fo.write("%s,%d,%.6g,%.9g,%.9g,%.9g\n" % (r.name, st, float(row["V"]), np.max(np.abs(w)), w.max(),
+                                                          w.min()))
+    plot_amplitude(a.png, {r.name: r.Vw for r in runs})
     # profiles (Fig. 11)
     rp = next((r for r in runs if r.name == a.profiles), None)
     if rp is not None:
-        fig, ax = plt.subplots(figsize=(6.5, 4.2))
         with open(os.path.join(a.png, "profiles.csv"), "w") as fo:
             fo.write("membrane,V,y_mm,uz_mm\n")
             levels = []
@@ -129,21 +132,15 @@ def main():
                     st, V = rp.last_saved()
                     print("%s: no converged step at %d kV; the last converged one is at %.0f V" % (rp.name, kV, V))
                     if st is not None and V > 1000.0 * (kV - 2):
-                        levels.append((st, V, "%.0f V (last converged; %d kV not reached)" % (V, kV)))
+                        levels.append((st, V))
                     break
-                levels.append((st, 1000.0 * kV, "%d kV" % kV))
-            for st, V, lab in levels:
+                levels.append((st, 1000.0 * kV))
+            for st, V in levels:
                 w = rp.uz(st)[rp.line]
                 y = rp.X[rp.line, 1]
-                ax.plot(y * 1e3, w * 1e3, label=lab)
                 for q, v in zip(y, w):
                     fo.write("%s,%.6g,%.6g,%.9g\n" % (rp.name, V, q * 1e3, v * 1e3))
-        ax.set_xlabel("y [mm] (x = 0)")
-        ax.set_ylabel("u_z [mm]")
-        ax.set_title("%s: out-of-plane displacement on the symmetry line (Fig. 11)" % rp.name)
-        ax.legend()
-        fig.tight_layout()
-        fig.savefig(os.path.join(a.png, "profiles.png"), dpi=130)
+        plot_profiles(a.png)
     # pattern (Fig. 12)
     rq = next((r for r in runs if r.name == a.pattern), None)
     if rq is not None:
@@ -157,7 +154,7 @@ def main():
                 if st is not None and V > 1000.0 * kV / 2:
                     pick.append(("%.0f V (last converged; %d kV not reached)" % (V, kV), st))
         if pick:
-            fig, axs = plt.subplots(len(pick), 1, figsize=(7, 3.2 * len(pick)), squeeze=False)
+            fig, axs = plt.subplots(len(pick), 1, figsize=(7.4, 3.3 * len(pick)), squeeze=False)
             X, T = rq.X, rq.tri
             xx = np.concatenate([X[:, 0], -X[:, 0]])
             yy = np.concatenate([X[:, 1], X[:, 1]])
@@ -169,10 +166,11 @@ def main():
                 lim = np.max(np.abs(ww))
                 pc = ax.tripcolor(tr, ww, shading="gouraud", cmap="RdBu_r", vmin=-lim, vmax=lim)
                 ax.set_aspect("equal")
-                ax.set_title("%s at %s: u_z [mm]" % (rq.name, lab))
+                ax.set_title("%s at %s" % (rq.name, lab), fontsize=10)
                 ax.set_xlabel("x [mm]")
                 ax.set_ylabel("y [mm]")
-                fig.colorbar(pc, ax=ax)
+                fig.colorbar(pc, ax=ax).set_label("u_z [mm]")
+            fig.suptitle("Wrinkle pattern of the framed membrane (paper Fig. 12; mirrored at x = 0)")
             fig.tight_layout()
             fig.savefig(os.path.join(a.png, "pattern.png"), dpi=130)
     # summary
@@ -190,6 +188,55 @@ def main():
                   "%d steps (%d in the voltage stage), %d Newton iterations, %.0f s, %s free dofs" % (
                       r.name, r.Vw, r.sag * 1e3, on, on / r.Vw, last, len(r.rows), len(r.volt), its, wall,
                       r.dofs if r.dofs else "?"))
+
+
+def plot_amplitude(png, vw):
+    """amplitude.png from amplitude.csv: max |u_z| on x = 0 over V per membrane; vw: its V_w by name."""
+    series = {}
+    with open(os.path.join(png, "amplitude.csv")) as f:
+        for r in csv.DictReader(f):
+            series.setdefault(r["membrane"], []).append((float(r["V"]), float(r["max_abs_uz_symx"])))
+    fig, ax = plt.subplots(figsize=(7, 4.4))
+    for name, pts in series.items():
+        ln, = ax.plot([p[0] / 1e3 for p in pts], [1e3 * p[1] for p in pts], ".-", ms=3, label=name)
+        if name in vw:
+            ax.axvline(vw[name] / 1e3, color=ln.get_color(), ls=":", lw=1, label="%s: V_w" % name)
+    ax.set_xlabel("V [kV]")
+    ax.set_ylabel("max |u_z| along x = 0 [mm]")
+    ax.set_title("Wrinkle amplitude on the symmetry line (paper Fig. 10)\n"
+                 "dotted: the tension-field onset V_w of each membrane", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "amplitude.png"), dpi=130)
+    plt.close(fig)
+    print("wrote", os.path.join(png, "amplitude.png"))
+
+
+def plot_profiles(png):
+    """profiles.png from profiles.csv: u_z along x = 0 at each saved voltage level."""
+    series = {}
+    with open(os.path.join(png, "profiles.csv")) as f:
+        for r in csv.DictReader(f):
+            series.setdefault((r["membrane"], float(r["V"])), []).append((float(r["y_mm"]), float(r["uz_mm"])))
+    if not series:
+        return
+    fig, ax = plt.subplots(figsize=(8.6, 4.4))
+    levels = sorted(series)
+    for i, (name, V) in enumerate(levels):
+        last = i == len(levels) - 1 and abs(V / 1000.0 - round(V / 1000.0)) > 1e-9
+        lab = "%.0f V (last converged)" % V if last else "%g kV" % (V / 1000.0)
+        pts = series[(name, V)]
+        ax.plot([p[0] for p in pts], [p[1] for p in pts], label=lab)
+    ax.set_xlabel("y [mm] (along the symmetry line x = 0)")
+    ax.set_ylabel("u_z [mm]")
+    ax.set_title("%s: out-of-plane displacement on the symmetry line (paper Fig. 11)" % levels[0][0], fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="center left", bbox_to_anchor=(1.02, 0.5), title="voltage", title_fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(png, "profiles.png"), dpi=130)
+    plt.close(fig)
+    print("wrote", os.path.join(png, "profiles.png"))
 
 
 if __name__ == "__main__":

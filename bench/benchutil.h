@@ -62,6 +62,11 @@ static inline double bench_in_value(const char *n)
   if (!strcmp(n, "E3")) return 2e7;
   if (!strcmp(n, "I1")) return 3.5;
   if (!strcmp(n, "I2")) return 3.6;
+  /* 3D solid kernels: a stretched, slightly sheared deformation gradient with det F = 1 */
+  if (!strcmp(n, "F11")) return 1.1;
+  if (!strcmp(n, "F22")) return 1.0;
+  if (!strcmp(n, "F33")) return 1.0 / 1.1;
+  if (!strcmp(n, "F12")) return 0.05;
   return 0.0;
 }
 

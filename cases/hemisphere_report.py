@@ -90,9 +90,10 @@ def main():
     # load paths
     V = np.array([float(r["V"]) for r in rows])
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    style = {"ur_P1": dict(lw=3.5, alpha=0.5), "ur_P2": dict(ls="--"), "ur_pole": {}}  # P1, P2 coincide until the wrinkles
     for name in ("ur_P1", "ur_P2", "ur_pole"):
         if name in rows[0]:
-            ax.plot(np.array([float(r[name]) for r in rows]) * 1e3, V, ".-", label=name)
+            ax.plot(np.array([float(r[name]) for r in rows]) * 1e3, V, marker=".", label=name, **style[name])
     for i, c in enumerate(crit):
         ax.axhline(float(c["V"]), color="k", lw=0.6, ls="--", label="located critical point" if i == 0 else None)
     ax.set_xlabel("radial displacement u_r [mm]")
@@ -174,7 +175,7 @@ def main():
             # the wrinkles: u_r minus its mean over the nodes of the same polar angle (0.5 degree bins)
             mean = np.bincount(pbin, weights=ur) / np.maximum(np.bincount(pbin), 1)
             ur = ur - mean[pbin]
-            title = "last step, %.0f V: wrinkles\n(u_r minus its mean at the same polar angle)" % float(rows[-1]["V"])
+            title = "last step, %.0f V: wrinkles [mm]\n(u_r minus its mean at the same polar angle)" % float(rows[-1]["V"])
         tri = axx.plot_trisurf(xs[:, 0], xs[:, 1], xs[:, 2], triangles=conn, cmap="coolwarm", linewidth=0)
         scale = 1e3 if title.startswith("last step") else 1.0
         tri.set_array(scale * ur[conn].mean(axis=1))
@@ -183,10 +184,10 @@ def main():
         axx.view_init(elev=25, azim=45)
         axx.set_xlabel("x [m]")
         axx.set_ylabel("y [m]")
-        axx.set_zlabel("z [m]")
         axx.tick_params(labelsize=7)
-        cb = fig.colorbar(tri, ax=axx, shrink=0.6, pad=0.12)
-        cb.set_label("u_r [mm]" if scale != 1.0 else "radial component (mode of arbitrary scale)")
+        cb = fig.colorbar(tri, ax=axx, shrink=0.6, pad=0.08)
+        if scale == 1.0:
+            cb.set_label("radial component (mode of arbitrary scale)")
     fig.suptitle("Clamped hemisphere: the wrinkle pattern (quarter model)")
     fig.tight_layout()
     fig.savefig(os.path.join(png, "pattern.png"), dpi=120)

@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """bench/render_performance.py: docs/performance.md from the benchmarks' output in bench/results/.
 
-Usage: bench/render_performance.py [RESULTS=bench/results] [OUT=docs/performance.md]
+Usage: bench/render_performance.py [--partial] [RESULTS=bench/results] [OUT=docs/performance.md]
 (bench/run_all.sh runs the benchmarks and then this). Every number in the page comes from a file of
-RESULTS; a file or a line the page needs that is missing is an error, not a gap in the page.
+RESULTS; a file or a line the page needs that is missing is an error, not a gap in the page, unless
+--partial (the smoke run of bench/run_all.sh --quick) is given: the figure then reads "not measured".
 """
 import csv
 import math
@@ -21,9 +22,21 @@ def read(res, name):
         return f.read()
 
 
+PARTIAL = False
+
+
+class Missing:
+    """A figure --partial lets through: every group reads "not measured"."""
+
+    def group(self, i):
+        return "(not measured)"
+
+
 def need(pattern, text, what, flags=0):
     m = re.search(pattern, text, flags)
     if not m:
+        if PARTIAL:
+            return Missing()
         sys.exit("render_performance: %s not found (pattern %r)" % (what, pattern))
     return m
 
@@ -39,8 +52,13 @@ def block(text):
 
 
 def main():
-    res = sys.argv[1] if len(sys.argv) > 1 else "bench/results"
-    out = sys.argv[2] if len(sys.argv) > 2 else "docs/performance.md"
+    global PARTIAL
+    args = sys.argv[1:]
+    if args and args[0] == "--partial":
+        PARTIAL = True
+        args = args[1:]
+    res = args[0] if len(args) > 0 else "bench/results"
+    out = args[1] if len(args) > 1 else "docs/performance.md"
 
     def rel(name):
         return os.path.relpath(os.path.abspath(os.path.join(res, name)), os.path.dirname(os.path.abspath(out)))

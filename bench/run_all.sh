@@ -68,7 +68,8 @@ if [[ $RENDER -eq 0 ]]; then
   nice "$BUILD/newton_bench" "${Q[@]}" --csv "$RES/newton_bench.csv" --lean-csv "$RES/newton_bench_lean.csv" \
     > "$RES/newton_bench.txt"
   step "sector_bench: error against run time on the plane-strain sector, side by side with the 3D solid"
-  nice "$BUILD/sector_bench" "${Q[@]}" --csv "$RES/sector_bench.csv" > "$RES/sector_bench.txt"
+  # (the quick sweep has no setting that reaches 1e-3, which sector_bench reports with exit status 1)
+  nice "$BUILD/sector_bench" "${Q[@]}" --csv "$RES/sector_bench.csv" > "$RES/sector_bench.txt" || [[ $QUICK -eq 1 ]]
   step "whole runs: cases/arc.ini and the hemisphere to its first instability"
   {
     for i in 1 2 3; do
@@ -86,4 +87,6 @@ fi
 echo "== plots and $DOC"
 "$PY" bench/plot_newton.py "$RES/newton_bench.csv" "$RES/newton_bench.png"
 "$PY" bench/plot_sector.py "$RES/sector_bench.csv" "$RES/sector_bench.png"
-"$PY" bench/render_performance.py "$RES" "$DOC"
+P=()
+[[ $QUICK -eq 1 ]] && P=(--partial)
+"$PY" bench/render_performance.py "${P[@]}" "$RES" "$DOC"

@@ -56,6 +56,40 @@ else()
   message(FATAL_ERROR "Gmsh C API not found: install the Debian package libgmsh-dev")
 endif()
 
+# Start-up: HDF5 and SuiteSparse are linked from their static archives where the system has them
+# (Debian's -dev packages do), so a run does not load and relocate their shared objects: Debian's libhdf5
+# alone pulls ~30 (libcurl, OpenSSL, GnuTLS, LDAP, Kerberos, ... for its remote-file driver, which deshell
+# does not use) and costs ~12 ms per process. BLAS and LAPACK stay shared (the system's choice through
+# Debian's alternatives, OpenBLAS by default); so do METIS (no archive), OpenMP, libm and GSL: libgsl.so's
+# BLAS calls (gsl_linalg_LU_* in the Regge set-up) bind to the process's CBLAS, OpenBLAS's, while a static
+# libgsl.a would bring GSL's own reference CBLAS and change results in the last bits.
+option(DESHELL_STATIC_DEPS "Link HDF5 and SuiteSparse from static archives where they exist (start-up)" ON)
+set(DESHELL_HDF5_LIBS ${HDF5_C_LIBRARIES})
+set(DESHELL_SS_LIBS ${SUITESPARSE_LIBRARIES})
+set(DESHELL_GSL_LIBS GSL::gsl)
+if(DESHELL_STATIC_DEPS)
+  get_filename_component(HDF5_LIB_DIR "${HDF5_C_LIBRARY_hdf5}" DIRECTORY)
+  find_library(HDF5_STATIC_LIB NAMES libhdf5.a PATHS ${HDF5_LIB_DIR} NO_DEFAULT_PATH)
+  find_library(SZ_LIB sz)
+  find_library(Z_LIB z)
+  if(HDF5_STATIC_LIB AND SZ_LIB AND Z_LIB)
+    set(DESHELL_HDF5_LIBS ${HDF5_STATIC_LIB} ${SZ_LIB} ${Z_LIB} dl m)
+  endif()
+  set(ss_static "")
+  foreach(lib umfpack cholmod ccolamd camd colamd amd suitesparseconfig)   # dependency order
+    find_library(SS_${lib}_STATIC_LIB lib${lib}.a)
+    if(SS_${lib}_STATIC_LIB)
+      list(APPEND ss_static ${SS_${lib}_STATIC_LIB})
+    endif()
+  endforeach()
+  find_library(METIS_LIB NAMES metis libmetis.so.5)   # libcholmod.a calls METIS; Debian has no libmetis.a
+  list(LENGTH ss_static n_ss_static)
+  if(n_ss_static EQUAL 7 AND METIS_LIB)
+    set(DESHELL_SS_LIBS ${ss_static} ${METIS_LIB})
+  endif()
+  message(STATUS "deshell: HDF5 ${DESHELL_HDF5_LIBS}; SuiteSparse ${DESHELL_SS_LIBS}")
+endif()
+
 # Python + SymPy are needed to regenerate generated/ (the committed files are used for the build).
 if(NOT Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python3_EXECUTABLE /usr/bin/python3)   # Debian's interpreter and python3-sympy, not a PATH shim
@@ -76,7 +110,11 @@ find_package(OpenMP QUIET COMPONENTS C)
 # ---- library ------------------------------------------------------------------------------
 file(GLOB GENERATED_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/generated/*.c)
 file(GLOB RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*/*.c)
-list(REMOVE_ITEM RUNTIME_SOURCES ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
+list(REMOVE_ITEM RUNTIME_SOURCES ${CMAKE_SOURCE_DIR}/runtime/app/cli.c ${CMAKE_SOURCE_DIR}/runtime/app/startup.c)
+# the Gmsh side of the mesh reader is the helper program deshell-gmsh (below), not part of the library
+set(GMSH_HELPER_SOURCES ${CMAKE_SOURCE_DIR}/runtime/mesh/gmsh_helper.c ${CMAKE_SOURCE_DIR}/runtime/mesh/gmsh_session.c
+    ${CMAKE_SOURCE_DIR}/runtime/mesh/gmsh_sandbox.c)
+list(REMOVE_ITEM RUNTIME_SOURCES ${GMSH_HELPER_SOURCES})
 
 add_library(dsk_generated STATIC ${GENERATED_SOURCES})
 # generated code includes only the kernel ABI (runtime/kernels/kernel_abi.h) and the standard headers
@@ -118,15 +156,30 @@ if(DESHELL_HAVE_TARGET_CLONES)
   target_compile_definitions(deshell_core PRIVATE DSK_HAVE_TARGET_CLONES)
 endif()
 target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMAKE_SOURCE_DIR}/generated
-                           ${SUITESPARSE_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS} ${GMSH_INCLUDE_DIR})
-target_link_libraries(deshell_core PUBLIC dsk_generated GSL::gsl ${SUITESPARSE_LIBRARIES}
-                      ${HDF5_C_LIBRARIES} ${GMSH_LIB} ${LAPACK_LIB} ${BLAS_LIB} m)
+                           ${SUITESPARSE_INCLUDE_DIR} ${HDF5_INCLUDE_DIRS})
+# the static archives are not position-independent: a shared object linking deshell_core (libdeshell.so,
+# whose target sets DESHELL_SHARED_DEPS) takes the shared HDF5 and SuiteSparse instead
+set(deps_static ${DESHELL_SS_LIBS} ${DESHELL_HDF5_LIBS})
+set(deps_shared ${SUITESPARSE_LIBRARIES} ${HDF5_C_LIBRARIES})
+target_link_libraries(deshell_core PUBLIC dsk_generated ${DESHELL_GSL_LIBS}
+                      "$<IF:$<BOOL:$<TARGET_PROPERTY:DESHELL_SHARED_DEPS>>,${deps_shared},${deps_static}>"
+                      ${LAPACK_LIB} ${BLAS_LIB} m)
 if(OpenMP_C_FOUND)
   target_link_libraries(deshell_core PUBLIC OpenMP::OpenMP_C)
 endif()
 
-add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
+# startup.c: settings made before the libraries initialise (.preinit_array: executables only)
+add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/app/cli.c ${CMAKE_SOURCE_DIR}/runtime/app/startup.c)
 target_link_libraries(deshell PRIVATE deshell_core)
+
+# deshell-gmsh: the one program that links libgmsh (OpenCASCADE, FLTK, MED, ...: ~90 shared libraries).
+# deshell runs it, from its own directory, only for scenes that read a .msh or .geo file
+# (runtime/mesh/gmsh_proto.h), so other runs do not pay for loading Gmsh.
+add_executable(deshell-gmsh ${GMSH_HELPER_SOURCES} ${CMAKE_SOURCE_DIR}/runtime/core/ctx.c
+               ${CMAKE_SOURCE_DIR}/runtime/mesh/mesh.c)
+target_include_directories(deshell-gmsh PRIVATE ${CMAKE_SOURCE_DIR}/runtime ${GMSH_INCLUDE_DIR})
+target_link_libraries(deshell-gmsh PRIVATE ${GMSH_LIB} GSL::gsl m)
+add_dependencies(deshell deshell-gmsh)
 
 # ---- the shared library: libdeshell.so, the interface of runtime/deshell.h -----------------------
 # The static libraries above are compiled position-independent (as the PIE executables already are; no
@@ -153,12 +206,12 @@ file(CONFIGURE OUTPUT ${CMAKE_BINARY_DIR}/deshell.map CONTENT
 add_library(deshell_shared SHARED ${CMAKE_SOURCE_DIR}/runtime/deshell.h)
 set_target_properties(deshell_shared PROPERTIES OUTPUT_NAME deshell LINKER_LANGUAGE C
                       VERSION ${DESHELL_API_VERSION}.${PROJECT_VERSION_MINOR}.${PROJECT_VERSION_PATCH} SOVERSION ${DESHELL_API_VERSION}
-                      LINK_DEPENDS ${CMAKE_BINARY_DIR}/deshell.map)
+                      LINK_DEPENDS ${CMAKE_BINARY_DIR}/deshell.map DESHELL_SHARED_DEPS ON)
 target_link_libraries(deshell_shared PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,deshell_core>")
 target_link_options(deshell_shared PRIVATE "LINKER:--version-script=${CMAKE_BINARY_DIR}/deshell.map"
                     "LINKER:--no-undefined")
 
-# ---- tests: one executable and one ctest per tests/t*.c ------------------------------------
+# ---- tests: one executable and one ctest per tests/t[0-9]*.c ------------------------------------
 # A test source may declare, in its first 30 lines:
 #   TEST_LABELS: long            (ctest labels; "long" tests are skipped by the default run)
 #   TEST_ARGS: ...               (command-line arguments)
@@ -167,15 +220,29 @@ target_link_options(deshell_shared PRIVATE "LINKER:--version-script=${CMAKE_BINA
 # -DDESHELL_LONG_TESTS=ON, so the default `ctest` run skips them; run them with `ctest -L long`.
 option(DESHELL_LONG_TESTS "Register the long studies (label long) as tests" OFF)
 enable_testing()
-file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t*.c)
+# Every test writes the figures it measures to results/<test>.tsv in the build tree (DESHELL_RESULTS;
+# format in tests/testutil.h); docs/render_verification.py renders docs/verification.md from them.
+# DESHELL_BUILD names the build in those files.
+set(DESHELL_RESULTS_DIR ${CMAKE_BINARY_DIR}/results)
+file(MAKE_DIRECTORY ${DESHELL_RESULTS_DIR})
+set(DESHELL_BUILD_NAME ${CMAKE_BUILD_TYPE})
+if(DESHELL_SANITIZE)
+  string(APPEND DESHELL_BUILD_NAME "+ASan+UBSan")
+endif()
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t[0-9]*.c)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  add_dependencies(${name} deshell-gmsh)
   if(name MATCHES "^t9[0-9][0-9]_")   # t9xx: the public interface, through libdeshell.so and deshell.h alone
     target_link_libraries(${name} PRIVATE deshell_shared)
     target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
   else()
     target_link_libraries(${name} PRIVATE deshell_core)
+  endif()
+  if(name MATCHES "^t(102_lagrange|112_mesh_gmsh)$")   # compare with / write files through the Gmsh API
+    target_include_directories(${name} PRIVATE ${GMSH_INCLUDE_DIR})
+    target_link_libraries(${name} PRIVATE ${GMSH_LIB})
   endif()
   file(STRINGS ${src} head LIMIT_COUNT 30)
   set(labels "")
@@ -197,16 +264,16 @@ foreach(src ${TEST_SOURCES})
   endif()
   add_test(NAME ${name} COMMAND ${name} ${args} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
-                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR}")
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};DESHELL_RESULTS=${DESHELL_RESULTS_DIR}/${name}.tsv;DESHELL_BUILD=${DESHELL_BUILD_NAME}")
   if(labels)
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()
 endforeach()
 
-# Shell-script tests (CLI contract, regeneration): tests/t*.sh. Besides TEST_LABELS and TEST_TIMEOUT a
+# Shell-script tests (CLI contract, regeneration): tests/t[0-9]*.sh. Besides TEST_LABELS and TEST_TIMEOUT a
 # script may declare TEST_SKIP_RETURN_CODE: N (the exit status with which it reports itself skipped, e.g.
 # when an optional tool is not installed; ctest then lists it as skipped, neither passed nor failed).
-file(GLOB TEST_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t*.sh)
+file(GLOB TEST_SCRIPTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t[0-9]*.sh)
 foreach(src ${TEST_SCRIPTS})
   get_filename_component(name ${src} NAME_WE)
   file(STRINGS ${src} head LIMIT_COUNT 30)
@@ -229,7 +296,7 @@ foreach(src ${TEST_SCRIPTS})
   endif()
   add_test(NAME ${name} COMMAND bash ${src} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
-                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE}")
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE};DESHELL_RESULTS=${DESHELL_RESULTS_DIR}/${name}.tsv;DESHELL_BUILD=${DESHELL_BUILD_NAME}")
   if(labels)
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()
@@ -249,9 +316,13 @@ if(DESHELL_FUZZ)
   endif()
   set(FUZZ_FLAGS -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   set(FUZZ_SOURCES_fuzz_params runtime/core/ctx.c runtime/core/params.c)
-  set(FUZZ_SOURCES_fuzz_mesh_gmsh runtime/core/ctx.c runtime/mesh/mesh.c runtime/mesh/mesh_gmsh.c)
+  # the reader's two halves in one process: the Gmsh session runs in a forked child, the rest here
+  set(FUZZ_SOURCES_fuzz_mesh_gmsh runtime/core/ctx.c runtime/mesh/mesh.c runtime/mesh/mesh_gmsh.c
+      runtime/mesh/gmsh_session.c)
+  # deshell's side alone, on a stream of arbitrary bytes from a (hostile) helper
+  set(FUZZ_SOURCES_fuzz_gmsh_stream runtime/core/ctx.c runtime/mesh/mesh.c runtime/mesh/mesh_gmsh.c)
   set(FUZZ_SOURCES_fuzz_restart runtime/core/ctx.c runtime/core/params.c runtime/io/restart.c)
-  foreach(name fuzz_params fuzz_mesh_gmsh fuzz_restart)
+  foreach(name fuzz_params fuzz_mesh_gmsh fuzz_gmsh_stream fuzz_restart)
     set(srcs ${CMAKE_SOURCE_DIR}/fuzz/${name}.c)
     foreach(f ${FUZZ_SOURCES_${name}})
       list(APPEND srcs ${CMAKE_SOURCE_DIR}/${f})
@@ -300,11 +371,14 @@ foreach(src ${PY_SOURCES})
 endforeach()
 set(DESHELL_PY_LIBRARY $<TARGET_FILE:deshell_shared>)
 set(DESHELL_PY_CASES ${CMAKE_SOURCE_DIR}/cases)
+set(DESHELL_PY_GMSH_HELPER $<TARGET_FILE:deshell-gmsh>)
 configure_file(${CMAKE_SOURCE_DIR}/python/deshell/_paths.py.in ${CMAKE_BINARY_DIR}/_paths.build.py.in @ONLY)
 file(GENERATE OUTPUT ${PY_BUILD_DIR}/_paths.py INPUT ${CMAKE_BINARY_DIR}/_paths.build.py.in)
 file(RELATIVE_PATH DESHELL_PY_LIBRARY /p/${DESHELL_PYTHON_INSTALL_DIR}/deshell
      /p/${CMAKE_INSTALL_LIBDIR}/libdeshell.so.${DESHELL_API_VERSION})
 file(RELATIVE_PATH DESHELL_PY_CASES /p/${DESHELL_PYTHON_INSTALL_DIR}/deshell /p/${CMAKE_INSTALL_DATADIR}/deshell/cases)
+file(RELATIVE_PATH DESHELL_PY_GMSH_HELPER /p/${DESHELL_PYTHON_INSTALL_DIR}/deshell
+     /p/${CMAKE_INSTALL_LIBEXECDIR}/deshell/deshell-gmsh)
 configure_file(${CMAKE_SOURCE_DIR}/python/deshell/_paths.py.in ${CMAKE_BINARY_DIR}/python-install/_paths.py @ONLY)
 add_custom_target(python_package ALL DEPENDS ${py_outputs} deshell_shared)
 # the package's tests (python/tests, unittest) on the built package; under the sanitizers the ASan runtime
@@ -329,6 +403,12 @@ set_tests_properties(t904_example_arc_sweep PROPERTIES TIMEOUT 600 ENVIRONMENT "
 # its prefix is found from the .pc file's own folder), the example scenes, the documentation with its
 # figures (in the source tree's layout, so its links work), the examples and the Python package.
 install(TARGETS deshell RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+# the Gmsh helper where deshell looks for it: ../libexec/deshell/ from its own folder
+if(NOT CMAKE_INSTALL_LIBEXECDIR STREQUAL "libexec")
+  message(WARNING "CMAKE_INSTALL_LIBEXECDIR = ${CMAKE_INSTALL_LIBEXECDIR}: the installed deshell looks for its "
+          "Gmsh helper in <prefix>/libexec/deshell (or $DESHELL_GMSH_HELPER)")
+endif()
+install(TARGETS deshell-gmsh RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/deshell)
 install(TARGETS deshell_shared LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/runtime/deshell.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 file(RELATIVE_PATH pc_prefix /p/${CMAKE_INSTALL_LIBDIR}/pkgconfig /p)

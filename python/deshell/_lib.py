@@ -2,7 +2,8 @@
 turned into Python exceptions.
 
 The library is the one CMake built next to this package (deshell/_paths.py), or the file named by the
-environment variable DESHELL_LIBRARY.
+environment variable DESHELL_LIBRARY; the Gmsh helper deshell-gmsh the one installed with it, unless
+DESHELL_GMSH_HELPER names another.
 """
 import ctypes
 import os
@@ -54,6 +55,9 @@ def lib():
     if _lib is not None:
         return _lib
     path = os.environ.get("DESHELL_LIBRARY") or _paths.LIBRARY
+    # the library finds the Gmsh helper next to the running program, which is python here: name it instead
+    if not os.environ.get("DESHELL_GMSH_HELPER") and os.access(_paths.GMSH_HELPER, os.X_OK):
+        os.environ["DESHELL_GMSH_HELPER"] = _paths.GMSH_HELPER
     try:
         L = ctypes.CDLL(path)
     except OSError as e:

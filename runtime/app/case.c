@@ -266,7 +266,16 @@ static int build_mesh(ds_case *c, int k)
       snprintf(optbuf, sizeof optbuf, "size=%.17g %s", size, opts);
     else
       snprintf(optbuf, sizeof optbuf, "%s", opts);
-    int rc = ds_mesh_read_gmsh(ctx, full, k, optbuf, &c->mesh);
+    ds_mesh_gmsh_limits lim;
+    ds_mesh_gmsh_limits_default(&lim);
+    DS_CALL(ctx, ds_params_get_bool(ctx, p, "mesh.trust_geo", 0, DS_PARAM_DEFAULT, &lim.trust_geo));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "mesh.time_limit", lim.time_s, 0, 1e7,
+                                      DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &lim.time_s));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "mesh.memory_limit", lim.memory_mb, 0, 1e9, DS_PARAM_DEFAULT,
+                                      &lim.memory_mb));
+    DS_CALL(ctx, ds_params_get_double(ctx, p, "mesh.file_limit", lim.file_mb, 0, 1e9,
+                                      DS_PARAM_DEFAULT | DS_PARAM_LO_OPEN, &lim.file_mb));
+    int rc = ds_mesh_read_gmsh_ex(ctx, full, k, optbuf, &lim, &c->mesh);
     if (rc) /* the reader's message names the mesh file and entity; name the key that caused it */
       return ds_case_reraise(c, strstr(ds_ctx_message(ctx), ": mesh option ") ? "mesh.options" : "mesh.file", rc);
   }

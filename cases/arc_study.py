@@ -249,7 +249,7 @@ def thickness_study(b, outdir, tmp):
     inertia of the tangent, for k = 2 on the default 31 cells and on 62, and k = 3 on 62 cells
     (discretisation error below the model's). A run that stops records the load factor it reached
     (a fold of the discrete path: the plane-strain state of the thin arc is crossed by bifurcations,
-    which the mesh's imperfections turn into limit points; see the README)."""
+    which the mesh's imperfections turn into limit points; see docs/studies.md)."""
     rowsth = []
     for order, nx in ((2, 31), (2, 62), (3, 62)):
         for tR in (1e-1, 1e-2, 1e-3, 1e-4):

@@ -2,6 +2,8 @@
 # tests/t902_install.sh: `cmake --install` into a temporary prefix, then everything used from there only:
 #   - the installed deshell runs an installed case (cases/arc.ini in 3 steps) with exit 0 and writes the
 #     history of `deshell run` from the build tree (every column but wall_s identical);
+#   - it runs an installed Gmsh scene (cases/disc.ini, 3 steps) through the Gmsh helper installed in
+#     libexec/deshell, found from the installed deshell alone (no DESHELL_GMSH_HELPER), the same history;
 #   - deshell.h and deshell.pc: examples/run_case.c compiles with `pkg-config --cflags --libs deshell`
 #     against the installed header and library alone and runs the installed case;
 #   - libdeshell.so exports exactly the functions the installed deshell.h declares;
@@ -50,6 +52,13 @@ print("  same history: %d rows, %d columns" % (len(a) - 1, len(a[0])))
 PYEOF
 }
 same_history "$WORK/build" "$WORK/inst" || fail "installed deshell: another history than the build's"
+[[ -x $P/libexec/deshell/deshell-gmsh ]] || fail "no libexec/deshell/deshell-gmsh"
+GEO_SET=(--set "load.stage_steps=1,2")
+env -u DESHELL_GMSH_HELPER "$P/bin/deshell" run "$P/share/deshell/cases/disc.ini" "${GEO_SET[@]}" -q --out "$WORK/instgeo" \
+  || fail "installed deshell on the installed Gmsh scene disc.ini: exit $?"
+env -u DESHELL_GMSH_HELPER "$BIN" run "$SRC/cases/disc.ini" "${GEO_SET[@]}" -q --out "$WORK/buildgeo" \
+  || fail "build deshell on disc.ini: exit $?"
+same_history "$WORK/buildgeo" "$WORK/instgeo" || fail "installed deshell on disc.ini: another history than the build's"
 
 # a C program against the installed header and library, through pkg-config
 export PKG_CONFIG_PATH=$(dirname "$PC")
@@ -81,8 +90,14 @@ case = deshell.case_path("arc")
 assert os.path.realpath(case).startswith(prefix), case
 r = deshell.run(case, set={"solver.steps": 3}, out=out, verbosity=0)
 print("  python:", r)
+# a Gmsh scene from Python: the library finds the installed helper through the package
+assert "DESHELL_GMSH_HELPER" not in os.environ or os.path.realpath(os.environ["DESHELL_GMSH_HELPER"]).startswith(prefix)
+g = deshell.run(deshell.case_path("disc"), set={"load.stage_steps": "1,2"}, out=out + "geo", verbosity=0)
+assert os.path.realpath(os.environ["DESHELL_GMSH_HELPER"]).startswith(prefix), os.environ["DESHELL_GMSH_HELPER"]
+print("  python, Gmsh scene:", g)
 PYEOF
 same_history "$WORK/build" "$WORK/py" || fail "installed Python package: another history"
+same_history "$WORK/buildgeo" "$WORK/pygeo" || fail "installed Python package on disc.ini: another history"
 
 # the documentation and its links
 DOC=$P/share/doc/deshell

@@ -54,7 +54,8 @@ typedef enum ds_status {
   DS_NOT_CONVERGED = 1,   /* iteration did not converge (deshell exits with 3 for any positive status) */
   DS_NOT_POSDEF = 2,      /* matrix not positive definite */
   DS_DOMAIN = 3,          /* a point left the model's domain (J <= 0, Gent lock-up, ...) */
-  DS_STEP_TOO_SMALL = 4   /* load step cut below its minimum */
+  DS_STEP_TOO_SMALL = 4,  /* load step cut below its minimum */
+  DS_UNSTABLE = 5         /* the path reached an unstable state where it was told to stop */
 } ds_status;
 
 /* Name of a status code ("DS_ERR_INPUT", ...), a static string. */

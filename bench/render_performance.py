@@ -117,6 +117,14 @@ def main():
              "between runs minutes apart); the element and kernel rates are per CPU-second of the process, which "
              "other load inflates less. Conditions of the run on this page:\n")
     L.append(block(machine))
+    cores = re.search(r"(\d+) cores", machine)
+    loads = [float(x) for x in re.findall(r"load average (?:before|after): ([\d.]+)", machine)]
+    if cores and loads and max(loads) > int(cores.group(1)):
+        L.append("**This run shared the machine:** its load average (%s) exceeded the %s cores, so wall times, "
+                 "the one-thread DGEMM rate and the scaling exponents of the Newton iteration are distorted by "
+                 "the other jobs (the CPU-time rates of the kernels and the element less so). Run "
+                 "`bench/run_all.sh` on a quiet machine for figures to compare with.\n"
+                 % (" / ".join("%g" % x for x in loads), cores.group(1)))
     L.append("## At a glance\n")
     L.append("| quantity | measured | from |")
     L.append("|---|---|---|")

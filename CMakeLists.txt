@@ -257,7 +257,7 @@ foreach(src ${TEST_SOURCES})
   add_executable(${name} ${src})
   add_dependencies(${name} deshell-gmsh)
   if(name MATCHES "^t9[0-9][0-9]_")   # t9xx: the public interface, through libdeshell.so and deshell.h alone
-    target_link_libraries(${name} PRIVATE deshell_shared)
+    target_link_libraries(${name} PRIVATE deshell_shared m)
     target_include_directories(${name} PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
   else()
     target_link_libraries(${name} PRIVATE deshell_core)

@@ -60,11 +60,20 @@ env -u DESHELL_GMSH_HELPER "$BIN" run "$SRC/cases/disc.ini" "${GEO_SET[@]}" -q -
   || fail "build deshell on disc.ini: exit $?"
 same_history "$WORK/buildgeo" "$WORK/instgeo" || fail "installed deshell on disc.ini: another history than the build's"
 
+# under the sanitizers (a Debug+ASan build) the installed library needs the ASan runtime first: the C program
+# is compiled with the sanitizers, the Python interpreter gets the runtime preloaded
+SAN_CFLAGS=()
+PYENV=()
+if [[ ${DESHELL_BUILD:-} == *ASan* ]]; then
+  SAN_CFLAGS=(-fsanitize=address,undefined)
+  PYENV=("LD_PRELOAD=$(cc -print-file-name=libasan.so)" "ASAN_OPTIONS=detect_leaks=0")
+fi
+
 # a C program against the installed header and library, through pkg-config
 export PKG_CONFIG_PATH=$(dirname "$PC")
 flags=$(pkg-config --cflags --libs deshell) || fail "pkg-config deshell"
 echo "pkg-config --cflags --libs deshell: $flags"
-cc -std=c11 -Wall -Wextra -Werror "$SRC/examples/run_case.c" -o run_case $flags -lm || fail "examples/run_case.c does not build against the installed deshell"
+cc -std=c11 -Wall -Wextra -Werror "${SAN_CFLAGS[@]}" "$SRC/examples/run_case.c" -o run_case $flags -lm || fail "examples/run_case.c does not build against the installed deshell"
 LD_LIBRARY_PATH=$LIBDIR ./run_case "$CASE" "$WORK/capi" solver.steps=3 > capi.txt || fail "run_case: exit $?"
 head -n 2 capi.txt
 grep -q "largest displacement" capi.txt || fail "run_case printed no displacement"
@@ -81,7 +90,7 @@ declared=$(grep -oE '^[a-z].*[ *](ds_[a-z0-9_]+)\(' "$P/include/deshell.h" | gre
 # the installed Python package, from a folder without a deshell source tree
 PYDIR=$(dirname "$(find "$P" -path '*/deshell/__init__.py' | head -n 1)")
 [[ -n $PYDIR && $PYDIR != . ]] || { fail "no Python package installed"; PYDIR=$WORK/none; }
-PYTHONPATH=$(dirname "$PYDIR") "$PY" - "$WORK/py" "$P" << 'PYEOF' || fail "installed Python package"
+env "${PYENV[@]}" PYTHONPATH="$(dirname "$PYDIR")" "$PY" - "$WORK/py" "$P" << 'PYEOF' || fail "installed Python package"
 import os, sys
 import deshell
 out, prefix = sys.argv[1], os.path.realpath(sys.argv[2])

@@ -63,7 +63,7 @@ class StepFields:
         self.h5path, self.step = h5path, step
 
     def _group(self, fn):
-        import h5py
+        h5py = _lib.require("h5py")
 
         with h5py.File(self.h5path, "r") as f:
             return fn(f["step%d" % self.step] if self.step else f["mesh"])
@@ -177,7 +177,7 @@ class Result:
     def units(self):
         """Unit of each history column (from solution.h5; "" where it has none)."""
         if self._units is None:
-            import h5py
+            h5py = _lib.require("h5py")
 
             with h5py.File(self.h5, "r") as f:
                 self._units = dict(zip((_str(c) for c in f.attrs["columns"]), (_str(u) for u in f.attrs["column_units"])))
@@ -274,7 +274,7 @@ def plot(results, x, y, ax=None, file=None, label=None, title=None, **kw):
     """Plot history columns: y (a name or a list of names) over x, for one Result, an output folder or a
     list of them (a sweep: one line per run, labelled by its parameters). Axis labels carry the units.
     Draws into ax (default: a new figure); file: also save the figure there. Returns the Axes."""
-    import matplotlib
+    matplotlib = _lib.require("matplotlib")
 
     if ax is None and file is not None and not os.environ.get("DISPLAY"):
         matplotlib.use("Agg")

@@ -36,9 +36,7 @@ def main(argv=None):
             if not show and a.output is None:
                 a.output = os.path.join(a.out, "%s-%s.png" % ("_".join(a.y), a.x))
             if not show:
-                import matplotlib
-
-                matplotlib.use("Agg")
+                deshell._lib.require("matplotlib").use("Agg")
             ax = deshell.plot(a.out, a.x, a.y, file=a.output)
             if show:
                 import matplotlib.pyplot as plt
@@ -55,6 +53,9 @@ def main(argv=None):
             units = res.units
             for name in res.columns:
                 print("%-16s %s" % (name, units.get(name, "")))
+    except ImportError as e:
+        print("python3 -m deshell: %s" % e, file=sys.stderr)
+        return 1
     except deshell.InputError as e:
         print("deshell: error: %s" % e.message, file=sys.stderr)
         return 2

@@ -148,9 +148,23 @@ def run_case(path, sets, out, restart, verbosity):
             L.ds_case_destroy(ctypes.byref(case))
 
 
+def require(name):
+    """Import the module name (numpy, h5py, matplotlib); if it is missing, an ImportError that says which
+    interpreter this is and what it needs (a pyenv or venv python3 first on PATH often lacks them)."""
+    import importlib
+    import sys
+
+    try:
+        return importlib.import_module(name)
+    except ImportError as e:
+        raise ImportError("%s: the deshell package needs NumPy, h5py and matplotlib, which %s does not have; run it "
+                          "with /usr/bin/python3 (Debian: python3-numpy, python3-h5py, python3-matplotlib)"
+                          % (e, sys.executable)) from None
+
+
 def read_history(out):
     """The history of an output folder through ds_results: (column names, list of float64 arrays, saved steps)."""
-    import numpy as np
+    np = require("numpy")
 
     with Context(0) as ctx:
         L = ctx.L

@@ -11,7 +11,9 @@ Checks:
 - deshell.sweep over two thicknesses in two processes gives the results of single runs, in grid order,
   with their parameters; bad input in a sweep raises InputError;
 - deshell.plot and `python3 -m deshell plot` write a figure with the columns' units on the axes; a
-  missing column is an error (exit 2).
+  missing column is an error (exit 2);
+- a module the package needs that the interpreter lacks is named together with the interpreter to use
+  (/usr/bin/python3), and `python3 -m deshell` then exits with 1 and that line, without a traceback.
 """
 import csv
 import os
@@ -189,3 +191,28 @@ class Deshell(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class MissingModules(unittest.TestCase):
+    """A module the package needs that this interpreter lacks is named with the interpreter to use."""
+
+    def test_require_names_the_interpreter(self):
+        with self.assertRaises(ImportError) as cm:
+            deshell._lib.require("deshell_no_such_module")
+        msg = str(cm.exception)
+        self.assertIn("deshell_no_such_module", msg)
+        self.assertIn(sys.executable, msg)
+        self.assertIn("/usr/bin/python3", msg)
+
+    def test_cli_without_matplotlib(self):
+        # an interpreter whose matplotlib import fails: a one-line message and exit 1, no traceback
+        with tempfile.TemporaryDirectory(prefix="t903.nompl.") as d:
+            os.mkdir(os.path.join(d, "matplotlib"))
+            with open(os.path.join(d, "matplotlib", "__init__.py"), "w") as f:
+                f.write("raise ImportError('No module named matplotlib (stand-in)')\n")
+            env = dict(os.environ, PYTHONPATH=os.pathsep.join([d] + sys.path))
+            p = subprocess.run([sys.executable, "-m", "deshell", "plot", d, "V", "ux_edge", "-o",
+                                os.path.join(d, "x.png")], capture_output=True, text=True, env=env)
+            self.assertEqual(p.returncode, 1, p.stderr)
+            self.assertIn("run it with /usr/bin/python3", p.stderr)
+            self.assertNotIn("Traceback", p.stderr)

@@ -70,6 +70,7 @@ int main(void)
     }
     printf("cantilever shear: root force error %.2e, moment error %.2e of the load's (%d steps)\n", ef, em, h.nrow);
     tc_rmdir(out);
+    tc_free(&h);
   }
   /* ---- cantilever, tip moment ---- */
   {
@@ -89,6 +90,7 @@ int main(void)
     }
     printf("cantilever moment: root couple error %.2e of the applied moment (%d steps)\n", em, h.nrow);
     tc_rmdir(out);
+    tc_free(&h);
   }
   /* ---- the frame-held pre-stretched membrane ---- */
   {
@@ -114,6 +116,7 @@ int main(void)
     TCHECK(near(nxx, s1 * t3, 1e-10) && near(nyy, s2 * t3, 1e-10) && fabs(nxy) <= 1e-10 * s1 * t3,
            "membrane resultant (%.15g, %.15g, %.3g), analytic (%.15g, %.15g, 0)", nxx, nyy, nxy, s1 * t3, s2 * t3);
     tc_rmdir(out);
+    tc_free(&h);
   }
   /* ---- charge, capacitance, volume of the uniform plate ---- */
   {
@@ -139,6 +142,7 @@ int main(void)
     printf("uniform plate (%d steps): charge error %.2e, capacitance error %.2e, volume error %.2e\n", h.nrow, eq, ec,
            ev);
     tc_rmdir(out);
+    tc_free(&h);
   }
   free(h.v);
   printf("%d failures\n", t_failures);

@@ -331,12 +331,9 @@ int ds_mesh_read_gmsh_ex(ds_ctx *ctx, const char *path, int k, const char *opts,
 /* ds_mesh_read_gmsh_ex with the default limits. */
 int ds_mesh_read_gmsh(ds_ctx *ctx, const char *path, int k, const char *opts, ds_mesh **m);
 
-/* Monitor quantities of a nodal displacement field (mesh_monitor.c): the components of a displacement. */
-enum ds_mesh_comp {
-  DS_COMP_UX = 0, DS_COMP_UY = 1, DS_COMP_UZ = 2,
-  DS_COMP_UR = 3,   /* spherical radial about the origin: u . X/|X| */
-  DS_COMP_URHO = 4  /* cylindrical radial about the z axis: (u_x X + u_y Y)/sqrt(X^2 + Y^2) */
-};
+/* Monitor quantities of a nodal displacement field (mesh_monitor.c): comp a displacement component of
+ * enum ds_component (deshell.h, through core/ctx.h): DS_COMP_UX, _UY, _UZ, DS_COMP_UR (spherical radial
+ * about the origin, u . X/|X|), DS_COMP_URHO (cylindrical radial about the z axis). */
 /* comp of a displacement u[3] at the reference point X[3]. */
 double ds_mesh_comp_value(const double X[3], const double u[3], int comp);
 /* Mean (length-weighted, 4-point Gauss per edge on the P^k interpolation) and nodal maximum of comp of a

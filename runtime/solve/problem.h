@@ -107,7 +107,7 @@ static inline void ds_problem_destroy(ds_problem *p)
   }
 }
 
-/* Monitor quantities: comp a displacement component (enum ds_mesh_comp, mesh/mesh.h), or DS_MONITOR_LAM the
+/* Monitor quantities: comp a displacement component (enum ds_component, deshell.h), or DS_MONITOR_LAM the
  * thickness stretch (nodes only). At midsurface node `node` of mesh(): */
 #define DS_MONITOR_LAM 5
 int ds_problem_node_value(ds_ctx *ctx, const ds_problem *p, int node, int comp, double *v);

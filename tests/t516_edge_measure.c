@@ -43,7 +43,7 @@ int main(void)
   if (ds_ctx_create(&ctx))
     return 1;
   double prm[2] = {1e5, 4e-11};
-  ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", 2, 1, DS_EFIELD_COUPLED, DS_KIN_EXACT, 8, 0, 0, 1e-3, prm, 2};
+  ds_thick_opts o = {DS_MODEL_SHELL, "neohooke", 2, 1, DS_EFIELD_COUPLED, DS_KIN_EXACT, 8, 0, 0, 1e-3, prm, 2, 0, NULL};
   ds_thick *th;
   if (ds_thick_create(ctx, &o, &th))
     return 1;

@@ -144,6 +144,47 @@ if(DESHELL_KERNEL_CLONES)
   endif()
 endif()
 
+# ---- scene-specialised thickness densities (derive/specialise.py, docs/performance-specialise.md) ----
+# DESHELL_SPECIALISE: a list of SPECs (law=..,field=..,kinematics=..,flat=..,K=..,KE=..,nxi=..; what
+# `deshell specialise CASE.ini` prints); each becomes one fused function compiled into the library and
+# used by every scene that matches it (model.specialise = true). Empty: only the generic path.
+set(DESHELL_SPECIALISE "" CACHE STRING "scene-specialised thickness densities: SPEC;SPEC... (deshell specialise CASE.ini)")
+file(GLOB DERIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/derive/*.py)
+function(deshell_specialise target dir symbol)
+  set(outs ${dir}/dss_registry.c)
+  set(i 0)
+  foreach(spec IN LISTS ARGN)
+    list(APPEND outs ${dir}/dss_${i}.c)
+    math(EXPR i "${i} + 1")
+  endforeach()
+  add_custom_command(OUTPUT ${outs}
+                     COMMAND ${Python3_EXECUTABLE} ${CMAKE_SOURCE_DIR}/derive/specialise.py --out ${dir}
+                             --registry ${symbol} ${ARGN}
+                     DEPENDS ${DERIVE_SOURCES} COMMENT "deshell: scene-specialised densities in ${dir}" VERBATIM)
+  add_library(${target} STATIC ${outs})
+  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/runtime/kernels)
+  target_compile_options(${target} PRIVATE -Wno-unused-variable -Wno-unused-parameter -Wno-unused-but-set-variable)
+  if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(${target} PRIVATE -fno-math-errno -ftree-vectorize -fvect-cost-model=dynamic)
+  else()
+    target_compile_options(${target} PRIVATE -fno-math-errno)
+  endif()
+  if(DESHELL_HAVE_TARGET_CLONES)
+    target_compile_definitions(${target} PRIVATE DSK_HAVE_TARGET_CLONES)
+  endif()
+endfunction()
+deshell_specialise(dss_scene ${CMAKE_BINARY_DIR}/specialised dss_registry ${DESHELL_SPECIALISE})
+# the densities tests/t702 compares with the generic path (its own table, not used by any scene)
+deshell_specialise(dss_test_lib ${CMAKE_BINARY_DIR}/specialised_test dss_test
+                   "law=neohooke,field=coupled,kinematics=exact,flat=0,K=2,KE=1,nxi=5"
+                   "law=mooneyrivlin,field=none,kinematics=truncated,flat=1,K=1,nxi=3"
+                   "law=arrudaboyce,field=constant,kinematics=exact,flat=1,K=2,nxi=4"
+                   "law=gent,field=coupled,kinematics=truncated,flat=0,K=3,KE=2,nxi=6")
+set_target_properties(dss_test_lib PROPERTIES EXCLUDE_FROM_ALL ON)
+if(DESHELL_SPECIALISE)
+  message(STATUS "deshell: scene-specialised densities: ${DESHELL_SPECIALISE}")
+endif()
+
 add_library(deshell_core STATIC ${RUNTIME_SOURCES})
 # the build's identity (deshell --version, runtime/app/version.c): version, git commit, build type, and the
 # SymPy version and input hash the committed kernels were generated with (their registry's banner)
@@ -176,7 +217,7 @@ target_include_directories(deshell_core PUBLIC ${CMAKE_SOURCE_DIR}/runtime ${CMA
 # whose target sets DESHELL_SHARED_DEPS) takes the shared HDF5 and SuiteSparse instead
 set(deps_static ${DESHELL_SS_LIBS} ${DESHELL_HDF5_LIBS})
 set(deps_shared ${SUITESPARSE_LIBRARIES} ${HDF5_C_LIBRARIES})
-target_link_libraries(deshell_core PUBLIC dsk_generated ${DESHELL_GSL_LIBS}
+target_link_libraries(deshell_core PUBLIC dsk_generated dss_scene ${DESHELL_GSL_LIBS}
                       "$<IF:$<BOOL:$<TARGET_PROPERTY:DESHELL_SHARED_DEPS>>,${deps_shared},${deps_static}>"
                       ${LAPACK_LIB} ${BLAS_LIB} m)
 if(OpenMP_C_FOUND)
@@ -208,7 +249,7 @@ add_dependencies(deshell deshell-gmsh)
 # semantic interposition, so the code and its results are the same) and linked whole into libdeshell.so,
 # which exports only the functions runtime/deshell.h declares (a version script made from that header).
 # Programs use it through deshell.h and pkg-config; the Python package loads it with ctypes.
-set_target_properties(dsk_generated deshell_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(dsk_generated dss_scene deshell_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(CMAKE_C_COMPILER_ID STREQUAL "GNU")
   target_compile_options(dsk_generated PRIVATE -fno-semantic-interposition)
   target_compile_options(deshell_core PRIVATE -fno-semantic-interposition)
@@ -255,6 +296,9 @@ file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/t[0-9]*.c)
 foreach(src ${TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
+  if(name STREQUAL "t702_specialised")
+    target_link_libraries(${name} PRIVATE dss_test_lib)
+  endif()
   add_dependencies(${name} deshell-gmsh)
   if(name MATCHES "^t9[0-9][0-9]_")   # t9xx: the public interface, through libdeshell.so and deshell.h alone
     target_link_libraries(${name} PRIVATE deshell_shared m)

@@ -51,7 +51,7 @@ int main(void)
       double prm[3] = {lawprm[il][0], lawprm[il][1], 0};
       prm[nlawprm[il]] = eps;
       ds_thick_opts o = {models[im].model, laws[il], models[im].K, models[im].KE, models[im].efield,
-                         models[im].kin, 0, models[im].flat, 0, t, prm, nlawprm[il] + 1};
+                         models[im].kin, 0, models[im].flat, 0, t, prm, nlawprm[il] + 1, 0, NULL};
       ds_thick *th;
       if (ds_thick_create(ctx, &o, &th)) {
         TCHECK(0, "%s: %s", models[im].label, ds_ctx_message(ctx));

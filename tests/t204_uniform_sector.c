@@ -60,7 +60,7 @@ static double sector_error(ds_ctx *ctx, const char *law, const double *prm, int 
     return NAN;
   }
   *om3 = out.omega;
-  ds_thick_opts o = {DS_MODEL_SHELL, law, K, KE, efield, DS_KIN_EXACT, 8, 0, 0, THICK, prm, nprm};
+  ds_thick_opts o = {DS_MODEL_SHELL, law, K, KE, efield, DS_KIN_EXACT, 8, 0, 0, THICK, prm, nprm, 0, NULL};
   ds_thick *th;
   if (ds_thick_create(ctx, &o, &th)) {
     TCHECK(0, "%s: %s", law, ds_ctx_message(ctx));

@@ -300,7 +300,7 @@ static void warn_unused(ds_case *c)
 
 /* The model.* choices and sizes, and the lean-variant switches of model.general. */
 typedef struct model_keys {
-  int k, shell, kin, membrane, edgem, K, KE, nxi, qdeg, koiter;
+  int k, shell, kin, membrane, edgem, K, KE, nxi, qdeg, koiter, specialise;
   int gen_flat, gen_nofield, gen_efield, gen_pre;
   const dsk_law *law;           /* the law of the registry (NULL: koiter) */
   int has_field_load;           /* load.V or [voltage.*] */
@@ -325,6 +325,7 @@ static int parse_model_keys(ds_case *c, model_keys *mk)
   DS_CALL(ctx, ds_case_int(c, "model.KE", &mk->KE));
   DS_CALL(ctx, ds_key_int_or(ctx, c->p, c->keys, c->nkeys, "model.nxi", 0, &mk->nxi));
   DS_CALL(ctx, ds_key_int_or(ctx, c->p, c->keys, c->nkeys, "model.qdeg", 0, &mk->qdeg));
+  DS_CALL(ctx, ds_case_bool(c, "model.specialise", &mk->specialise));
   return DS_OK;
 }
 
@@ -558,7 +559,7 @@ static int make_model(ds_case *c, const model_keys *mk, int flat, int np)
 {
   ds_ctx *ctx = c->ctx;
   ds_thick_opts to = {mk->koiter ? DS_MODEL_KOITER : mk->shell, c->law, mk->K, mk->KE, c->efield, mk->kin, mk->nxi,
-                      flat, c->has_pre, c->t, c->prm, np};
+                      flat, c->has_pre, c->t, c->prm, np, mk->specialise, NULL};
   c->topt = to;
   int nthreads;
   DS_CALL(ctx, ds_case_int(c, "solver.threads", &nthreads));
@@ -575,9 +576,11 @@ static int make_model(ds_case *c, const model_keys *mk, int flat, int np)
   }
   if (rc)
     return rc;
-  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure",
+  const dss_density *dss = ds_thick_density(ds_model_thick(c->model));
+  ds_log(ctx, DS_LOG_INFO, "kernel: %s (K=%d, KE=%d, n_xi=%d), element order %d, %s membrane, %s edge measure%s%s",
          ds_thick_kernel(ds_model_thick(c->model))->name, mk->K, mk->KE, ds_thick_nxi(ds_model_thick(c->model)), mk->k,
-         mk->membrane == DS_MEMBRANE_PLAIN ? "plain" : "Regge", mk->edgem == DS_EDGE_PLAIN ? "plain" : "weighted");
+         mk->membrane == DS_MEMBRANE_PLAIN ? "plain" : "Regge", mk->edgem == DS_EDGE_PLAIN ? "plain" : "weighted",
+         dss ? ", specialised density " : "", dss ? dss->name : "");
   return DS_OK;
 }
 

@@ -11,6 +11,8 @@
 #include "core/params.h"
 #include "app/reference.h"
 #include "core/registry.h"
+#include "shell/model.h"
+#include "shell/thickness.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -34,6 +36,9 @@ static const struct {
     {"deshell reference plate [--case FILE.ini]... [--set section.key=value]...",
      "the pull-in of a free flat plate (FORMULATION 8)"},
     {"deshell kernels", "list the generated kernels"},
+    {"deshell specialise CASE.ini [--case MORE.ini]... [--set section.key=value]...",
+     "print the scene's entry for the build option DESHELL_SPECIALISE (a through-thickness density fused for its "
+     "law, field, kinematics, K, K_E and n_xi; docs/performance-specialise.md) and whether this build has it"},
     {"deshell help [run [--markdown] | reference]", "this text; the keys of scene files (as Markdown: "
                                                     "docs/scene-reference.md) or of the references"},
     {"deshell --version", "the version and the build's options"},
@@ -564,6 +569,83 @@ static int cmd_kernels(void)
   return DS_OK;
 }
 
+/* deshell specialise CASE.ini [--case MORE.ini]... [--set k=v]...: the SPEC of derive/specialise.py for the
+ * scene's thickness model on stdout, whether this build has it compiled in on stderr */
+static int cmd_specialise(int argc, char **argv)
+{
+  const char **sets = calloc((size_t)argc, sizeof *sets), **files = calloc((size_t)argc + 1, sizeof *files);
+  int nset = 0, nfile = 1;
+  if (!sets || !files) {
+    free(sets);
+    free(files);
+    fputs("deshell: error: out of memory\n", stderr);
+    return EXIT_FATAL;
+  }
+  int bad = 0;
+  for (int i = 2; i < argc; i++) {
+    const char *a = argv[i];
+    if (!strcmp(a, "--set") && i + 1 < argc)
+      sets[nset++] = argv[++i];
+    else if (!strcmp(a, "--case") && i + 1 < argc)
+      files[nfile++] = argv[++i];
+    else if (!strncmp(a, "--set=", 6))
+      sets[nset++] = a + 6;
+    else if (!strncmp(a, "--case=", 7))
+      files[nfile++] = a + 7;
+    else if (a[0] == '-' || files[0])
+      bad = 1;
+    else
+      files[0] = a;
+  }
+  if (bad || !files[0]) {
+    fputs("deshell: error: usage: deshell specialise CASE.ini [--case MORE.ini]... [--set section.key=value]...\n",
+          stderr);
+    free(sets);
+    free(files);
+    return EXIT_INPUT;
+  }
+  ds_ctx *ctx = NULL;
+  if (ds_ctx_create(&ctx) != DS_OK) {
+    free(sets);
+    free(files);
+    fputs("deshell: error: out of memory creating the context\n", stderr);
+    return EXIT_FATAL;
+  }
+  ds_ctx_set_verbosity(ctx, DS_LOG_WARN);
+  ds_case *c = NULL;
+  int st = ds_case_load_files(ctx, nfile, files, nset, sets, &c), code = EXIT_OK;
+  if (st != DS_OK)
+    code = fail(ctx, st);
+  else {
+    ds_model *m = ds_case_model(c);
+    const ds_thick_opts *o = m ? ds_model_thick_opts(m) : NULL;
+    if (!o || o->model != DS_MODEL_SHELL || o->prestretch ||
+        (o->efield != DS_EFIELD_NONE && o->efield != DS_EFIELD_CONSTANT && o->efield != DS_EFIELD_COUPLED)) {
+      fputs("deshell: error: this scene's thickness model has no specialised form (specialised: the 3D-stretch shell "
+            "without pre-stretch, field none, constant or coupled); the generic path serves it\n", stderr);
+      code = EXIT_INPUT;
+    } else {
+      const char *field = o->efield == DS_EFIELD_NONE ? "none" : o->efield == DS_EFIELD_CONSTANT ? "constant" : "coupled";
+      char ke[32] = "";
+      if (o->efield == DS_EFIELD_COUPLED)
+        snprintf(ke, sizeof ke, ",KE=%d", o->KE);
+      printf("law=%s,field=%s,kinematics=%s,flat=%d,K=%d%s,nxi=%d\n", o->law, field,
+             o->kinematics == DS_KIN_TRUNCATED ? "truncated" : "exact", o->flat, o->K, ke, ds_thick_nxi(ds_model_thick(m)));
+      int n;
+      const dss_density *reg = ds_spec_all(&n);
+      fprintf(stderr, "deshell: %s\n",
+              ds_spec_match(reg, n, o) ? "this build has it compiled in (model.specialise = on uses it)"
+                                                   : "not in this build: configure with -DDESHELL_SPECIALISE='<the line "
+                                                     "above>' (several: separated by ;) and rebuild");
+    }
+  }
+  ds_case_destroy(&c);
+  ds_ctx_destroy(&ctx);
+  free(sets);
+  free(files);
+  return code;
+}
+
 /* The console of deshell run: log lines on stderr; on a terminal the progress line of the current step stays
  * on one line (rewritten in place, cleared before any other message); in a log (not a terminal) every
  * progress line is a line. */
@@ -743,6 +825,8 @@ int main(int argc, char **argv)
     }
     return exit_code(cmd_kernels());
   }
+  if (strcmp(cmd, "specialise") == 0)
+    return cmd_specialise(argc, argv);
   if (strcmp(cmd, "reference") != 0) {
     char q[320];
     fprintf(stderr, "deshell: error: unknown command '%s' (see deshell --help)\n", ds_quote(q, sizeof q, cmd));

@@ -130,6 +130,9 @@ static const ds_keyspec KEYS[] = {
     {"model.nxi", DS_KEY_INT, .help = "thickness Gauss points", .def_doc = "K + 3", .range = "[1, " STR(DS_THICK_MAX_NXI) "]"},
     {"model.order", DS_KEY_INT, .help = "element order k", .def = "2", .range = "[1, 4]"},
     {"model.qdeg", DS_KEY_INT, .help = "triangle quadrature degree", .def_doc = "2k + 2", .range = "[1, 31]"},
+    {"model.specialise", DS_KEY_BOOL, .help = "use a scene-specialised thickness density compiled into this build "
+                                              "(DESHELL_SPECIALISE) when one matches the scene; results agree with "
+                                              "the generic path to round-off", .def = "on"},
     {"model.solid", DS_KEY_CHOICE, .help = "what is solved", .def = "shell", .choices = &SOLID_R},
     {"model.layers", DS_KEY_INT, .help = "3d: element layers through the thickness", .def = "2", .range = "[1, 1000]"},
     {"model.general", DS_KEY_STRING, .help = "lean specialisations to switch off, a comma-separated list of these (or "

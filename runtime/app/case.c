@@ -898,6 +898,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_params_get_double(ctx, p, "solver.rot_scale", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.rot_scale));
   CALL(ds_params_get_int(ctx, p, "solver.target_its", 5, 1, 100, DS_PARAM_DEFAULT, &c->sopt.target_its));
   CALL(ds_params_get_double(ctx, p, "solver.ds_max", 4.0, 1, INFINITY, DS_PARAM_DEFAULT, &c->sopt.ds_max));
+  CALL(ds_params_get_bool(ctx, p, "solver.predictor", 1, DS_PARAM_DEFAULT, &c->sopt.predictor));
   CALL(ds_params_get_bool(ctx, p, "solver.inertia", !c->solid, DS_PARAM_DEFAULT, &c->sopt.inertia));
   if (c->solid && c->sopt.inertia) {
     /* the saddle-point tangent's inertia needs a pivoted LDLᵀ; CHOLMOD's is not pivoted */

@@ -96,6 +96,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.rot_scale", DS_KEY_DOUBLE, "arc-length: length that makes edge rotations displacements [m] (default: model size)"},
     {"solver.target_its", DS_KEY_INT, "Newton iterations the step adaptation aims for (default 5; load control: a cut step grows back while a step takes at most this many)"},
     {"solver.ds_max", DS_KEY_DOUBLE, "arc-length: largest arc length as a multiple of the first (default 4)"},
+    {"solver.predictor", DS_KEY_BOOL, "load control: start each sub-step from the tangent dx/dlambda of the last "
+                                      "converged state (default on; off: from that state)"},
     {"solver.inertia", DS_KEY_BOOL, "negative eigenvalues of the tangent after every step (history neg_eig; default on)"},
     {"solver.locate", DS_KEY_BOOL, "locate critical points where the inertia changes (default on for crisfield and "
                                    "riks, off for load)"},

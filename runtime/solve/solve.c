@@ -25,6 +25,7 @@ void ds_solver_opts_default(ds_solver_opts *o)
   o->xscale = 0.0;
   o->maxit = 25;
   o->max_cuts = 10;
+  o->predictor = 1;
   o->max_steps = 500;
   o->psi = 0.0;
   o->rot_scale = 0.0;
@@ -48,7 +49,11 @@ typedef struct path {
   ds_solve_stats *st;
   int n;
   double *r, *rl, *dx, *scale, *B, *X, *wt, *incs, *DX, *tx, *mode;
-  double DL, tl;  /* accumulated load increment; load part of the direction */
+  double DL, tl;  /* accumulated load increment; load part of the direction (load control: tx and tl
+                     are the increment of the last sub-step, tl = 0: none) */
+  double *tn;     /* load control: the tangent dx/dlambda at the committed state (predictor) */
+  int lc_pred;    /* the next load-control sub-step starts from the predictor */
+  int pred_quad;  /* the predictor of the current sub-step has its quadratic term */
   double psi;     /* load weight of the constraint */
   int fkind;      /* kind of the last factorisation */
   int indef;      /* the last converged step had negative eigenvalues: factor by LU without trying LLᵀ
@@ -189,6 +194,35 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       *res = rn;
       return DS_OK;
     }
+    if (!arc && it > 1 && (conv_r || floor_r) && local_ok) {
+      /* load control, the residual passes but the last correction was not small yet: the next one from
+       * the last factorisation (one back-substitution, no factorisation); when it passes the increment
+       * tests it is applied and the step has converged */
+      for (int i = 0; i < n; i++)
+        P->B[i] = P->r[i] * P->scale[i];
+      double ts = now();
+      rc = ds_sparse_solve(matrix(P), P->B, P->X);
+      P->st->wall_solve += now() - ts;
+      if (rc)
+        return rc;
+      double dmax = 0, en = 0;
+      for (int i = 0; i < n; i++) {
+        P->dx[i] = -P->X[i] * P->scale[i];
+        dmax = fmax(dmax, fabs(P->dx[i]) * P->incs[i]);
+        en += P->dx[i] * P->r[i];
+      }
+      if (dmax <= o->xtol * (xmax + o->xscale) || fabs(en) <= o->rtol * o->rtol * eref) {
+        if (o->verbose)
+          ds_log(P->ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e (ref %.3e)  |dx| = %.3e  energy %.3e (ref %.3e): "
+                 "last correction from the factorisation before", it, rn, rref, dmax, fabs(en), eref);
+        ops->update(pd, P->dx, 0.0);
+        for (int i = 0; i < n; i++)
+          P->DX[i] += P->dx[i];
+        *its = it - 1;
+        *res = rn;
+        return DS_OK;
+      }
+    }
     if (it > o->maxit)
       break;
     equilibrate(P);
@@ -314,6 +348,65 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
                   o->maxit);
 }
 
+/* Load control: the predictor of a sub-step of len from the committed state (the model there): the
+ * tangent t = dx/dlambda = -K^-1 r_lambda of an assembly at that state, and with the last sub-step's
+ * increment (D, H) (tx, tl; H = 0: none) the quadratic through both states with that tangent,
+ * dx = len t + (len / H)^2 (H t - D). The tangent is used only when it agrees with the secant D / H
+ * (W-cosine >= 0.9, W-norm ratio within [1/4, 4]: near a bifurcation or a limit point K^-1 r_lambda
+ * is dominated by the near-singular modes), the quadratic term only when it is below the linear one.
+ * Applies the predictor (the locals follow through the recovery of the assembly) and leaves
+ * (DX, DL). Returns DS_OK, > 0 when there is no trusted predictor (the state is unchanged; the error
+ * is recorded), < 0 on a hard error. */
+static int load_predictor(path *P, double len)
+{
+  const ds_problem_ops *ops = P->pb->ops;
+  void *pd = P->pb->data;
+  const int n = P->n;
+  P->pred_quad = 0;
+  double t0 = now();
+  int rc = ops->assemble(pd, P->r, P->rl, 1);
+  P->st->wall_assemble += now() - t0;
+  if (rc)
+    return rc;
+  equilibrate(P);
+  if ((rc = factor(P)))
+    return rc;
+  for (int i = 0; i < n; i++)
+    P->B[i] = P->rl[i] * P->scale[i];
+  t0 = now();
+  rc = ds_sparse_solve(matrix(P), P->B, P->X);
+  P->st->wall_solve += now() - t0;
+  if (rc)
+    return rc;
+  for (int i = 0; i < n; i++)
+    P->tn[i] = -P->X[i] * P->scale[i];
+  const double H = P->tl;
+  if (H != 0) {
+    const double tt = wdot(P, P->tn, P->tn), ss = wdot(P, P->tx, P->tx) / (H * H);
+    const double c = wdot(P, P->tn, P->tx) / H / sqrt(tt * ss), ratio = sqrt(tt / ss);
+    if (!(c >= 0.9 && ratio >= 0.25 && ratio <= 4.0))
+      return ds_error(P->ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__,
+                      "tangent not trusted (cosine %.3f with the secant, norm ratio %.3g)", c, ratio);
+  }
+  const double q = H != 0 ? (len / H) * (len / H) : 0;
+  double lin = 0, quad = 0;
+  for (int i = 0; i < n; i++) {
+    const double d = q * (H * P->tn[i] - P->tx[i]);
+    lin += P->wt[i] * len * len * P->tn[i] * P->tn[i];
+    quad += P->wt[i] * d * d;
+  }
+  P->pred_quad = H != 0 && quad < lin;
+  if (!(lin > 0))
+    return ds_error(P->ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "zero tangent (r_lambda = 0)");
+  for (int i = 0; i < n; i++)
+    P->DX[i] = len * P->tn[i] + (P->pred_quad ? q * (H * P->tn[i] - P->tx[i]) : 0.0);
+  P->DL = len;
+  if (!isfinite(lin) || !isfinite(quad))
+    return ds_error(P->ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__, "predictor is not finite");
+  ops->update(pd, P->DX, len);
+  return DS_OK;
+}
+
 /* One step from the last committed state: con = CON_LOAD with load increment len, or an arc-length
  * step of length len along (tx, tl) under constraint con. Leaves (DX, DL) = the step's increment. */
 static int step_from_committed(path *P, int con, double len, int *its, double *res)
@@ -323,7 +416,17 @@ static int step_from_committed(path *P, int con, double len, int *its, double *r
   ops->restore(pd);
   memset(P->DX, 0, sizeof(double) * P->n);
   P->DL = 0;
+  if (con == CON_LOAD && P->lc_pred) {
+    int rc = load_predictor(P, len);
+    if (rc < 0)
+      return rc;
+    if (rc == DS_OK)
+      return corrector(P, CON_LOAD, 0.0, its, res);
+    ds_ctx_clear(P->ctx); /* no predictor: from the committed state */
+    memset(P->DX, 0, sizeof(double) * P->n);
+  }
   if (con == CON_LOAD) {
+    P->lc_pred = 0;
     ops->set_lambda(pd, lambda(P) + len);
     P->DL = len;
     return corrector(P, CON_LOAD, 0.0, its, res);
@@ -535,7 +638,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
   P.o = o;
   P.st = st;
   const int n = P.n = ops->nfree(pd);
-  double **bufs[] = {&P.r, &P.rl, &P.dx, &P.scale, &P.wt, &P.incs, &P.DX, &P.tx, &P.mode};
+  double **bufs[] = {&P.r, &P.rl, &P.dx, &P.scale, &P.wt, &P.incs, &P.DX, &P.tx, &P.mode, &P.tn};
   int rc = DS_OK, blas_old = 0;
   ds_blas_threads blas;
   ds_blas_threads_init(&blas);
@@ -574,6 +677,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
   const double dnom = o->lambda_end / o->nsteps;
   double dl = dnom, ds = 0, ds1 = 0;
   int target = 1, cuts = 0, step = 0, neg_prev = -1, switched = 0, ck_step = 0;
+  int pred_retry = 0; /* the sub-step that failed from the predictor is tried once from the committed state */
   if (resume) {
     if (resume->method != o->method || resume->nfree != n || !resume->tx || resume->step < 1) {
       rc = ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
@@ -621,7 +725,26 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
     double res = 0;
     /* from the path state alone (a restart takes the same factorisations) */
     P.indef = neg_prev > 0 || ops->saddle;
+    P.lc_pred = !arc && o->predictor && !pred_retry;
+    pred_retry = 0;
     int nrc = step_from_committed(&P, con, len, &its, &res);
+    const int used_pred = P.lc_pred; /* step_from_committed clears it when it had no trusted predictor */
+    P.lc_pred = 0;
+    if (!nrc && used_pred && P.pred_quad) {
+      /* a corrector that went farther from the predictor than the predictor's own increment may have
+       * converged on another branch */
+      double e = 0, p = 0;
+      const double H = P.tl, q = H != 0 ? (len / H) * (len / H) : 0;
+      for (int i = 0; i < n; i++) {
+        const double pi = len * P.tn[i] + (P.pred_quad ? q * (H * P.tn[i] - P.tx[i]) : 0.0);
+        e += P.wt[i] * (P.DX[i] - pi) * (P.DX[i] - pi);
+        p += P.wt[i] * pi * pi;
+      }
+      if (!(e <= 0.25 * p))
+        nrc = ds_error(ctx, DS_NOT_CONVERGED, __FILE__, __LINE__, __func__,
+                       "the converged sub-step is %.2g of the predictor's increment away from the predictor",
+                       sqrt(e / p));
+    }
     if (!nrc && arc && con != CON_LOAD) {
       const double lam = lambda(&P);
       if ((lam - o->lambda_end) * (lam_c - o->lambda_end) <= 0 && lam != lam_c) {
@@ -635,6 +758,15 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
     if (nrc < 0 && nrc != DS_ERR_INPUT) {
       rc = nrc;
       break;
+    }
+    if (nrc != 0 && used_pred) {
+      /* the same sub-step again, from the committed state */
+      ds_log(ctx, DS_LOG_INFO, "  step dlambda %.6g from lambda = %.6g failed from the tangent predictor (%s); "
+             "retrying it from the converged state", len, lam_c, ds_ctx_message(ctx));
+      ds_ctx_clear(ctx);
+      ops->restore(pd);
+      pred_retry = 1;
+      continue;
     }
     if (nrc != 0) {
       /* cut and retry from the last converged state */
@@ -680,6 +812,12 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
           st->critical_kind = crit;
         }
       }
+    }
+    /* load control: this sub-step's increment for the next one's predictor (none after a located
+     * critical point) */
+    if (!arc) {
+      memcpy(P.tx, P.DX, sizeof(double) * (size_t)n);
+      P.tl = crit ? 0.0 : P.DL;
     }
     ds_step_info info = {0, 0.0, P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
                          crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len, st->ncritical};

@@ -14,6 +14,17 @@
  * undone and retried with half the increment, at most max_cuts times in a row (and max_total_cuts
  * times in the whole run, so a path that creeps towards a limit point ends); after a sub-step
  * that converged in few iterations the increment grows again (never past the next target).
+ * Predictor (predictor = 1): a sub-step of dlambda = h starts from x_c + dx, from an assembly and
+ * factorisation at the committed state: the tangent t = dx/dlambda = -K^-1 r_lambda there and, with the
+ * increment (D, H) of the sub-step before, the quadratic through both states with that tangent,
+ * dx = h t + (h / H)^2 (H t - D) (without one: h t; the quadratic term only while it is below the
+ * linear one). The element locals follow through the problem's recovery of that assembly. The tangent
+ * is used only when it agrees with the secant D / H (W-cosine >= 0.9, W-norm ratio within [1/4, 4]:
+ * near a bifurcation or a limit point K^-1 r_lambda is dominated by the near-singular modes), else the
+ * sub-step starts from x_c. A sub-step that fails from the predictor, or that converges farther from the
+ * quadratic predictor (W-norm) than half the predictor's own increment (another branch), is retried
+ * once from x_c with the same increment before it is cut. The predictor is made from the checkpointed
+ * path state alone (D, H are ds_path_state tx, tl), so a restart follows the same path bit for bit.
  *
  * Arc-length (DS_PATH_CRISFIELD, DS_PATH_RIKS): the first step is a load-control step to
  * lambda_end / nsteps; it fixes the arc length ds_1 and, unless psi > 0 is given, the load weight
@@ -38,7 +49,10 @@
  * correction: ||dx||_inf <= xtol (max |x| + xscale) (dofs of kind DS_DOF_OTHER as lengths s_i dx_i;
  * max |x| from ds_problem_ops.xmax), or its energy |dx . K dx| <= rtol^2 eref
  * (eref = max(|dx_1 . K dx_1|, lambda_end^2 |r_lambda K^-1 r_lambda|), the step's), both with
- * |dlambda| <= xtol (|lambda| + |lambda_end|). A residual below the absolute atol [N] is accepted
+ * |dlambda| <= xtol (|lambda| + |lambda_end|). Under load control, when the residual passes but the
+ * last correction does not, the next correction is computed with the last factorisation (one
+ * back-substitution, no assembly): when it passes the increment tests it is applied and the step has
+ * converged (newton_its counts the factorisations). A residual below the absolute atol [N] is accepted
  * early only when the energy of the next correction, |r K^-1 r| (one back-substitution with the
  * last factorisation), is below rtol^2 eref as well: newtons are not scale-aware, and along the soft
  * bending mode of a thin shell (stiffness ~ t^3) a residual far below atol can still be a large
@@ -92,6 +106,8 @@ typedef struct ds_solver_opts {
   int maxit;           /* Newton iterations per sub-step (default 25) */
   int max_cuts;        /* successive step halvings before giving up (default 10) */
   int verbose;         /* log every Newton iteration */
+  int predictor;       /* load control: 1 start each step from the tangent predictor x + dlambda dx/dlambda
+                          (dx/dlambda = -K^-1 r_lambda at the last converged state), 0 from x (default 1) */
   /* arc-length */
   int max_steps;       /* steps before giving up (default 500) */
   double psi;          /* load weight in the constraint [m]; <= 0: automatic (default) */
@@ -149,8 +165,8 @@ typedef struct ds_path_state {
   double dl;           /* load control (and the first arc-length step): next load increment */
   double ds, ds1;      /* arc-length: next arc length, first arc length */
   double psi;          /* load weight of the constraint */
-  double tl;           /* load part of the predictor direction */
-  double *tx;          /* [nfree] predictor direction (borrowed in the callback; owned by the caller
+  double tl;           /* load part of the predictor direction (load control: the last sub-step's dlambda, 0: none) */
+  double *tx;          /* [nfree] predictor direction (load control: the last sub-step's increment) (borrowed in the callback; owned by the caller
                           when passed as resume state) */
 } ds_path_state;
 

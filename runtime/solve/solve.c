@@ -194,8 +194,8 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       *res = rn;
       return DS_OK;
     }
-    if (!arc && it > 1 && (conv_r || floor_r) && local_ok) {
-      /* load control, the residual passes but the last correction was not small yet: the next one from
+    if (o->method == DS_PATH_LOAD && it > 1 && (conv_r || floor_r) && local_ok) {
+      /* a load-control path, the residual passes but the last correction was not small yet: the next one from
        * the last factorisation (one back-substitution, no factorisation); when it passes the increment
        * tests it is applied and the step has converged */
       for (int i = 0; i < n; i++)
@@ -576,6 +576,17 @@ static int locate(path *P, int con, double len, int neg0, int *neg, int *kind, d
   return DS_OK;
 }
 
+/* At a located limit point: is the critical mode the path's tangent? Its direction and the chord of the
+ * located step agree (W-cosine >= 0.9; measured 1.0000 at the pull-in maximum of the plate). A mode of
+ * a cluster of near-zero eigenvalues that the inverse iteration mixed with bifurcation modes has a load
+ * component without being the tangent (0.35 past the maximum of a thin plate, where the uniform state
+ * bifurcates many times): predicting along it leaves the branch, so the chord goes on instead. */
+static int limit_tangent(const path *P)
+{
+  const double mm = wdot(P, P->mode, P->mode), dd = wdot(P, P->DX, P->DX);
+  return mm > 0 && dd > 0 && fabs(wdot(P, P->mode, P->DX)) >= 0.9 * sqrt(mm * dd);
+}
+
 /* Hand the path's state after `step` converged steps (done: the path is complete) to the checkpoint
  * callback with the model's committed state. */
 static int checkpoint(path *P, ds_checkpoint_fn ck, void *user, int step, int target, int neg_prev, int switched,
@@ -847,7 +858,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
     }
     if (arc)
       set_direction(&P);
-    if (arc && crit == DS_CRIT_LIMIT && resolved) {
+    if (arc && crit == DS_CRIT_LIMIT && resolved && limit_tangent(&P)) {
       /* at a limit point the path's tangent is the critical mode (d lambda = 0); the secant over
        * the bisected step is not, and predicting along it can send the corrector back down the
        * branch it came from: go on along +-phi, the sign from the secant */

@@ -49,7 +49,7 @@
  * correction: ||dx||_inf <= xtol (max |x| + xscale) (dofs of kind DS_DOF_OTHER as lengths s_i dx_i;
  * max |x| from ds_problem_ops.xmax), or its energy |dx . K dx| <= rtol^2 eref
  * (eref = max(|dx_1 . K dx_1|, lambda_end^2 |r_lambda K^-1 r_lambda|), the step's), both with
- * |dlambda| <= xtol (|lambda| + |lambda_end|). Under load control, when the residual passes but the
+ * |dlambda| <= xtol (|lambda| + |lambda_end|). On a load-control path, when the residual passes but the
  * last correction does not, the next correction is computed with the last factorisation (one
  * back-substitution, no assembly): when it passes the increment tests it is applied and the step has
  * converged (newton_its counts the factorisations). A residual below the absolute atol [N] is accepted

@@ -10,9 +10,13 @@
  * uncoupled uy_apex is held to 1e-3, a margin of 1.1). The Kirchhoff-Love shell (uncoupled field, its
  * best case) deviates from the coupled 3D solution by 0.15 (ux_edge) and 1.4 (uy_apex): asserted
  * > 0.05 and > 0.5.
+ * Every other law of the registry, with the representative constants of its metadata set by --set
+ * over the scene's neo-Hooke law (as a user runs the scene with another law), against the sector
+ * with the same law: coupled (K, K_E) = (2, 1), within the neo-Hooke coupled case's tolerances.
  * TEST_TIMEOUT: 600
  */
 #include "app/reference.h"
+#include "kernels/laws.h"
 #include "testcase.h"
 #include "testutil.h"
 
@@ -42,6 +46,60 @@ int main(void)
     TCHECK(fabs(lam - 1) < 1e-12, "%s: did not reach V_max", cases[i].label);
     TFIG(cases[i].label, "ux_edge rel. error", eux, cases[i].expect_off ? ">" : "<", cases[i].tolx);
     TFIG(cases[i].label, "uy_apex rel. error", euy, cases[i].expect_off ? ">" : "<", cases[i].toly);
+    tc_free(&h);
+    tc_rmdir(out);
+  }
+  /* the other laws */
+  int nl;
+  const dsk_law *laws = ds_laws_all(&nl);
+  for (int il = 0; il < nl; il++) {
+    const dsk_law *L = &laws[il];
+    if (!strcmp(L->name, "neohooke"))
+      continue;
+    char buf[DS_LAW_MAX_PRM + 4][96];
+    const char *sets[DS_LAW_MAX_PRM + 4];
+    int ns = 0;
+    double lp[DS_LAW_MAX_PRM];
+    snprintf(buf[ns], sizeof buf[0], "material.law=%s", L->name);
+    for (int j = 0; j < L->nprm; j++) {
+      lp[j] = L->prm[j].sample;
+      snprintf(buf[++ns], sizeof buf[0], "material.%s=%.17g", L->prm[j].name, lp[j]);
+    }
+    snprintf(buf[++ns], sizeof buf[0], "model.efield=coupled");
+    ns++;
+    for (int j = 0; j < ns; j++)
+      sets[j] = buf[j];
+    ds_ctx *ctx;
+    TCHECK(ds_ctx_create(&ctx) == 0, "context");
+    ds_sector_in in;
+    ds_sector_out o;
+    memset(&in, 0, sizeof in);
+    int rc = ds_reference_material_init(ctx, &in.mat, L->name, lp, 4e-11);
+    in.R = 0.02;
+    in.t = 1e-3;
+    in.a_half = 0.01;
+    in.V = 25000;
+    in.efield = DS_REF_COUPLED;
+    if (!rc)
+      rc = ds_reference_sector(ctx, &in, &o);
+    TCHECK(rc == 0, "%s: reference: %s", L->name, ds_ctx_message(ctx));
+    ds_ctx_destroy(&ctx);
+    if (rc)
+      continue;
+    tc_hist h;
+    char msg[1024], out[256];
+    snprintf(out, sizeof out, "/tmp/deshell_t513_%d_law%d", (int)getpid(), il);
+    rc = tc_run("cases/arc_planestrain.ini", ns, sets, out, &h, msg, sizeof msg);
+    TCHECK(rc == 0, "%s: run failed (%d): %s", L->name, rc, msg);
+    if (rc)
+      continue;
+    double lam = tc_last(&h, "lambda"), ux = tc_last(&h, "ux_edge"), uy = tc_last(&h, "uy_apex");
+    double rux = o.ux_edge_material, ruy = o.uy_apex_material;
+    double eux = fabs(ux - rux) / fabs(rux), euy = fabs(uy - ruy) / fabs(ruy);
+    printf("%-30s ux_edge %.6e (3D %.6e, %.2e)  uy_apex %.6e (3D %.6e, %.2e)\n", L->name, ux, rux, eux, uy, ruy, euy);
+    TCHECK(fabs(lam - 1) < 1e-12, "%s: did not reach V_max", L->name);
+    TFIG(L->name, "ux_edge rel. error", eux, "<", cases[0].tolx);
+    TFIG(L->name, "uy_apex rel. error", euy, "<", cases[0].toly);
     tc_free(&h);
     tc_rmdir(out);
   }

@@ -9,10 +9,7 @@
  * uniform-state solve of the kernels, as t204), discretisation error of this mesh < 1e-7, the
  * reference good to 3e-12 (a 50-digit mpmath solve of the same sector equations). Measured (Release
  * and Debug+ASan): ux_edge 2.2e-12, uy_apex 1.9e-11; tolerances 2e-11 and 2e-10, about 10 times.
- * Newton iterations per step: at most 2 more than the same arc at t/R = 1e-2, both from the converged state
- * of the level before (solver.predictor = false: with the tangent predictor the first correction of the
- * thin arc is already at its round-off floor, where the count is decided by round-off along the soft
- * mode). The thin arc with the predictor (the default) must meet the same error tolerances.
+ * Newton iterations per step: at most 2 more than the same arc at t/R = 1e-2.
  * TEST_TIMEOUT: 600
  */
 #include "app/reference.h"
@@ -20,7 +17,7 @@
 #include "testutil.h"
 
 /* run the arc at t/R; errors against 3D and the largest number of Newton iterations of a step */
-static int arc(double tR, int predictor, double *eux, double *euy, int *maxits)
+static int arc(double tR, double *eux, double *euy, int *maxits)
 {
   const double t = tR * 0.02, V = 0.5 * t * sqrt(1e5 / 4e-11);
   double rux = NAN, ruy = NAN;
@@ -28,10 +25,10 @@ static int arc(double tR, int predictor, double *eux, double *euy, int *maxits)
   char st[64], sv[64], out[256], msg[1024];
   snprintf(st, sizeof st, "geometry.t=%.17g", t);
   snprintf(sv, sizeof sv, "load.V=%.17g", V);
-  const char *sets[] = {st, sv, "model.order=3", "mesh.nx=62", predictor ? "solver.predictor=true" : "solver.predictor=false"};
-  snprintf(out, sizeof out, "/tmp/deshell_t518_%d_%g_%d", (int)getpid(), tR, predictor);
+  const char *sets[] = {st, sv, "model.order=3", "mesh.nx=62"};
+  snprintf(out, sizeof out, "/tmp/deshell_t518_%d_%g", (int)getpid(), tR);
   tc_hist h;
-  int rc = tc_run("cases/arc_planestrain.ini", 5, sets, out, &h, msg, sizeof msg);
+  int rc = tc_run("cases/arc_planestrain.ini", 4, sets, out, &h, msg, sizeof msg);
   TCHECK(rc == 0, "t/R = %g: run failed (%d): %s", tR, rc, msg);
   if (rc)
     return rc;
@@ -41,8 +38,7 @@ static int arc(double tR, int predictor, double *eux, double *euy, int *maxits)
   *maxits = 0;
   for (int i = 0; i < h.nrow; i++)
     *maxits = (int)tmax(*maxits, tc_geti(&h, i, "newton_its"));
-  printf("%s t/R = %-6g ux_edge error %.3e  uy_apex error %.3e  Newton iterations per step <= %d (%d steps)\n",
-         predictor ? "predictor   " : "no predictor", tR,
+  printf("t/R = %-6g ux_edge error %.3e  uy_apex error %.3e  Newton iterations per step <= %d (%d steps)\n", tR,
          *eux, *euy, *maxits, h.nrow);
   tc_free(&h);
   tc_rmdir(out);
@@ -53,14 +49,10 @@ int main(void)
 {
   double eux, euy, eux2, euy2;
   int its, its2;
-  if (arc(1e-4, 1, &eux, &euy, &its) == 0) {
-    TFIG("t/R = 1e-4, predictor", "ux_edge rel. error", eux, "<", 2e-11);
-    TFIG("t/R = 1e-4, predictor", "uy_apex rel. error", euy, "<", 2e-10);
-  }
-  if (arc(1e-4, 0, &eux, &euy, &its) == 0) {
+  if (arc(1e-4, &eux, &euy, &its) == 0) {
     TFIG("t/R = 1e-4", "ux_edge rel. error", eux, "<", 2e-11);
     TFIG("t/R = 1e-4", "uy_apex rel. error", euy, "<", 2e-10);
-    if (arc(1e-2, 0, &eux2, &euy2, &its2) == 0) {
+    if (arc(1e-2, &eux2, &euy2, &its2) == 0) {
       tinfo("t/R = 1e-2", "ux_edge rel. error", eux2);
       tinfo("t/R = 1e-2", "uy_apex rel. error", euy2);
       tinfo("t/R = 1e-2", "max Newton iterations per step", its2);

@@ -25,7 +25,7 @@ void ds_solver_opts_default(ds_solver_opts *o)
   o->xscale = 0.0;
   o->maxit = 25;
   o->max_cuts = 10;
-  o->predictor = 1;
+  o->predictor = 0;
   o->max_steps = 500;
   o->psi = 0.0;
   o->rot_scale = 0.0;
@@ -193,35 +193,6 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       *its = it - 1;
       *res = rn;
       return DS_OK;
-    }
-    if (o->method == DS_PATH_LOAD && it > 1 && (conv_r || floor_r) && local_ok) {
-      /* a load-control path, the residual passes but the last correction was not small yet: the next one from
-       * the last factorisation (one back-substitution, no factorisation); when it passes the increment
-       * tests it is applied and the step has converged */
-      for (int i = 0; i < n; i++)
-        P->B[i] = P->r[i] * P->scale[i];
-      double ts = now();
-      rc = ds_sparse_solve(matrix(P), P->B, P->X);
-      P->st->wall_solve += now() - ts;
-      if (rc)
-        return rc;
-      double dmax = 0, en = 0;
-      for (int i = 0; i < n; i++) {
-        P->dx[i] = -P->X[i] * P->scale[i];
-        dmax = fmax(dmax, fabs(P->dx[i]) * P->incs[i]);
-        en += P->dx[i] * P->r[i];
-      }
-      if (dmax <= o->xtol * (xmax + o->xscale) || fabs(en) <= o->rtol * o->rtol * eref) {
-        if (o->verbose)
-          ds_log(P->ctx, DS_LOG_INFO, "    newton %2d  |r| = %.3e (ref %.3e)  |dx| = %.3e  energy %.3e (ref %.3e): "
-                 "last correction from the factorisation before", it, rn, rref, dmax, fabs(en), eref);
-        ops->update(pd, P->dx, 0.0);
-        for (int i = 0; i < n; i++)
-          P->DX[i] += P->dx[i];
-        *its = it - 1;
-        *res = rn;
-        return DS_OK;
-      }
     }
     if (it > o->maxit)
       break;

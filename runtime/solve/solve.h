@@ -49,10 +49,7 @@
  * correction: ||dx||_inf <= xtol (max |x| + xscale) (dofs of kind DS_DOF_OTHER as lengths s_i dx_i;
  * max |x| from ds_problem_ops.xmax), or its energy |dx . K dx| <= rtol^2 eref
  * (eref = max(|dx_1 . K dx_1|, lambda_end^2 |r_lambda K^-1 r_lambda|), the step's), both with
- * |dlambda| <= xtol (|lambda| + |lambda_end|). On a load-control path, when the residual passes but the
- * last correction does not, the next correction is computed with the last factorisation (one
- * back-substitution, no assembly): when it passes the increment tests it is applied and the step has
- * converged (newton_its counts the factorisations). A residual below the absolute atol [N] is accepted
+ * |dlambda| <= xtol (|lambda| + |lambda_end|). A residual below the absolute atol [N] is accepted
  * early only when the energy of the next correction, |r K^-1 r| (one back-substitution with the
  * last factorisation), is below rtol^2 eref as well: newtons are not scale-aware, and along the soft
  * bending mode of a thin shell (stiffness ~ t^3) a residual far below atol can still be a large
@@ -116,7 +113,7 @@ typedef struct ds_solver_opts {
   int max_cuts;        /* successive step halvings before giving up (default 10) */
   int verbose;         /* log every Newton iteration */
   int predictor;       /* load control: 1 start each step from the tangent predictor x + dlambda dx/dlambda
-                          (dx/dlambda = -K^-1 r_lambda at the last converged state), 0 from x (default 1) */
+                          (dx/dlambda = -K^-1 r_lambda at the last converged state), 0 from x (default 0) */
   /* arc-length */
   int max_steps;       /* steps before giving up (default 500) */
   double psi;          /* load weight in the constraint [m]; <= 0: automatic (default) */

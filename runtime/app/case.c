@@ -993,6 +993,7 @@ static int parse_solver(ds_case *c)
   DS_CALL(ctx, ds_case_double(c, "solver.rot_scale", &o->rot_scale));
   DS_CALL(ctx, ds_case_int(c, "solver.target_its", &o->target_its));
   DS_CALL(ctx, ds_case_double(c, "solver.ds_max", &o->ds_max));
+  DS_CALL(ctx, ds_case_bool(c, "solver.predictor", &o->predictor));
   DS_CALL(ctx, ds_key_bool_or(ctx, p, c->keys, c->nkeys, "solver.inertia", !c->solid, &o->inertia));
   if (c->solid && o->inertia)
     /* the saddle-point tangent's inertia needs a pivoted LDLᵀ; CHOLMOD's is not pivoted */

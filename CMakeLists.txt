@@ -36,10 +36,58 @@ foreach(lib cholmod umfpack amd colamd camd ccolamd suitesparseconfig)
   list(APPEND SUITESPARSE_LIBRARIES ${SS_${lib}_LIB})
 endforeach()
 
-set(HDF5_PREFER_PARALLEL OFF)
+# PETSc backend (runtime/solve/backend_petsc.c, MUMPS's LDLᵀ): a shared module loaded at run time by
+# runs that select solver.backend = petsc. AUTO builds it when PETSc (pkg-config PETSc) and MPI are
+# found, ON requires them, OFF never builds it.
+set(DESHELL_PETSC AUTO CACHE STRING "PETSc linear-solver backend: AUTO (if found), ON (required), OFF")
+set_property(CACHE DESHELL_PETSC PROPERTY STRINGS AUTO ON OFF)
+set(DESHELL_HAVE_PETSC OFF)
+if(NOT DESHELL_PETSC STREQUAL "OFF")
+  find_package(PkgConfig QUIET)
+  if(PKG_CONFIG_FOUND)
+    pkg_check_modules(PETSC QUIET IMPORTED_TARGET PETSc)
+  endif()
+  find_package(MPI QUIET COMPONENTS C)
+  if(PETSC_FOUND AND MPI_C_FOUND)
+    set(DESHELL_HAVE_PETSC ON)
+  elseif(DESHELL_PETSC STREQUAL "ON")
+    message(FATAL_ERROR "DESHELL_PETSC=ON: PETSc (pkg-config PETSc) or MPI not found: install the Debian package petsc-dev")
+  endif()
+endif()
+
+# HDF5: PETSc links the Open MPI build of HDF5, and one process cannot hold two HDF5 libraries, so a
+# deshell with the PETSc backend links that one (libhdf5-openmpi-dev, pulled in by petsc-dev); without
+# it, the serial one. FindHDF5 caches what it found: a change of flavour clears that first.
+if(DESHELL_HAVE_PETSC)
+  set(HDF5_PREFER_PARALLEL ON)
+else()
+  set(HDF5_PREFER_PARALLEL OFF)
+endif()
+if((HDF5_PREFER_PARALLEL AND HDF5_C_LIBRARY_hdf5 MATCHES "/serial/") OR
+   (NOT HDF5_PREFER_PARALLEL AND HDF5_C_LIBRARY_hdf5 MATCHES "/openmpi/|/mpich/"))
+  foreach(v HDF5_C_COMPILER_EXECUTABLE HDF5_C_LIBRARY_hdf5 HDF5_C_INCLUDE_DIR HDF5_C_LIBRARY_m HDF5_C_LIBRARY_dl
+            HDF5_C_LIBRARY_z HDF5_C_LIBRARY_sz HDF5_C_LIBRARY_crypto HDF5_C_LIBRARY_curl HDF5_C_LIBRARY_pthread
+            HDF5_C_LIBRARY_mpi HDF5_C_LIBRARY_aec HDF5_DIR)
+    unset(${v} CACHE)
+  endforeach()
+endif()
 find_package(HDF5 QUIET COMPONENTS C)
 if(NOT HDF5_FOUND)
   message(FATAL_ERROR "HDF5 not found: install the Debian package libhdf5-dev")
+endif()
+if(DESHELL_HAVE_PETSC AND NOT HDF5_IS_PARALLEL)
+  if(DESHELL_PETSC STREQUAL "ON")
+    message(FATAL_ERROR "DESHELL_PETSC=ON needs the Open MPI HDF5 that PETSc links (found a serial one, "
+                        "${HDF5_C_LIBRARIES}): install libhdf5-openmpi-dev, or configure a fresh build directory")
+  endif()
+  message(WARNING "deshell: PETSc found, but the HDF5 found is serial (${HDF5_C_LIBRARIES}); building without "
+                  "the PETSc backend (install libhdf5-openmpi-dev, or configure a fresh build directory)")
+  set(DESHELL_HAVE_PETSC OFF)
+endif()
+if(DESHELL_HAVE_PETSC)
+  message(STATUS "deshell: PETSc backend on (PETSc ${PETSC_VERSION}, HDF5 ${HDF5_VERSION} parallel)")
+else()
+  message(STATUS "deshell: PETSc backend off (HDF5 ${HDF5_VERSION} serial)")
 endif()
 
 find_library(LAPACK_LIB lapack)
@@ -76,7 +124,7 @@ find_package(OpenMP QUIET COMPONENTS C)
 # ---- library ------------------------------------------------------------------------------
 file(GLOB GENERATED_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/generated/*.c)
 file(GLOB RUNTIME_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/runtime/*/*.c)
-list(REMOVE_ITEM RUNTIME_SOURCES ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
+list(REMOVE_ITEM RUNTIME_SOURCES ${CMAKE_SOURCE_DIR}/runtime/app/cli.c ${CMAKE_SOURCE_DIR}/runtime/solve/backend_petsc.c)
 
 add_library(dsk_generated STATIC ${GENERATED_SOURCES})
 # generated code includes only the kernel ABI (runtime/kernels/kernel_abi.h) and the standard headers
@@ -125,14 +173,33 @@ if(OpenMP_C_FOUND)
   target_link_libraries(deshell_core PUBLIC OpenMP::OpenMP_C)
 endif()
 
+# the PETSc backend module: built next to the executables, where runtime/solve/backend_module.c looks
+# for it; it calls the deshell context functions of the executable, which exports them
+if(DESHELL_HAVE_PETSC)
+  add_library(deshell_petsc MODULE ${CMAKE_SOURCE_DIR}/runtime/solve/backend_petsc.c)
+  target_include_directories(deshell_petsc PRIVATE ${CMAKE_SOURCE_DIR}/runtime)
+  target_link_libraries(deshell_petsc PRIVATE PkgConfig::PETSC MPI::MPI_C m)
+  set_target_properties(deshell_petsc PROPERTIES C_VISIBILITY_PRESET hidden
+                        LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/runtime/solve/backend_module.c PROPERTIES COMPILE_DEFINITIONS
+    "DESHELL_HAVE_PETSC;DESHELL_PETSC_MODULE=\"libdeshell_petsc.so\";DESHELL_PETSC_MODULE_DIR=\"${CMAKE_BINARY_DIR}\"")
+  # the Open MPI HDF5's headers include mpi.h
+  target_link_libraries(deshell_core PUBLIC MPI::MPI_C)
+  target_link_options(deshell_core INTERFACE "LINKER:--dynamic-list=${CMAKE_SOURCE_DIR}/runtime/solve/backend_exports.list")
+endif()
+
 add_executable(deshell ${CMAKE_SOURCE_DIR}/runtime/app/cli.c)
 target_link_libraries(deshell PRIVATE deshell_core)
+if(DESHELL_HAVE_PETSC)
+  add_dependencies(deshell deshell_petsc)
+endif()
 
 # ---- tests: one executable and one ctest per tests/t*.c ------------------------------------
 # A test source may declare, in its first 30 lines:
 #   TEST_LABELS: long            (ctest labels; "long" tests are skipped by the default run)
 #   TEST_ARGS: ...               (command-line arguments)
 #   TEST_TIMEOUT: 600
+#   TEST_REQUIRES: petsc         (registered only in a build with the PETSc backend)
 # Tests labelled "long" (studies, refinement sequences) are registered only with
 # -DDESHELL_LONG_TESTS=ON, so the default `ctest` run skips them; run them with `ctest -L long`.
 option(DESHELL_LONG_TESTS "Register the long studies (label long) as tests" OFF)
@@ -146,6 +213,7 @@ foreach(src ${TEST_SOURCES})
   set(labels "")
   set(args "")
   set(timeout 600)
+  set(skip OFF)
   foreach(line ${head})
     if(line MATCHES "TEST_LABELS: *([a-z_ ]+)")
       string(REPLACE " " ";" labels "${CMAKE_MATCH_1}")
@@ -156,13 +224,19 @@ foreach(src ${TEST_SOURCES})
     if(line MATCHES "TEST_TIMEOUT: *([0-9]+)")
       set(timeout ${CMAKE_MATCH_1})
     endif()
+    if(line MATCHES "TEST_REQUIRES: *petsc" AND NOT DESHELL_HAVE_PETSC)
+      set(skip ON)
+    endif()
   endforeach()
-  if("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS)
+  if(("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS) OR skip)
     continue()
+  endif()
+  if(DESHELL_HAVE_PETSC)
+    add_dependencies(${name} deshell_petsc)
   endif()
   add_test(NAME ${name} COMMAND ${name} ${args} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
-                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR}")
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};DESHELL_HAVE_PETSC=$<BOOL:${DESHELL_HAVE_PETSC}>")
   if(labels)
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()
@@ -175,6 +249,7 @@ foreach(src ${TEST_SCRIPTS})
   file(STRINGS ${src} head LIMIT_COUNT 30)
   set(labels "")
   set(timeout 900)
+  set(skip OFF)
   foreach(line ${head})
     if(line MATCHES "TEST_LABELS: *([a-z_ ]+)")
       string(REPLACE " " ";" labels "${CMAKE_MATCH_1}")
@@ -182,13 +257,16 @@ foreach(src ${TEST_SCRIPTS})
     if(line MATCHES "TEST_TIMEOUT: *([0-9]+)")
       set(timeout ${CMAKE_MATCH_1})
     endif()
+    if(line MATCHES "TEST_REQUIRES: *petsc" AND NOT DESHELL_HAVE_PETSC)
+      set(skip ON)
+    endif()
   endforeach()
-  if("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS)
+  if(("long" IN_LIST labels AND NOT DESHELL_LONG_TESTS) OR skip)
     continue()
   endif()
   add_test(NAME ${name} COMMAND bash ${src} WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(${name} PROPERTIES TIMEOUT ${timeout}
-                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE}")
+                       ENVIRONMENT "DESHELL_BIN=$<TARGET_FILE:deshell>;DESHELL_SRC=${CMAKE_SOURCE_DIR};PYTHON=${Python3_EXECUTABLE};DESHELL_HAVE_PETSC=$<BOOL:${DESHELL_HAVE_PETSC}>")
   if(labels)
     set_tests_properties(${name} PROPERTIES LABELS "${labels}")
   endif()

@@ -19,6 +19,10 @@
  *  - a 2x2 matrix with zero diagonal: the unpivoted LDLᵀ meets a zero pivot (DS_NOT_POSDEF);
  *  - inverse iteration: lowest and interior eigenvalues to 1e-10 relative (residual tolerance
  *    1e-11; the Rayleigh-quotient error is quadratic in the residual); diagonal restored bitwise;
+ *    its shift-invert Lanczos stage: a shift at the midpoint of two eigenvalues (inverse iteration
+ *    cannot choose) converges to one of them to 1e-10, and an eigenvalue 1e-9 lambda_5 from zero
+ *    (below the residual's round-off relative to itself) to 1e-12 |A| absolute (the rounding of the
+ *    stored shift, eps lambda_5, and of the solves, ~ 10 eps |A| here); a 2 + 2 solve budget fails;
  *  - colouring: no dof shared within a colour; OpenMP colour assembly with 1, 2, 4 threads is
  *    bit-identical to sequential assembly in colour order; compared with sequential assembly in
  *    element order it differs at most by rounding (1e-15 relative);
@@ -454,9 +458,44 @@ int main(void)
     TCHECK(memcmp(save, Ax0, sizeof(double) * ds_sparse_nnz(S)) == 0, "values not restored after shift-invert");
     TCHECK(ds_sparse_factor_kind(S) == DS_SPARSE_NONE, "factor of the shifted matrix left current");
     printf("mode nearest %.6g: %.12g (dense lambda_%d = %.12g), %d iterations\n", s, eig, k, lam[k], it);
+    memset(x, 0, sizeof(double) * n); /* from the pseudo-random start: 2 + 2 solves cannot reach 1e-15 */
     rc = ds_sparse_lowest_mode(S, s, x, 2, 1e-15, &eig, &it);
-    TCHECK(rc == DS_NOT_CONVERGED, "2 iterations to 1e-15 returned %d", rc);
+    TCHECK(rc == DS_NOT_CONVERGED && strstr(ds_ctx_message(ctx), "Lanczos") && it == 4,
+           "2 iterations and 2 Lanczos solves to 1e-15 returned %d after %d solves (%s)", rc, it, ds_ctx_message(ctx));
     ds_ctx_clear(ctx);
+
+    /* shift exactly between lambda_k and lambda_k+1: inverse iteration cannot separate the two (ratio
+     * 1 up to rounding) and leaves it to shift-invert Lanczos, which converges to one of them */
+    k = n / 3;
+    s = 0.5 * (lam[k] + lam[k + 1]);
+    memset(x, 0, sizeof(double) * n);
+    rc = ds_sparse_lowest_mode(S, s, x, 200, 1e-11, &eig, &it);
+    const double dk = fmin(fabs(eig - lam[k]), fabs(eig - lam[k + 1])) / fabs(lam[k]);
+    TCHECK(rc == DS_OK && dk <= 1e-10 && it > 200, "midpoint shift: %.15g vs %.15g | %.15g (rc %d, %d solves)", eig,
+           lam[k], lam[k + 1], rc, it);
+    ds_sparse_matvec(S, x, y);
+    for (int i = 0; i < n; i++)
+      y[i] -= eig * x[i];
+    TCHECK(norm2(n, y) <= 1e-11 * (fabs(eig - s) + fabs(s)), "midpoint shift: residual %.3e", norm2(n, y));
+    printf("midpoint of lambda_%d, lambda_%d: %.12g after %d solves (inverse iteration 200, then Lanczos)\n", k,
+           k + 1, eig, it);
+
+    /* an eigenvalue within 1e-9 of zero (a critical point): the residual of inverse iteration stops at
+     * round-off, eps |A|, far above tol |eig| = 1e-20; the Lanczos stage accepts the mode there because
+     * the next eigenvalue is a spectral gap away (the mode is then determined to tol). A' = A - (lambda_k
+     * - 1e-9 lambda_k) I in the stored values, shift 0: eig' = 1e-9 lambda_k exactly, to the rounding of
+     * the stored shift (eps |lambda_k|) and of the factorisation (eps |A| |A^-1| ... here eps |A|). */
+    k = 5;
+    const double delta = 1e-9 * lam[k], sh = lam[k] - delta;
+    assemble_shifted(S, &M, sh);
+    TCHECK(ds_sparse_factorize(S, DS_SPARSE_HINT_NONE) == DS_OK, "factorize A': %s", ds_ctx_message(ctx));
+    memset(x, 0, sizeof(double) * n);
+    rc = ds_sparse_lowest_mode(S, 0.0, x, 200, 1e-10, &eig, &it);
+    TCHECK(rc == DS_OK && fabs(eig - delta) <= 1e-12 * lam[n - 1], "near-zero eigenvalue %.6e vs %.6e (rc %d, %d "
+           "solves: %s)", eig, delta, rc, it, ds_ctx_message(ctx));
+    printf("near-zero eigenvalue: %.6e (exact %.6e), %d solves\n", eig, delta, it);
+    ds_ctx_clear(ctx);
+    assemble_seq(S, &M, NULL, 1.0);
     free(save);
   }
 

@@ -131,6 +131,9 @@ static const ds_keyspec KEYS[] = {
     {"solver.stop_value", DS_KEY_DOUBLE, "value of stop_monitor that completes the path"},
     {"solver.stop_critical", DS_KEY_INT, "N: the N-th located critical point of the path (of the load stage) completes "
                                          "it (on = 1; default off = 0)"},
+    {"solver.backend", DS_KEY_CHOICE, "embedded | petsc: linear solver (default embedded: CHOLMOD LLᵀ, UMFPACK LU where "
+                                      "LLᵀ fails; petsc: MUMPS's pivoted LDLᵀ through PETSc, see docs/parallel.md)"},
+    {"solver.petsc_options", DS_KEY_STRING, "PETSc options of solver.backend = petsc, e.g. -mat_mumps_icntl_14 40"},
     {"solver.threads", DS_KEY_INT, "threads of the element loop (default 0: OMP_NUM_THREADS or all cores, at most one per 64 elements); results "
                                    "are bitwise independent of it"},
     {"monitor.*.type", DS_KEY_CHOICE, "point | edge_mean | edge_max"},
@@ -1176,6 +1179,23 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   }
   if (rc)
     goto fail;
+  {
+    /* the linear solver of the global system (the 3D counterpart keeps the embedded one) */
+    static const char *const backends[] = {"embedded", "petsc", NULL};
+    int be;
+    const char *po = NULL;
+    CALL(ds_params_get_choice(ctx, p, "solver.backend", "embedded", DS_PARAM_DEFAULT, backends, &be));
+    CALL(ds_params_get_string(ctx, p, "solver.petsc_options", "", DS_PARAM_DEFAULT, &po));
+    if (!be && po && po[0]) {
+      rc = DS_PARAMS_ERROR(ctx, p, "solver.petsc_options", DS_ERR_INPUT, "needs solver.backend = petsc");
+      goto fail;
+    }
+    rc = ds_sparse_set_backend(ds_model_matrix(c->model), backends[be], po);
+    if (rc == DS_ERR_INPUT)
+      rc = reraise(c, strstr(ds_ctx_message(ctx), "PETSc option") ? "solver.petsc_options" : "solver.backend", rc);
+    if (rc)
+      goto fail;
+  }
   if (c->solid) {
     CALL(ds_solid_setup(c->solid));
     ds_log(ctx, DS_LOG_INFO, "3D counterpart: %d tetrahedra (%d layers), %d nodes, %d dofs (%d free)",

@@ -97,19 +97,17 @@ static void equilibrate(path *P)
       Ax[p] *= P->scale[Ai[p]] * P->scale[j];
 }
 
-/* Factor the equilibrated matrix: LLᵀ, UMFPACK LU when it is not positive definite. */
+/* Factor the equilibrated matrix with the matrix's backend (embedded: LLᵀ, UMFPACK LU when it is not
+ * positive definite; on an indefinite stretch of the path the LLᵀ attempt, which costs up to a
+ * factorisation, is skipped). */
 static int factor(path *P)
 {
   ds_sparse *A = ds_model_matrix(P->m);
   double t0 = now();
-  int rc = P->indef ? DS_NOT_POSDEF : ds_sparse_factor(A);
+  int rc = ds_sparse_factorize(A, P->indef ? DS_SPARSE_HINT_INDEFINITE : DS_SPARSE_HINT_NONE);
   P->st->factorizations++;
-  if (rc == DS_NOT_POSDEF) {
-    /* a failed LLᵀ costs up to a factorisation: on an indefinite stretch of the path it is skipped */
-    ds_ctx_clear(P->ctx);
-    rc = ds_sparse_factor_lu(A);
+  if (ds_sparse_factor_kind(A) == DS_SPARSE_LU)
     P->st->lu_fallbacks++;
-  }
   P->st->wall_factor += now() - t0;
   if (!rc)
     P->fkind = ds_sparse_factor_kind(A);

@@ -1,4 +1,4 @@
-/* runtime/solve/sparse.c: symmetric sparse system object: pattern and scatter maps, assembly, CHOLMOD LLᵀ/LDLᵀ, UMFPACK LU, inertia, inverse iteration.
+/* runtime/solve/sparse.c: the global system object: pattern and scatter maps, assembly, the linear-solver backend behind it (factorisations, inertia, solves), critical modes.
  *
  * ds_sparse_create builds the upper-triangle CSC pattern in O(nnz + sum_e nd_e^2) work without
  * sorting: the rows of the upper triangle are gathered with a marker over the dof -> element
@@ -7,18 +7,16 @@
  * the position in Ax of every stored pair, found by binary search in the sorted column, or -1
  * for a pair with a constrained dof. Assembly is then Ax[map[k]] += Ke[..], nothing else.
  *
- * CHOLMOD (int interface) works on a cholmod_sparse header pointing at Ap/Ai/Ax (stype +1), so
- * factorisation copies nothing; each object has its own cholmod_common (print = 0: we translate
- * statuses ourselves, no error handler). The supernodal LLᵀ and simplicial LDLᵀ factors are
- * separate objects, each analysed once. UMFPACK needs the full matrix: its pattern and a source
- * map into Ax are built on the first LU factorisation, and each later one only gathers values.
- * Failures leave the object valid: the pattern and analyses survive, no factor is current.
+ * Factorisations live in backends (backend.h): the embedded one (CHOLMOD, UMFPACK) is always there,
+ * for the single factorisations ds_sparse_factor / _factor_ldl / _factor_lu and as the default; the
+ * one selected with ds_sparse_set_backend serves ds_sparse_factorize and ds_sparse_inertia. The
+ * object records which factor is current and which backend holds it, and times every numeric
+ * factorisation by kind. The critical modes (inverse iteration, shift-invert Lanczos) only solve
+ * with the current factor and multiply by A, so they work with every backend.
  */
 #define _GNU_SOURCE /* dladdr, RTLD_DEFAULT, realpath */
 #include "solve/sparse.h"
-
-#include <cholmod.h>
-#include <umfpack.h>
+#include "solve/backend.h"
 
 #include <dlfcn.h>
 #include <limits.h>
@@ -26,6 +24,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #ifdef _OPENMP
 #include <omp.h>
 #endif /* _OPENMP */
@@ -46,117 +45,23 @@ struct ds_sparse {
   int *map;                /* positions in Ax of the packed upper block, -1 dropped */
   unsigned char *edup;     /* [nelem] 1 if the element lists a dof twice */
 
-  cholmod_common cc;       /* CHOLMOD parameters, workspace, statistics */
-  int cc_started;          /* cholmod_start succeeded */
-  cholmod_sparse A;        /* header over Ap/Ai/Ax (not allocated by CHOLMOD) */
-  cholmod_factor *Lllt;    /* supernodal LLᵀ (NULL before the first ds_sparse_factor) */
-  cholmod_factor *Lldl;    /* simplicial LDLᵀ (NULL before the first ds_sparse_factor_ldl) */
-  cholmod_dense *X, *Y, *E; /* cholmod_solve2 solution and workspace, reused */
-
-  int *Fp, *Fi;            /* full-matrix CSC pattern for UMFPACK (NULL before first LU) */
-  int *Fsrc;               /* [nnz_full] position in Ax of each full entry */
-  double *Fx;              /* [nnz_full] full values gathered at each LU factorisation */
-  double *Fwork;           /* [n] UMFPACK solve output buffer (UMFPACK's x and b must differ) */
-  long nnz_full;
-  void *Usym, *Unum;       /* UMFPACK symbolic and numeric objects */
-  double uctrl[UMFPACK_CONTROL];
-  double uinfo[UMFPACK_INFO];
-
-  int current;             /* enum ds_sparse_factor_kind */
+  ds_sparse_view view;      /* the pattern and values as the backends see them */
+  void *emb;                /* embedded backend state (always present) */
+  const ds_sparse_backend *be; /* selected backend (the embedded one by default) */
+  void *bstate;             /* its state (== emb for the embedded one) */
+  char *options;            /* the selected backend's options (NULL: none) */
+  int current;              /* enum ds_sparse_factor_kind of the current factor */
+  const ds_sparse_backend *cur_be; /* the backend that holds it */
+  void *cur_state;
+  int n_factor[DS_SPARSE_NKIND];     /* numeric factorisations attempted, by kind */
+  double wall_factor[DS_SPARSE_NKIND]; /* their wall time [s], by kind (analysis included) */
+  int n_solve;
 
   int ncolor;              /* element colouring (0: not yet computed) */
   int *color_ptr;          /* [ncolor+1] */
   int *color_elem;         /* [nelem] */
 
-  double lnz_llt, fl_llt, lnz_ldl; /* analysis statistics */
-  int ordering;            /* L->ordering of the LLᵀ analysis, -1 before */
-  int n_analyze_llt, n_factor_llt, n_analyze_ldl, n_factor_ldl, n_symbolic_lu, n_numeric_lu, n_solve;
-  long minor;              /* last failed pivot, -1 none */
-  int minor_dof;
 };
-
-/* ---- library status translation ------------------------------------------------------------ */
-
-static const char *cholmod_status_name(int s)
-{
-  switch (s) {
-  case CHOLMOD_OK: return "CHOLMOD_OK";
-  case CHOLMOD_NOT_INSTALLED: return "CHOLMOD_NOT_INSTALLED";
-  case CHOLMOD_OUT_OF_MEMORY: return "CHOLMOD_OUT_OF_MEMORY";
-  case CHOLMOD_TOO_LARGE: return "CHOLMOD_TOO_LARGE";
-  case CHOLMOD_INVALID: return "CHOLMOD_INVALID";
-  case CHOLMOD_GPU_PROBLEM: return "CHOLMOD_GPU_PROBLEM";
-  case CHOLMOD_NOT_POSDEF: return "CHOLMOD_NOT_POSDEF";
-  case CHOLMOD_DSMALL: return "CHOLMOD_DSMALL";
-  default: return "unknown CHOLMOD status";
-  }
-}
-
-/* Check a CHOLMOD call: ok is its return value (TRUE / non-NULL), cc.status its status. Warnings
- * (status > 0) are left to the caller. Returns DS_OK or records and returns a deshell error. */
-static int cholmod_check(ds_sparse *S, int ok, const char *what, int line, const char *func)
-{
-  int st = S->cc.status;
-  if (ok && st >= CHOLMOD_OK)
-    return DS_OK;
-  int code = DS_ERR_LIBRARY;
-  if (st == CHOLMOD_OUT_OF_MEMORY || st == CHOLMOD_TOO_LARGE)
-    code = DS_ERR_MEMORY;
-  else if (st == CHOLMOD_INVALID)
-    code = DS_ERR_INTERNAL; /* we built the arguments: invalid input is our bug */
-  return ds_error(S->ctx, code, __FILE__, line, func, "%s: %s (CHOLMOD status %d)%s", what,
-                  cholmod_status_name(st), st, ok ? "" : ", call failed");
-}
-#define CM_CHECK(S, ok, what) cholmod_check((S), (ok), (what), __LINE__, __func__)
-
-static const char *umfpack_status_name(int s)
-{
-  switch (s) {
-  case UMFPACK_OK: return "UMFPACK_OK";
-  case UMFPACK_WARNING_singular_matrix: return "UMFPACK_WARNING_singular_matrix";
-  case UMFPACK_WARNING_determinant_underflow: return "UMFPACK_WARNING_determinant_underflow";
-  case UMFPACK_WARNING_determinant_overflow: return "UMFPACK_WARNING_determinant_overflow";
-  case UMFPACK_ERROR_out_of_memory: return "UMFPACK_ERROR_out_of_memory";
-  case UMFPACK_ERROR_invalid_Numeric_object: return "UMFPACK_ERROR_invalid_Numeric_object";
-  case UMFPACK_ERROR_invalid_Symbolic_object: return "UMFPACK_ERROR_invalid_Symbolic_object";
-  case UMFPACK_ERROR_argument_missing: return "UMFPACK_ERROR_argument_missing";
-  case UMFPACK_ERROR_n_nonpositive: return "UMFPACK_ERROR_n_nonpositive";
-  case UMFPACK_ERROR_invalid_matrix: return "UMFPACK_ERROR_invalid_matrix";
-  case UMFPACK_ERROR_different_pattern: return "UMFPACK_ERROR_different_pattern";
-  case UMFPACK_ERROR_invalid_system: return "UMFPACK_ERROR_invalid_system";
-  case UMFPACK_ERROR_invalid_permutation: return "UMFPACK_ERROR_invalid_permutation";
-  case UMFPACK_ERROR_internal_error: return "UMFPACK_ERROR_internal_error";
-  case UMFPACK_ERROR_file_IO: return "UMFPACK_ERROR_file_IO";
-  case UMFPACK_ERROR_ordering_failed: return "UMFPACK_ERROR_ordering_failed";
-  default: return "unknown UMFPACK status";
-  }
-}
-
-/* Check an UMFPACK status: negative is an error (recorded), >= 0 returns DS_OK (warnings are
- * left to the caller). */
-static int umfpack_check(ds_sparse *S, int st, const char *what, int line, const char *func)
-{
-  if (st >= UMFPACK_OK)
-    return DS_OK;
-  int code = st == UMFPACK_ERROR_out_of_memory ? DS_ERR_MEMORY : DS_ERR_LIBRARY;
-  return ds_error(S->ctx, code, __FILE__, line, func, "%s: %s (UMFPACK status %d)", what,
-                  umfpack_status_name(st), st);
-}
-#define UM_CHECK(S, st, what) umfpack_check((S), (st), (what), __LINE__, __func__)
-
-static const char *ordering_name(int o)
-{
-  switch (o) {
-  case CHOLMOD_NATURAL: return "natural";
-  case CHOLMOD_GIVEN: return "given";
-  case CHOLMOD_AMD: return "amd";
-  case CHOLMOD_METIS: return "metis";
-  case CHOLMOD_NESDIS: return "nesdis";
-  case CHOLMOD_COLAMD: return "colamd";
-  case CHOLMOD_POSTORDERED: return "postordered";
-  default: return "none";
-  }
-}
 
 /* ---- create / destroy --------------------------------------------------------------------- */
 
@@ -227,9 +132,6 @@ int ds_sparse_create(ds_ctx *ctx, int n, int nelem, const int *elem_ndof, const 
   S->n = n;
   S->nelem = nelem;
   S->current = DS_SPARSE_NONE;
-  S->ordering = -1;
-  S->minor = -1;
-  S->minor_dof = -1;
 
   /* ---- copy and validate the element dof lists -------------------------------------------- */
   S->eptr = ds_malloc(ctx, (size_t)nelem + 1, sizeof *S->eptr);
@@ -364,23 +266,15 @@ int ds_sparse_create(ds_ctx *ctx, int n, int nelem, const int *elem_ndof, const 
       }
   }
 
-  /* ---- CHOLMOD and UMFPACK set-up ------------------------------------------------------------- */
-  S->cc_started = cholmod_start(&S->cc);
-  DS_CALL_GOTO(ctx, rc, fail, CM_CHECK(S, S->cc_started, "cholmod_start"));
-  S->cc.print = 0; /* statuses are translated here; CHOLMOD prints nothing */
-  S->A.nrow = S->A.ncol = (size_t)n;
-  S->A.nzmax = (size_t)S->nnz;
-  S->A.p = S->Ap;
-  S->A.i = S->Ai;
-  S->A.x = S->Ax;
-  S->A.nz = S->A.z = NULL;
-  S->A.stype = 1; /* upper triangle stored */
-  S->A.itype = CHOLMOD_INT;
-  S->A.xtype = CHOLMOD_REAL;
-  S->A.dtype = CHOLMOD_DOUBLE;
-  S->A.sorted = 1;
-  S->A.packed = 1;
-  umfpack_di_defaults(S->uctrl);
+  /* ---- the embedded backend (the default) --------------------------------------------------- */
+  S->view.n = n;
+  S->view.nnz = S->nnz;
+  S->view.Ap = S->Ap;
+  S->view.Ai = S->Ai;
+  S->view.Ax = S->Ax;
+  DS_CALL_GOTO(ctx, rc, fail, ds_sparse_backend_embedded()->create(ctx, &S->view, NULL, &S->emb));
+  S->be = ds_sparse_backend_embedded();
+  S->bstate = S->emb;
 
   *Sp = S;
   return DS_OK;
@@ -401,25 +295,13 @@ void ds_sparse_destroy(ds_sparse **Sp)
     return;
   ds_sparse *S = *Sp;
   ds_ctx *ctx = S->ctx;
-  if (S->Unum)
-    umfpack_di_free_numeric(&S->Unum);
-  if (S->Usym)
-    umfpack_di_free_symbolic(&S->Usym);
-  if (S->cc_started) {
-    cholmod_free_dense(&S->E, &S->cc);
-    cholmod_free_dense(&S->Y, &S->cc);
-    cholmod_free_dense(&S->X, &S->cc);
-    cholmod_free_factor(&S->Lldl, &S->cc);
-    cholmod_free_factor(&S->Lllt, &S->cc);
-    cholmod_finish(&S->cc);
-  }
+  if (S->bstate && S->bstate != S->emb)
+    S->be->destroy(S->bstate);
+  if (S->emb)
+    ds_sparse_backend_embedded()->destroy(S->emb);
+  ds_free(ctx, S->options);
   ds_free(ctx, S->color_elem);
   ds_free(ctx, S->color_ptr);
-  ds_free(ctx, S->Fwork);
-  ds_free(ctx, S->Fx);
-  ds_free(ctx, S->Fsrc);
-  ds_free(ctx, S->Fi);
-  ds_free(ctx, S->Fp);
   ds_free(ctx, S->map);
   ds_free(ctx, S->Ax);
   ds_free(ctx, S->Ai);
@@ -663,77 +545,68 @@ void ds_sparse_csc(ds_sparse *S, const int **Ap, const int **Ai, double **Ax)
     *Ax = S ? S->Ax : NULL;
 }
 
-/* ---- CHOLMOD factorisations ------------------------------------------------------------------ */
+/* ---- backends ------------------------------------------------------------------------------- */
 
-/* Symbolic analysis for a supernodal (LLᵀ) or simplicial (LDLᵀ) factor: the permutation perm if
- * given (the LLᵀ one, to skip a second METIS run), else METIS requested, AMD if METIS is not
- * installed. */
-static int analyze(ds_sparse *S, int supernodal, int *perm, cholmod_factor **L)
+int ds_sparse_set_backend(ds_sparse *S, const char *name, const char *options)
 {
-  cholmod_common *c = &S->cc;
-  c->supernodal = supernodal;
-  c->nmethods = 1;
-  c->method[0].ordering = perm ? CHOLMOD_GIVEN : CHOLMOD_METIS;
-  c->postorder = 1;
-  c->status = CHOLMOD_OK;
-  *L = cholmod_analyze_p(&S->A, perm, NULL, 0, c);
-  if (!*L && c->status != CHOLMOD_OUT_OF_MEMORY && c->status != CHOLMOD_TOO_LARGE) {
-    ds_log(S->ctx, DS_LOG_INFO, "sparse: %s ordering failed (%s); using AMD", perm ? "given" : "METIS",
-           cholmod_status_name(c->status));
-    c->method[0].ordering = CHOLMOD_AMD;
-    c->status = CHOLMOD_OK;
-    *L = cholmod_analyze_p(&S->A, NULL, NULL, 0, c);
+  if (!S)
+    return DS_ERR_INPUT;
+  ds_ctx *ctx = S->ctx;
+  DS_CHECK(ctx, name != NULL, DS_ERR_INPUT, "ds_sparse_set_backend: backend name is NULL");
+  if (options && !options[0])
+    options = NULL;
+  const ds_sparse_backend *be = NULL;
+  void *st = NULL;
+  char *opt = NULL;
+  if (!strcmp(name, "embedded")) {
+    DS_CHECK(ctx, !options, DS_ERR_INPUT, "the embedded solver takes no options (got '%s')", options);
+    be = ds_sparse_backend_embedded();
+    st = S->emb;
+  } else {
+    DS_CALL(ctx, ds_sparse_backend_load(ctx, name, &be));
+    if (options) {
+      opt = ds_strdup(ctx, options);
+      DS_CHECK_ALLOC(ctx, opt);
+    }
+    int rc = be->create(ctx, &S->view, options, &st);
+    if (rc) {
+      ds_free(ctx, opt);
+      return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+    }
   }
-  DS_CALL(S->ctx, CM_CHECK(S, *L != NULL, supernodal == CHOLMOD_SUPERNODAL ? "cholmod_analyze (supernodal LLᵀ)"
-                                                                           : "cholmod_analyze (simplicial LDLᵀ)"));
+  if (S->cur_state == S->bstate && S->bstate != S->emb) {
+    S->current = DS_SPARSE_NONE;
+    S->cur_be = NULL;
+    S->cur_state = NULL;
+  }
+  if (S->bstate != S->emb)
+    S->be->destroy(S->bstate);
+  ds_free(ctx, S->options);
+  S->be = be;
+  S->bstate = st;
+  S->options = opt;
   return DS_OK;
+}
+
+const char *ds_sparse_backend_name(const ds_sparse *S)
+{
+  return S ? S->be->name : "none";
+}
+
+/* ---- factorisations -------------------------------------------------------------------------- */
+
+static void set_current(ds_sparse *S, const ds_sparse_backend *be, void *state, int kind)
+{
+  S->current = kind;
+  S->cur_be = kind == DS_SPARSE_NONE ? NULL : be;
+  S->cur_state = kind == DS_SPARSE_NONE ? NULL : state;
 }
 
 int ds_sparse_analyze(ds_sparse *S)
 {
   if (!S)
     return DS_ERR_INPUT;
-  if (S->Lllt)
-    return DS_OK;
-  DS_CALL(S->ctx, analyze(S, CHOLMOD_SUPERNODAL, NULL, &S->Lllt));
-  S->n_analyze_llt++;
-  S->lnz_llt = S->cc.lnz;
-  S->fl_llt = S->cc.fl;
-  S->ordering = S->Lllt->ordering;
-  return DS_OK;
-}
-
-/* Record the failed pivot of L (L->minor) and its dof. */
-static void record_minor(ds_sparse *S, const cholmod_factor *L)
-{
-  S->minor = (long)L->minor;
-  S->minor_dof = (L->minor < L->n && L->Perm) ? ((const int *)L->Perm)[L->minor] : -1;
-}
-
-/* Numeric LLᵀ; quiet: on DS_NOT_POSDEF return without recording a message. */
-static int factor_llt(ds_sparse *S, int quiet)
-{
-  ds_ctx *ctx = S->ctx;
-  cholmod_common *c = &S->cc;
-  S->current = DS_SPARSE_NONE;
-  DS_CALL(ctx, ds_sparse_analyze(S));
-  c->final_ll = 1;
-  c->status = CHOLMOD_OK;
-  S->n_factor_llt++;
-  int ok = cholmod_factorize(&S->A, S->Lllt, c);
-  if (c->status == CHOLMOD_NOT_POSDEF) {
-    record_minor(S, S->Lllt);
-    if (quiet)
-      return DS_NOT_POSDEF;
-    return DS_ERROR(ctx, DS_NOT_POSDEF,
-                    "sparse LLᵀ: matrix not positive definite: pivot %ld of %d failed (CHOLMOD L->minor, in factor "
-                    "order; dof %d)",
-                    S->minor, S->n, S->minor_dof);
-  }
-  DS_CALL(ctx, CM_CHECK(S, ok, "cholmod_factorize (supernodal LLᵀ)"));
-  DS_CHECK(ctx, S->Lllt->is_ll && S->Lllt->is_super, DS_ERR_INTERNAL,
-           "sparse LLᵀ: CHOLMOD returned is_ll = %d, is_super = %d", S->Lllt->is_ll, S->Lllt->is_super);
-  S->current = DS_SPARSE_LLT;
+  DS_CALL(S->ctx, ds_emb_analyze_llt(S->emb));
   return DS_OK;
 }
 
@@ -741,7 +614,9 @@ int ds_sparse_factor(ds_sparse *S)
 {
   if (!S)
     return DS_ERR_INPUT;
-  DS_CALL(S->ctx, factor_llt(S, 0));
+  set_current(S, NULL, NULL, DS_SPARSE_NONE);
+  DS_CALL(S->ctx, ds_emb_factor_llt(S->emb, 0));
+  set_current(S, ds_sparse_backend_embedded(), S->emb, DS_SPARSE_LLT);
   return DS_OK;
 }
 
@@ -749,172 +624,55 @@ int ds_sparse_factor_ldl(ds_sparse *S)
 {
   if (!S)
     return DS_ERR_INPUT;
-  ds_ctx *ctx = S->ctx;
-  cholmod_common *c = &S->cc;
-  S->current = DS_SPARSE_NONE;
-  if (!S->Lldl) {
-    DS_CALL(ctx, analyze(S, CHOLMOD_SIMPLICIAL, S->Lllt ? (int *)S->Lllt->Perm : NULL, &S->Lldl));
-    S->n_analyze_ldl++;
-    S->lnz_ldl = c->lnz;
-  }
-  c->final_ll = 0; /* keep LDLᵀ */
-  c->status = CHOLMOD_OK;
-  S->n_factor_ldl++;
-  int ok = cholmod_factorize(&S->A, S->Lldl, c);
-  if (c->status == CHOLMOD_NOT_POSDEF) {
-    record_minor(S, S->Lldl);
-    return DS_ERROR(ctx, DS_NOT_POSDEF,
-                    "sparse LDLᵀ: zero pivot %ld of %d (CHOLMOD L->minor, in factor order; dof %d): the unpivoted "
-                    "factorisation does not exist",
-                    S->minor, S->n, S->minor_dof);
-  }
-  DS_CALL(ctx, CM_CHECK(S, ok, "cholmod_factorize (simplicial LDLᵀ)"));
-  const cholmod_factor *L = S->Lldl;
-  DS_CHECK(ctx, !L->is_ll && !L->is_super, DS_ERR_INTERNAL, "sparse LDLᵀ: CHOLMOD returned is_ll = %d, is_super = %d",
-           L->is_ll, L->is_super);
-  const int *Lp = L->p;
-  const double *Lx = L->x;
-  for (int j = 0; j < S->n; j++)
-    DS_CHECK(ctx, isfinite(Lx[Lp[j]]), DS_ERR_INPUT,
-             "sparse LDLᵀ: pivot %d (dof %d) is %g: the matrix holds non-finite values", j,
-             ((const int *)L->Perm)[j], Lx[Lp[j]]);
-  S->current = DS_SPARSE_LDLT;
+  set_current(S, NULL, NULL, DS_SPARSE_NONE);
+  DS_CALL(S->ctx, ds_emb_factor_ldl(S->emb));
+  set_current(S, ds_sparse_backend_embedded(), S->emb, DS_SPARSE_LDLT);
   return DS_OK;
-}
-
-int ds_sparse_inertia(ds_sparse *S, int *neg, int *zero)
-{
-  if (!S)
-    return DS_ERR_INPUT;
-  /* fast path: a successful supernodal LLᵀ proves A positive definite (no negative, no zero) */
-  int rc = factor_llt(S, 1);
-  if (rc == DS_OK) {
-    if (neg)
-      *neg = 0;
-    if (zero)
-      *zero = 0;
-    return DS_OK;
-  }
-  if (rc != DS_NOT_POSDEF)
-    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
-  rc = ds_sparse_factor_ldl(S);
-  if (rc != DS_OK && rc != DS_NOT_POSDEF)
-    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
-  const cholmod_factor *L = S->Lldl;
-  const int *Lp = L->p;
-  const double *Lx = L->x;
-  const int stop = rc == DS_NOT_POSDEF ? (int)L->minor : S->n;
-  int nneg = 0, nzero = 0;
-  for (int j = 0; j < stop; j++) {
-    double d = Lx[Lp[j]];
-    nneg += d < 0.0;
-    nzero += d == 0.0;
-  }
-  if (rc == DS_NOT_POSDEF)
-    nzero = 1;
-  if (neg)
-    *neg = nneg;
-  if (zero)
-    *zero = nzero;
-  if (rc != DS_OK)
-    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
-  return DS_OK;
-}
-
-/* ---- UMFPACK LU ------------------------------------------------------------------------------- */
-
-/* Full-matrix pattern (column j: rows i <= j from column j of the upper triangle, then rows i > j
- * from the transposed entries; both ascending) and each entry's source position in Ax. */
-static int build_full(ds_sparse *S)
-{
-  ds_ctx *ctx = S->ctx;
-  const int n = S->n;
-  const long nf = 2 * S->nnz - n;
-  DS_CHECK(ctx, nf <= INT_MAX, DS_ERR_MEMORY,
-           "sparse LU: %ld entries in the full matrix exceed UMFPACK's int interface: problem too large", nf);
-  int *next = NULL;
-  int rc = DS_OK;
-  S->Fp = ds_calloc(ctx, (size_t)n + 1, sizeof *S->Fp);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, S->Fp);
-  S->Fi = ds_malloc(ctx, (size_t)nf, sizeof *S->Fi);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, S->Fi);
-  S->Fsrc = ds_malloc(ctx, (size_t)nf, sizeof *S->Fsrc);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, S->Fsrc);
-  S->Fx = ds_malloc(ctx, (size_t)nf, sizeof *S->Fx);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, S->Fx);
-  S->Fwork = ds_malloc(ctx, (size_t)n, sizeof *S->Fwork);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, S->Fwork);
-  next = ds_malloc(ctx, (size_t)n, sizeof *next);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, next);
-  for (int j = 0; j < n; j++)
-    for (int p = S->Ap[j]; p < S->Ap[j + 1]; p++) {
-      int i = S->Ai[p];
-      S->Fp[j + 1]++;
-      if (i != j)
-        S->Fp[i + 1]++;
-    }
-  for (int j = 0; j < n; j++)
-    S->Fp[j + 1] += S->Fp[j];
-  for (int j = 0; j < n; j++)
-    next[j] = S->Fp[j];
-  for (int j = 0; j < n; j++)
-    for (int p = S->Ap[j]; p < S->Ap[j + 1]; p++) {
-      int i = S->Ai[p];
-      S->Fi[next[j]] = i;
-      S->Fsrc[next[j]++] = p;
-      if (i != j) {
-        S->Fi[next[i]] = j;
-        S->Fsrc[next[i]++] = p;
-      }
-    }
-  S->nnz_full = nf;
-  ds_free(ctx, next);
-  return DS_OK;
-fail:
-  ds_free(ctx, next);
-  ds_free(ctx, S->Fwork);
-  ds_free(ctx, S->Fx);
-  ds_free(ctx, S->Fsrc);
-  ds_free(ctx, S->Fi);
-  ds_free(ctx, S->Fp);
-  S->Fwork = S->Fx = NULL;
-  S->Fsrc = S->Fi = S->Fp = NULL;
-  return rc;
 }
 
 int ds_sparse_factor_lu(ds_sparse *S)
 {
   if (!S)
     return DS_ERR_INPUT;
-  ds_ctx *ctx = S->ctx;
-  S->current = DS_SPARSE_NONE;
-  if (!S->Fp)
-    DS_CALL(ctx, build_full(S));
-  for (long k = 0; k < S->nnz_full; k++)
-    S->Fx[k] = S->Ax[S->Fsrc[k]];
-  if (!S->Usym) {
-    int st = umfpack_di_symbolic(S->n, S->n, S->Fp, S->Fi, S->Fx, &S->Usym, S->uctrl, S->uinfo);
-    S->n_symbolic_lu++;
-    DS_CALL(ctx, UM_CHECK(S, st, "umfpack_di_symbolic"));
-    DS_CHECK(ctx, S->Usym != NULL, DS_ERR_LIBRARY, "umfpack_di_symbolic: returned no Symbolic object");
-  }
-  if (S->Unum)
-    umfpack_di_free_numeric(&S->Unum);
-  S->n_numeric_lu++;
-  int st = umfpack_di_numeric(S->Fp, S->Fi, S->Fx, S->Usym, &S->Unum, S->uctrl, S->uinfo);
-  DS_CALL(ctx, UM_CHECK(S, st, "umfpack_di_numeric"));
-  if (st == UMFPACK_WARNING_singular_matrix) {
-    umfpack_di_free_numeric(&S->Unum);
-    return DS_ERROR(ctx, DS_NOT_POSDEF, "sparse LU: matrix is singular (UMFPACK: %s)", umfpack_status_name(st));
-  }
-  DS_CHECK(ctx, S->Unum != NULL, DS_ERR_LIBRARY, "umfpack_di_numeric: returned no Numeric object");
-  S->current = DS_SPARSE_LU;
+  set_current(S, NULL, NULL, DS_SPARSE_NONE);
+  DS_CALL(S->ctx, ds_emb_factor_lu(S->emb));
+  set_current(S, ds_sparse_backend_embedded(), S->emb, DS_SPARSE_LU);
+  return DS_OK;
+}
+
+int ds_sparse_factorize(ds_sparse *S, int hint)
+{
+  if (!S)
+    return DS_ERR_INPUT;
+  set_current(S, NULL, NULL, DS_SPARSE_NONE);
+  int kind = DS_SPARSE_NONE;
+  DS_CALL(S->ctx, S->be->factor(S->bstate, hint, &kind));
+  set_current(S, S->be, S->bstate, kind);
   return DS_OK;
 }
 
 int ds_sparse_factor_kind(const ds_sparse *S)
 {
   return S ? S->current : DS_SPARSE_NONE;
+}
+
+int ds_sparse_inertia(ds_sparse *S, int *neg, int *zero)
+{
+  if (!S)
+    return DS_ERR_INPUT;
+  set_current(S, NULL, NULL, DS_SPARSE_NONE);
+  int nneg = 0, nzero = 0, kind = DS_SPARSE_NONE;
+  int rc = S->be->inertia(S->bstate, &nneg, &nzero, &kind);
+  if (rc == DS_OK || rc == DS_NOT_POSDEF) {
+    if (neg)
+      *neg = nneg;
+    if (zero)
+      *zero = nzero;
+  }
+  set_current(S, S->be, S->bstate, rc == DS_OK ? kind : DS_SPARSE_NONE);
+  if (rc)
+    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
+  return DS_OK;
 }
 
 /* ---- solves ---------------------------------------------------------------------------------- */
@@ -924,42 +682,12 @@ int ds_sparse_solve_multiple(ds_sparse *S, int nrhs, const double *B, double *X)
   if (!S)
     return DS_ERR_INPUT;
   ds_ctx *ctx = S->ctx;
-  const size_t n = (size_t)S->n;
   DS_CHECK(ctx, nrhs >= 0 && (nrhs == 0 || (B && X)), DS_ERR_INPUT, "ds_sparse_solve: nrhs = %d, B or X NULL", nrhs);
   DS_CHECK(ctx, S->current != DS_SPARSE_NONE, DS_ERR_INPUT,
-           "ds_sparse_solve: no current factor (call ds_sparse_factor, _factor_lu or _factor_ldl first)");
+           "ds_sparse_solve: no current factor (call ds_sparse_factorize, _factor, _factor_lu or _factor_ldl first)");
   if (nrhs == 0)
     return DS_OK;
-  if (S->current == DS_SPARSE_LU) {
-    for (int r = 0; r < nrhs; r++) {
-      int st = umfpack_di_solve(UMFPACK_A, S->Fp, S->Fi, S->Fx, S->Fwork, B + n * (size_t)r, S->Unum, S->uctrl,
-                                S->uinfo);
-      DS_CALL(ctx, UM_CHECK(S, st, "umfpack_di_solve"));
-      DS_CHECK(ctx, st == UMFPACK_OK, DS_ERR_LIBRARY, "umfpack_di_solve: %s (UMFPACK status %d)",
-               umfpack_status_name(st), st);
-      memcpy(X + n * (size_t)r, S->Fwork, sizeof(double) * n);
-    }
-  } else {
-    cholmod_factor *L = S->current == DS_SPARSE_LLT ? S->Lllt : S->Lldl;
-    cholmod_dense Bd;
-    memset(&Bd, 0, sizeof Bd);
-    Bd.nrow = n;
-    Bd.ncol = (size_t)nrhs;
-    Bd.nzmax = n * (size_t)nrhs;
-    Bd.d = n;
-    Bd.x = (void *)B; /* read only */
-    Bd.z = NULL;
-    Bd.xtype = CHOLMOD_REAL;
-    Bd.dtype = CHOLMOD_DOUBLE;
-    S->cc.status = CHOLMOD_OK;
-    int ok = cholmod_solve2(CHOLMOD_A, L, &Bd, NULL, &S->X, NULL, &S->Y, &S->E, &S->cc);
-    DS_CALL(ctx, CM_CHECK(S, ok, "cholmod_solve2"));
-    DS_CHECK(ctx, S->X && S->X->nrow == n && S->X->ncol == (size_t)nrhs, DS_ERR_INTERNAL,
-             "cholmod_solve2: solution has the wrong shape");
-    const double *Xx = S->X->x;
-    for (int r = 0; r < nrhs; r++)
-      memcpy(X + n * (size_t)r, Xx + S->X->d * (size_t)r, sizeof(double) * n);
-  }
+  DS_CALL(ctx, S->cur_be->solve(S->cur_state, S->current, nrhs, B, X));
   S->n_solve += nrhs;
   return DS_OK;
 }
@@ -972,7 +700,7 @@ int ds_sparse_solve(ds_sparse *S, const double *b, double *x)
   return DS_OK;
 }
 
-/* ---- inverse iteration ------------------------------------------------------------------------ */
+/* ---- critical modes --------------------------------------------------------------------------- */
 
 static double dot(int n, const double *a, const double *b)
 {
@@ -980,6 +708,185 @@ static double dot(int n, const double *a, const double *b)
   for (int i = 0; i < n; i++)
     s += a[i] * b[i];
   return s;
+}
+
+/* LAPACK: eigenvalues (ascending) and orthonormal eigenvectors of a symmetric tridiagonal matrix */
+extern void dstev_(const char *jobz, const int *n, double *d, double *e, double *z, const int *ldz, double *work,
+                   int *info);
+
+/* 1-norm of the symmetric A (largest column sum of |a_ij|); col[n] is workspace */
+static double norm1(const ds_sparse *S, double *col)
+{
+  const int n = S->n;
+  double big = 0.0;
+  memset(col, 0, sizeof(double) * (size_t)n);
+  for (int j = 0; j < n; j++)
+    for (int p = S->Ap[j]; p < S->Ap[j + 1]; p++) {
+      const int i = S->Ai[p];
+      col[j] += fabs(S->Ax[p]);
+      if (i != j)
+        col[i] += fabs(S->Ax[p]);
+    }
+  for (int j = 0; j < n; j++)
+    big = fmax(big, col[j]);
+  return big;
+}
+
+/* Shift-invert Lanczos for the eigenvalue of A nearest shift, with the current factor of the stored
+ * (already shifted) matrix A - shift I: Lanczos on OP = (A - shift I)^-1 (its largest |theta| are
+ * the eigenvalues lambda = shift + 1 / theta nearest the shift), full reorthogonalisation (classical
+ * Gram-Schmidt twice), LZ_M vectors per cycle (Ritz pairs checked every 8), explicit restarts from the
+ * wanted Ritz vector, at most maxsolve solves. Converged when r = ||A x - mu x|| (true residual, mu the Rayleigh quotient
+ * of A - shift I) passes the relative test of inverse iteration, r <= tol (|mu| + |shift|), or when
+ * r is at round-off (r <= 16 eps ||A||_1: no iteration can lower it) and the mode is determined to
+ * tol: r <= tol gap, gap a lower bound of the distance from mu to the next eigenvalue (the second
+ * Ritz value widened by its Lanczos residual bound), since the angle between x and the eigenvector
+ * is at most about r / gap. Near a critical point the wanted eigenvalue is itself so small that the
+ * relative test asks for a residual below round-off, while the mode is well determined.
+ * [in] floor_r  eps ||A||_1; [in,out] x[n] start / unit Ritz vector; [out] eig, *used (solves),
+ * why[whylen] on DS_NOT_CONVERGED the reason. Returns DS_OK, DS_NOT_CONVERGED, or the errors of the
+ * solves and allocations. */
+#define LZ_M 24
+static int lanczos_nearest(ds_sparse *S, double shift, double floor_r, double *x, int maxsolve, double tol,
+                           double *eig, int *used, char *why, size_t whylen)
+{
+  ds_ctx *ctx = S->ctx;
+  const int n = S->n;
+  const int m = n < LZ_M ? n : LZ_M;
+  int rc = DS_NOT_CONVERGED, solves = 0;
+  double *V = ds_malloc(ctx, (size_t)n * (size_t)(m + 1), sizeof *V);
+  double *w = ds_malloc(ctx, (size_t)n, sizeof *w);
+  double *h = ds_malloc(ctx, (size_t)(m + 1), sizeof *h);
+  double *T = ds_malloc(ctx, (size_t)(m * m + 6 * m), sizeof *T);
+  if (!V || !w || !h || !T) {
+    rc = ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+    goto done;
+  }
+  double *alpha = T, *beta = T + m, *d = T + 2 * m, *e = T + 3 * m, *Z = T + 4 * m, *work = Z + m * m;
+  double res = INFINITY, gap = 0, mu = 0, second = NAN;
+  snprintf(why, whylen, "no Lanczos step taken");
+  while (solves < maxsolve) {
+    double nx = sqrt(dot(n, x, x));
+    if (!(nx > 0) || !isfinite(nx)) {
+      rc = DS_ERROR(ctx, DS_ERR_LIBRARY, "shift-invert Lanczos: start vector norm %g", nx);
+      goto done;
+    }
+    for (int i = 0; i < n; i++)
+      V[i] = x[i] / nx;
+    int k = 0; /* Lanczos steps done: alpha[0..k-1], beta[0..k-1], V[0..k] */
+    while (k < m && solves < maxsolve) {
+      double *v = V + (size_t)k * n, *vn = V + (size_t)(k + 1) * n;
+      DS_CALL_GOTO(ctx, rc, done, ds_sparse_solve(S, v, w));
+      solves++;
+      /* w -= V h twice (h = V^T w): the three-term recurrence and full reorthogonalisation */
+      alpha[k] = 0.0;
+      for (int pass = 0; pass < 2; pass++) {
+        for (int j = 0; j <= k; j++)
+          h[j] = dot(n, V + (size_t)j * n, w);
+        for (int j = 0; j <= k; j++) {
+          const double *vj = V + (size_t)j * n;
+          for (int i = 0; i < n; i++)
+            w[i] -= h[j] * vj[i];
+        }
+        alpha[k] += h[k];
+      }
+      beta[k] = sqrt(dot(n, w, w));
+      if (!isfinite(beta[k]) || !isfinite(alpha[k])) {
+        rc = DS_ERROR(ctx, DS_ERR_LIBRARY, "shift-invert Lanczos: step %d: (A - shift I)^-1 v is not finite", k + 1);
+        goto done;
+      }
+      /* only an exact breakdown ends the space: a start that is an eigenvector to round-off goes on
+       * with its (normalised) round-off, which explores the other modes and so measures the gap */
+      const int invariant = !(beta[k] > 0.0);
+      for (int i = 0; i < n; i++)
+        vn[i] = invariant ? 0.0 : w[i] / beta[k];
+      k++;
+      if (!(invariant || k == m || solves == maxsolve || k % 8 == 0))
+        continue;
+      /* Ritz pairs of the tridiagonal T_k: the wanted one has the largest |theta| */
+      const int kk = k, ldz = kk;
+      int info = 0;
+      for (int j = 0; j < kk; j++) {
+        d[j] = alpha[j];
+        e[j] = j + 1 < kk ? beta[j] : 0.0;
+      }
+      dstev_("V", &kk, d, e, Z, &ldz, work, &info);
+      if (info != 0) {
+        rc = DS_ERROR(ctx, DS_ERR_LIBRARY, "shift-invert Lanczos: LAPACK dstev info = %d", info);
+        goto done;
+      }
+      int ib = 0, i2 = -1;
+      for (int j = 1; j < kk; j++)
+        if (fabs(d[j]) > fabs(d[ib]))
+          ib = j;
+      for (int j = 0; j < kk; j++)
+        if (j != ib && (i2 < 0 || fabs(d[j]) > fabs(d[i2])))
+          i2 = j;
+      /* x = V_k z_ib and its true residual with A - shift I */
+      memset(x, 0, sizeof(double) * (size_t)n);
+      for (int j = 0; j < kk; j++) {
+        const double c = Z[(size_t)ib * kk + j];
+        const double *vj = V + (size_t)j * n;
+        for (int i = 0; i < n; i++)
+          x[i] += c * vj[i];
+      }
+      nx = sqrt(dot(n, x, x));
+      for (int i = 0; i < n; i++)
+        x[i] /= nx;
+      ds_sparse_matvec(S, x, w);
+      mu = dot(n, x, w);
+      double r2 = 0.0;
+      for (int i = 0; i < n; i++) {
+        const double r = w[i] - mu * x[i];
+        r2 += r * r;
+      }
+      res = sqrt(r2);
+      *eig = mu + shift;
+      /* the next eigenvalue of OP lies within rho2 = beta_k |z_k,i2| of theta_2 (Lanczos residual
+       * bound): the gap is bounded below by the nearest point of that interval */
+      gap = i2 < 0 && invariant ? INFINITY : 0.0;
+      second = NAN;
+      if (i2 >= 0) {
+        const double t1 = d[ib], t2 = d[i2], rho2 = beta[kk - 1] * fabs(Z[(size_t)i2 * kk + kk - 1]);
+        second = shift + 1.0 / t2;
+        gap = INFINITY;
+        if (fabs(t1 - t2) <= rho2)
+          gap = 0.0;
+        else
+          for (int sg = -1; sg <= 1; sg++) {
+            const double t = t2 + sg * rho2;
+            if (t != 0.0)
+              gap = fmin(gap, fabs(1.0 / t1 - 1.0 / t));
+          }
+      }
+      ds_log(ctx, DS_LOG_DEBUG,
+             "  lanczos: %d vectors, %d solves: eig %.6e residual %.2e (eps |A|_1 %.2e), next %.6e, gap >= %.2e", kk,
+             solves, *eig, res, floor_r, second, gap);
+      if (res <= tol * (fabs(mu) + fabs(shift)) || (res <= 16.0 * floor_r && res <= tol * gap)) {
+        rc = DS_OK;
+        goto done;
+      }
+      if (invariant)
+        break;
+    }
+  }
+  if (res <= 16.0 * floor_r)
+    snprintf(why, whylen,
+             "the residual %.2e is at round-off (eps |A|_1 = %.2e), but the next eigenvalue %.6g may be as close as "
+             "%.2e: a (nearly) multiple eigenvalue, whose mode is determined only to about %.1e",
+             res, floor_r, second, gap, gap > 0 ? res / gap : INFINITY);
+  else
+    snprintf(why, whylen,
+             "residual %.2e (relative %.2e, wanted %.1e) after %d Lanczos solves; next eigenvalue %.6g, %.2e away", res,
+             res / (fabs(mu) + fabs(shift)), tol, solves, second, gap);
+  rc = DS_NOT_CONVERGED;
+done:
+  *used = solves;
+  ds_free(ctx, T);
+  ds_free(ctx, h);
+  ds_free(ctx, w);
+  ds_free(ctx, V);
+  return rc;
 }
 
 int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, double tol, double *eig, int *iters)
@@ -1010,14 +917,13 @@ int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, doub
       }
       shifted = 1;
     }
-    rc = factor_llt(S, 1);
-    if (rc == DS_NOT_POSDEF)
-      rc = ds_sparse_factor_lu(S);
+    rc = ds_sparse_factorize(S, DS_SPARSE_HINT_NONE);
     if (rc != DS_OK) {
       rc = ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
       goto done;
     }
   }
+  const double floor_r = 2.220446049250313e-16 * norm1(S, y); /* round-off of a product with A - shift I */
 
   double nx = sqrt(dot(n, x, x));
   if (!(nx > 0.0) || !isfinite(nx)) {
@@ -1034,8 +940,8 @@ int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, doub
     x[i] /= nx;
 
   double mu = 0.0;
-  int it, conv = 0;
-  for (it = 1; it <= maxit && !conv; it++) {
+  int it, conv = 0, at_floor = 0;
+  for (it = 1; it <= maxit && !conv && !at_floor; it++) {
     DS_CALL_GOTO(ctx, rc, done, ds_sparse_solve(S, x, y));
     double ny = sqrt(dot(n, y, y));
     DS_CHECK_GOTO(ctx, rc, done, ny > 0.0 && isfinite(ny), DS_ERR_LIBRARY,
@@ -1054,16 +960,30 @@ int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, doub
       *iters = it;
     if (sqrt(r2) <= tol * (fabs(mu) + fabs(shift)))
       conv = 1;
+    else if (sqrt(r2) <= 16.0 * floor_r)
+      at_floor = 1; /* at round-off: no further iteration helps; Lanczos checks the mode below */
   }
-  if (!conv)
-    rc = DS_ERROR(ctx, DS_NOT_CONVERGED, "ds_sparse_lowest_mode: no convergence in %d iterations (eig ~ %.15g)", maxit,
-                  *eig);
+  if (!conv) {
+    /* the relative test cannot pass at round-off (an eigenvalue near zero), and inverse iteration stalls
+     * where two eigenvalues are nearly as close to the shift: shift-invert Lanczos, from the last
+     * iterate and with the same factor, separates them and checks how well the mode is determined */
+    char why[400];
+    int used = 0;
+    rc = lanczos_nearest(S, shift, floor_r, x, maxit, tol, eig, &used, why, sizeof why);
+    if (iters)
+      *iters += used;
+    if (rc == DS_NOT_CONVERGED)
+      rc = DS_ERROR(ctx, DS_NOT_CONVERGED,
+                    "ds_sparse_lowest_mode: not converged (eig ~ %.15g) after %d inverse iterations and %d Lanczos "
+                    "solves: %s",
+                    *eig, it - 1, used, why);
+  }
 
 done:
   if (shifted) {
     for (int j = 0; j < n; j++)
       S->Ax[S->Ap[j + 1] - 1] = dsave[j];
-    S->current = DS_SPARSE_NONE; /* the factor belongs to the shifted matrix */
+    set_current(S, NULL, NULL, DS_SPARSE_NONE); /* the factor belongs to the shifted matrix */
   }
   ds_free(ctx, dsave);
   ds_free(ctx, v);
@@ -1082,6 +1002,7 @@ void ds_sparse_stats_get(const ds_sparse *S, ds_sparse_stats *st)
   st->ordering_name = "none";
   st->minor = -1;
   st->minor_dof = -1;
+  st->backend = "none";
   if (!S)
     return;
   st->n = S->n;
@@ -1092,28 +1013,15 @@ void ds_sparse_stats_get(const ds_sparse *S, ds_sparse_stats *st)
   size_t ne = (size_t)S->nelem;
   st->bytes = sizeof *S + sizeof(int) * ((size_t)S->n + 1 + (size_t)S->nnz) + sizeof(double) * (size_t)S->nnz +
               sizeof(size_t) * 2 * (ne + 1) + sizeof(int) * (S->eptr[ne] + S->mptr[ne]) + ne;
-  if (S->Fp)
-    st->bytes += sizeof(int) * ((size_t)S->n + 1 + 2 * (size_t)S->nnz_full) +
-                 sizeof(double) * ((size_t)S->nnz_full + (size_t)S->n);
   if (S->color_ptr)
     st->bytes += sizeof(int) * ((size_t)S->ncolor + 1 + ne);
-  st->lnz_llt = S->lnz_llt;
-  st->lsize_llt = S->Lllt && S->Lllt->is_super ? (double)S->Lllt->xsize : 0.0;
-  st->flops_llt = S->fl_llt;
-  st->lnz_ldl = S->lnz_ldl;
-  st->ordering = S->ordering;
-  st->ordering_name = ordering_name(S->ordering);
-  st->n_analyze_llt = S->n_analyze_llt;
-  st->n_factor_llt = S->n_factor_llt;
-  st->n_analyze_ldl = S->n_analyze_ldl;
-  st->n_factor_ldl = S->n_factor_ldl;
-  st->n_symbolic_lu = S->n_symbolic_lu;
-  st->n_numeric_lu = S->n_numeric_lu;
   st->n_solve = S->n_solve;
   st->current = S->current;
-  st->minor = S->minor;
-  st->minor_dof = S->minor_dof;
   st->ncolor = S->ncolor;
+  st->backend = S->be->name;
+  ds_sparse_backend_embedded()->stats(S->emb, st);
+  if (S->bstate != S->emb)
+    S->be->stats(S->bstate, st);
 }
 
 const char *ds_sparse_blas_info(char *buf, size_t size)

@@ -1,4 +1,4 @@
-/* runtime/solve/sparse.h: symmetric sparse system object: element scatter assembly, CHOLMOD LLᵀ / LDLᵀ and UMFPACK LU factorisations, inertia, solves.
+/* runtime/solve/sparse.h: the global system object: element scatter assembly, factorisations through a linear-solver backend (embedded CHOLMOD / UMFPACK, or PETSc + MUMPS), inertia, solves, critical modes.
  *
  * The global matrix A (n x n, symmetric) is the sum of dense element blocks K_e over lists of global
  * dof indices (dofs with index < 0 are constrained: their rows and columns are dropped). The pattern
@@ -9,7 +9,7 @@
  *   Ap[n+1], Ai[nnz] (row indices, strictly ascending within a column), Ax[nnz],
  * with every diagonal entry present (it is the last entry of its column), so ds_sparse_add_diag works
  * for any dof, also one no element touches. The arrays are shared with CHOLMOD (a cholmod_sparse
- * header with stype = +1 points at them), so no copy is made for factorisation.
+ * header with stype = +1 points at them), so the embedded backend factorises without a copy.
  *
  * Memory (int = 4 bytes, double = 8, size_t = 8), all allocated through the ds_ctx:
  *   pattern + values   4 (n+1) + 12 nnz
@@ -23,13 +23,25 @@
  *
  * Factorisations (each keeps its symbolic analysis for the life of the object, so a numeric
  * refactorisation with new values costs no ordering or symbolic work):
+ *   ds_sparse_factorize   the selected backend's factorisation for solves, whatever A's definiteness
+ *                         (the path solver's call): embedded, CHOLMOD LLᵀ and UMFPACK LU where LLᵀ
+ *                         fails; petsc, MUMPS's pivoted LDLᵀ.
+ *   ds_sparse_inertia     the selected backend's factorisation with the counts of negative and zero
+ *                         eigenvalues.
  *   ds_sparse_factor      CHOLMOD supernodal LLᵀ, METIS ordering requested explicitly (AMD if
  *                         CHOLMOD was built without METIS). DS_NOT_POSDEF if A is not SPD.
- *   ds_sparse_factor_ldl  CHOLMOD simplicial LDLᵀ, same ordering; used by ds_sparse_inertia.
+ *   ds_sparse_factor_ldl  CHOLMOD simplicial LDLᵀ, same ordering; used by the embedded inertia.
  *   ds_sparse_factor_lu   UMFPACK LU of the full matrix expanded from the upper triangle.
+ * The last three are always the embedded backend's, whichever backend is selected.
  * ds_sparse_solve uses the current factor: the one from the most recent successful factorisation
  * call. Every factorisation call first invalidates the current factor, so after a failure there
  * is none until one succeeds. Changing the values does not invalidate it: refactor after assembly.
+ *
+ * Backends (ds_sparse_set_backend; runtime/solve/backend.h): "embedded" (the default; CHOLMOD and
+ * UMFPACK, always built) and "petsc" (PETSc's MUMPS interface: a symmetric matrix in PETSc's
+ * distributed format, KSPPREONLY + PCCHOLESKY with MATSOLVERMUMPS, a pivoted LDLᵀ whose pivots give
+ * the inertia). The PETSc backend is a shared module next to the executable, loaded (and PETSc and
+ * MPI initialised) the first time it is selected, so runs with the embedded backend never load it.
  *
  * Thread safety: one object must not be used from several threads at once, with one exception:
  * ds_sparse_add_element may run concurrently for elements that touch disjoint entries, i.e.
@@ -46,10 +58,19 @@ typedef struct ds_sparse ds_sparse;
 
 /* Which factor ds_sparse_solve uses. */
 enum ds_sparse_factor_kind {
-  DS_SPARSE_NONE = 0, /* no current factor */
-  DS_SPARSE_LLT = 1,  /* CHOLMOD supernodal LLᵀ (ds_sparse_factor) */
-  DS_SPARSE_LDLT = 2, /* CHOLMOD simplicial unpivoted LDLᵀ (ds_sparse_factor_ldl, ds_sparse_inertia) */
-  DS_SPARSE_LU = 3    /* UMFPACK LU (ds_sparse_factor_lu) */
+  DS_SPARSE_NONE = 0,          /* no current factor */
+  DS_SPARSE_LLT = 1,           /* CHOLMOD supernodal LLᵀ (ds_sparse_factor) */
+  DS_SPARSE_LDLT = 2,          /* CHOLMOD simplicial unpivoted LDLᵀ (ds_sparse_factor_ldl, ds_sparse_inertia) */
+  DS_SPARSE_LU = 3,            /* UMFPACK LU (ds_sparse_factor_lu) */
+  DS_SPARSE_LDLT_PIVOTED = 4,  /* MUMPS symmetric indefinite LDLᵀ with pivoting (petsc backend) */
+  DS_SPARSE_NKIND = 5
+};
+
+/* Hints to ds_sparse_factorize. */
+enum ds_sparse_factor_hint {
+  DS_SPARSE_HINT_NONE = 0,
+  DS_SPARSE_HINT_INDEFINITE = 1 /* A is expected indefinite: skip a positive definite attempt (embedded:
+                                 * straight to LU; a failed LLᵀ costs up to a factorisation) */
 };
 
 /* Sizes, analysis results and call counters (a snapshot; all fields are outputs). */
@@ -80,6 +101,17 @@ typedef struct ds_sparse_stats {
                           * failed LLᵀ/LDLᵀ factorisation, -1 if none failed */
   int minor_dof;         /* the global dof of that pivot (L->Perm[minor]), -1 if none */
   int ncolor;            /* number of element colours (0 before ds_sparse_color_elements) */
+  /* backends: */
+  const char *backend;   /* the selected backend's name ("embedded", "petsc"); static string */
+  int n_factor[DS_SPARSE_NKIND];       /* numeric factorisations attempted, by kind (failed ones too) */
+  double wall_factor[DS_SPARSE_NKIND]; /* their wall time [s], by kind; symbolic analyses included */
+  int ext_neg, ext_zero;  /* external backend: inertia of its last factorisation (-1: none) */
+  double ext_flops;       /* flops of its last numeric factorisation (MUMPS RINFOG(3)) */
+  double ext_nnz_factor;  /* entries of its factors (MUMPS INFOG(29)) */
+  double ext_mem_mb;      /* memory of its factorisation over all processes [MB] (MUMPS INFOG(22)) */
+  int ext_delayed;        /* pivots delayed by numerical pivoting in the last factorisation (INFOG(13)) */
+  int ext_retries;        /* factorisations repeated with more workspace (MUMPS ICNTL(14) raised) */
+  char ext_info[160];     /* its library versions and settings, e.g. "PETSc 3.18.5, MUMPS 5.5.1, ..." */
 } ds_sparse_stats;
 
 /* Build the pattern and the element scatter maps.
@@ -158,6 +190,30 @@ long ds_sparse_nnz(const ds_sparse *S);
  * ds_sparse_destroy. Any output may be NULL. Writing into *Ax is allowed (same as assembling). */
 void ds_sparse_csc(ds_sparse *S, const int **Ap, const int **Ai, double **Ax);
 
+/* Select the linear-solver backend of the object: "embedded" (the default) or "petsc".
+ * [in] name     backend name
+ *      options  backend options (may be NULL or ""; copied): for petsc a PETSc options string
+ *               ("-mat_mumps_icntl_14 40 -mat_type aij"), inserted into PETSc's options database;
+ *               the embedded backend takes none.
+ * The first selection of petsc in a process loads the module and initialises PETSc (and MPI, if the
+ * process has not). A factor of the previous backend that is current stays current if it is an
+ * embedded one (solves keep working), otherwise none is.
+ * Returns DS_OK, DS_ERR_INPUT (unknown name; petsc in a deshell built without PETSc: the message says
+ * how to get it; options for the embedded backend), DS_ERR_LIBRARY (the module or PETSc failed to
+ * load or initialise: the message gives the reason), DS_ERR_MEMORY. */
+int ds_sparse_set_backend(ds_sparse *S, const char *name, const char *options);
+
+/* The selected backend's name ("embedded", "petsc"; static string). */
+const char *ds_sparse_backend_name(const ds_sparse *S);
+
+/* Numeric factorisation of the current values for solves, by the selected backend, whatever A's
+ * definiteness. Embedded: CHOLMOD supernodal LLᵀ, and UMFPACK LU where it fails (or straight away
+ * with DS_SPARSE_HINT_INDEFINITE); the current kind tells which. petsc: MUMPS LDLᵀ with pivoting
+ * (symbolic analysis on the first call; the hint is not needed). [in] hint (enum ds_sparse_factor_hint).
+ * Returns DS_OK (a factor is current), DS_NOT_POSDEF (A is singular to working precision: no factor
+ * is current), DS_ERR_MEMORY, DS_ERR_LIBRARY. */
+int ds_sparse_factorize(ds_sparse *S, int hint);
+
 /* Symbolic analysis for the LLᵀ factorisation (fill-reducing ordering, supernodes), if not done
  * yet. ds_sparse_factor does it on its first call, so this is optional: to time the analysis, or
  * to read nnz(L) and the flop count from ds_sparse_stats before factorising. Values are not used.
@@ -191,23 +247,26 @@ int ds_sparse_factor_lu(ds_sparse *S);
 /* Which factor is current (enum ds_sparse_factor_kind). */
 int ds_sparse_factor_kind(const ds_sparse *S);
 
-/* Inertia of A: the number of negative and of zero eigenvalues. First the supernodal LLᵀ is
- * tried (ds_sparse_factor): if it succeeds A is positive definite, the result is 0, 0 and the LLᵀ
- * factor is current. Otherwise the counts come from the pivots of the simplicial LDLᵀ
- * (ds_sparse_factor_ldl; the LDLᵀ factor becomes current). The simplicial factorisation has no
- * BLAS-3 kernels: about 7x the supernodal LLᵀ time for 2e5 dofs (bench/sparse_bench.c).
- * Sylvester's law of inertia: A = P L D Lᵀ Pᵀ is a congruence, so when the factorisation exists
- * (no zero pivot) the signs of D_jj are exactly those of A's eigenvalues: *neg is exact and
- * *zero = 0. The factorisation is unpivoted, so it can fail (zero pivot) even for a nonsingular
- * matrix, and pivot growth on an ill-conditioned indefinite matrix can cost accuracy (for the
- * inertia this only matters when an eigenvalue of A is within rounding of zero). It is reliable
- * for shifted stiffness matrices K - s I or K - s M away from an eigenvalue, the use here; for
- * saddle-point systems use a pivoting LDLᵀ (e.g. MUMPS), not this.
+/* Inertia of A: the number of negative and of zero eigenvalues, from a factorisation by the selected
+ * backend, which is current afterwards.
+ * Embedded: first the supernodal LLᵀ is tried (ds_sparse_factor): if it succeeds A is positive
+ * definite, the result is 0, 0 and the LLᵀ factor is current. Otherwise the counts come from the
+ * pivots of the simplicial LDLᵀ (ds_sparse_factor_ldl; the LDLᵀ factor becomes current). The
+ * simplicial factorisation has no BLAS-3 kernels: about 7x the supernodal LLᵀ time for 2e5 dofs
+ * (bench/sparse_bench.c). Sylvester's law of inertia: A = P L D Lᵀ Pᵀ is a congruence, so when the
+ * factorisation exists (no zero pivot) the signs of D_jj are exactly those of A's eigenvalues: *neg
+ * is exact and *zero = 0. The factorisation is unpivoted, so it can fail (zero pivot) even for a
+ * nonsingular matrix, and pivot growth on an ill-conditioned indefinite matrix can cost accuracy (for
+ * the inertia this only matters when an eigenvalue of A is within rounding of zero). It is reliable
+ * for shifted stiffness matrices K - s I or K - s M away from an eigenvalue, the use here.
+ * petsc: MUMPS's LDLᵀ with threshold pivoting (1x1 and 2x2 pivots; the same Sylvester argument on its
+ * block diagonal D): INFOG(12) negative pivots and, with null pivot detection (ICNTL(24) = 1), INFOG(28)
+ * null pivots; reliable for saddle-point and near-singular matrices too.
  * [out] neg, zero   (either may be NULL) on DS_OK the counts above; on DS_NOT_POSDEF *neg is the
- *                   number of negative pivots before the zero pivot (a lower bound for A's
- *                   negative eigenvalues, by interlacing) and *zero is 1.
- * Returns DS_OK, DS_NOT_POSDEF (zero pivot: inertia not determined), or the errors of
- * ds_sparse_factor and ds_sparse_factor_ldl. */
+ *                   number of negative pivots (embedded: before the zero pivot, a lower bound for A's
+ *                   negative eigenvalues, by interlacing) and *zero >= 1.
+ * Returns DS_OK, DS_NOT_POSDEF (zero pivot: A singular, or the unpivoted LDLᵀ does not exist; no
+ * factor is current), DS_ERR_MEMORY, DS_ERR_LIBRARY, DS_ERR_INPUT (non-finite values). */
 int ds_sparse_inertia(ds_sparse *S, int *neg, int *zero);
 
 /* Solve A x = b with the current factor. [in] b[n], [out] x[n] (may alias b).
@@ -220,21 +279,28 @@ int ds_sparse_solve_multiple(ds_sparse *S, int nrhs, const double *B, double *X)
 
 /* Eigenvalue of A nearest `shift` and its eigenvector, by inverse iteration with (A - shift I)^-1
  * and Rayleigh quotients (for critical buckling modes: with shift 0 and a positive definite A the
- * lowest mode; with shift just below a critical value, the mode crossing it).
+ * lowest mode; with shift just below a critical value, the mode crossing it), then, if that has not
+ * converged in maxit iterations, by shift-invert Lanczos with the same factor (at most maxit more
+ * solves, from the last iterate): inverse iteration stalls when two eigenvalues are nearly as close
+ * to the shift, as at a critical point where one is +-eps of the other.
  * If shift == 0 and a factor is current it is used; otherwise the routine subtracts shift from
- * the diagonal, factors (LLᵀ, or LU when A - shift I is not positive definite), iterates and
- * restores the diagonal bit for bit; then no factor is current unless shift == 0.
+ * the diagonal, factors (ds_sparse_factorize: with the embedded backend LLᵀ, or LU when A - shift I
+ * is not positive definite), iterates and restores the diagonal bit for bit; then no factor is
+ * current unless shift == 0. Works with every backend (only solves and products with A).
  * [in]     shift    [same units as A]
  *          maxit    maximum iterations (>= 1)
- *          tol      converged when ||A x - eig x||_2 <= tol (|eig - shift| + |shift|), ||x|| = 1
+ *          tol      converged when ||A x - eig x||_2 <= tol (|eig - shift| + |shift|), ||x|| = 1; the
+ *                   Lanczos stage also accepts ||A x - eig x|| <= tol gap, gap the distance from eig to
+ *                   the next eigenvalue (the mode is then accurate to about tol)
  * [in,out] x[n]     start vector (all zero: a fixed pseudo-random one); on return the unit
  *                   eigenvector estimate. The start must not be orthogonal to the wanted mode:
  *                   an eigenvector of another mode (e.g. the result of a previous call) is a
  *                   fixed point and is returned as converged; restart from zero then.
  * [out]    eig      eigenvalue estimate (Rayleigh quotient)
- *          iters    iterations used (may be NULL)
- * Returns DS_OK, DS_NOT_CONVERGED (> 0: x and eig hold the last iterate), DS_NOT_POSDEF (shift is
- * an eigenvalue to working precision), DS_ERR_INPUT, DS_ERR_MEMORY, DS_ERR_LIBRARY. */
+ *          iters    solves used (may be NULL): inverse iterations, plus Lanczos solves
+ * Returns DS_OK, DS_NOT_CONVERGED (> 0: x and eig hold the last iterate; the message says why, e.g.
+ * a (nearly) multiple eigenvalue), DS_NOT_POSDEF (shift is an eigenvalue to working precision),
+ * DS_ERR_INPUT, DS_ERR_MEMORY, DS_ERR_LIBRARY. */
 int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, double tol, double *eig,
                           int *iters);
 

@@ -1,0 +1,558 @@
+/* runtime/solve/backend_petsc.c: the PETSc linear-solver backend: MUMPS's symmetric indefinite LDLᵀ with pivoting through KSPPREONLY + PCCHOLESKY, inertia from its pivots (built as the module libdeshell_petsc.so).
+ *
+ * Matrix: PETSc's distributed symmetric format MATMPISBAIJ (block size 1, upper triangle), or
+ * MATMPIAIJ (full rows) with -mat_type aij; preallocated exactly from the pattern, so filling it
+ * never allocates. Each factorisation zeroes it and adds this process's entries row by row with
+ * global indices (MatSetValues, ADD_VALUES), then assembles: the same code sums the parts of several
+ * ranks, the off-process rows going through PETSc's stash. Today the communicator is PETSC_COMM_SELF
+ * and the view holds every entry (each process solves its whole system).
+ *
+ * Solver: KSPPREONLY + PCCHOLESKY with MATSOLVERMUMPS, i.e. MUMPS with SYM = 2 (general symmetric:
+ * LDLᵀ with 1x1 and 2x2 threshold pivots), METIS or whatever ICNTL(7) picks, ICNTL(13) = 1 (no
+ * ScaLAPACK root node, so the inertia is exact in parallel) and ICNTL(24) = 1 (null pivot detection,
+ * so the zero eigenvalues are counted and a singular matrix is reported, not factorised into
+ * garbage). The symbolic analysis runs at the first factorisation (MUMPS's analysis looks at the
+ * values for its scaling and matching) and is kept: later factorisations are numeric only. A
+ * factorisation that runs out of MUMPS workspace (INFOG(1) = -8, -9, -14, -15, -17, -20: more delayed
+ * pivots than the analysis estimated) is repeated with ICNTL(14) doubled, up to four times.
+ * User options (solver.petsc_options) go into PETSc's options database before KSPSetFromOptions and
+ * take precedence over the settings above; options PETSc did not use are reported once as a warning.
+ *
+ * PETSc is initialised the first time a state is created in a process (PetscInitializeNoArguments,
+ * which initialises MPI unless the process already has; PETSc's signal handlers off) and finalised
+ * at exit (atexit). PETSc's error handler is replaced, during each call into it, by one that records
+ * the first error message into the state, which the ds_error message then carries.
+ */
+#include "solve/backend.h"
+
+#include <petscksp.h>
+#if __has_include(<dmumps_c.h>)
+#include <dmumps_c.h> /* MUMPS_VERSION */
+#endif
+#ifndef MUMPS_VERSION
+#define MUMPS_VERSION "(version unknown)"
+#endif
+
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+typedef struct pbe {
+  ds_ctx *ctx;             /* borrowed */
+  const ds_sparse_view *A; /* borrowed */
+  int n;
+  MPI_Comm comm;
+  Mat M;                   /* the system matrix */
+  KSP ksp;
+  PC pc;
+  Mat F;                   /* the factor (owned by the PC) */
+  int full;                /* M stores full rows (AIJ), else the upper triangle (SBAIJ) */
+  PetscInt rlo, rhi;       /* rows this process owns */
+  /* this process's entries by global row: row r's are cols[rptr[r] .. rptr[r+1]-1], values Ax[src[.]] */
+  PetscInt *rptr, *cols;
+  int *src;
+  PetscScalar *vals;       /* [longest row] gather buffer */
+  double *work;            /* [n] solve buffer when B aliases X */
+  Vec b, x;                /* array-less vectors placed on the caller's arrays */
+  int analysed;            /* the first factorisation (with the analysis) is done */
+  int options_checked;     /* unused options reported */
+  int neg, zero;           /* inertia of the last factorisation, -1 none */
+  int delayed, retries, icntl14;
+  double flops, nnz_factor, mem_mb, wall;
+  int n_factor;
+  char info[160];
+  char msg[512];           /* first PETSc error message of the current call */
+} pbe;
+
+/* ---- errors ---------------------------------------------------------------------------------- */
+
+/* PETSc error handler while deshell calls into PETSc: keep the first message, print nothing. */
+static PetscErrorCode record_error(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
+                                   PetscErrorType p, const char *mess, void *ctx)
+{
+  (void)comm;
+  pbe *S = ctx;
+  if (p == PETSC_ERROR_INITIAL && !S->msg[0]) {
+    const char *text = NULL;
+    if (!mess || !mess[0])
+      PetscErrorMessage(n, &text, NULL);
+    snprintf(S->msg, sizeof S->msg, "%s (PETSc error %d in %s, %s:%d)", mess && mess[0] ? mess : (text ? text : "?"),
+             (int)n, fun ? fun : "?", file ? file : "?", line);
+  }
+  return n;
+}
+
+static int petsc_fail(pbe *S, PetscErrorCode e, const char *what, int line, const char *func)
+{
+  const int code = e == PETSC_ERR_MEM ? DS_ERR_MEMORY : DS_ERR_LIBRARY;
+  return ds_error(S->ctx, code, __FILE__, line, func, "PETSc: %s failed: %s", what,
+                  S->msg[0] ? S->msg : "no message");
+}
+
+/* Call into PETSc; on an error code record it (with PETSc's message) and return it. */
+#define PCALL(S, expr)                                                                                  \
+  do {                                                                                                  \
+    PetscErrorCode pcall_e_ = (expr);                                                                   \
+    if (pcall_e_)                                                                                       \
+      return petsc_fail((S), pcall_e_, #expr, __LINE__, __func__);                                      \
+  } while (0)
+
+/* The same for an error code already in hand, with the name of the call. */
+#define PCHECK(S, e, what)                                                                              \
+  do {                                                                                                  \
+    if (e)                                                                                              \
+      return petsc_fail((S), (e), (what), __LINE__, __func__);                                          \
+  } while (0)
+
+static void push(pbe *S)
+{
+  S->msg[0] = '\0';
+  PetscPushErrorHandler(record_error, S);
+}
+
+static void pop(void)
+{
+  PetscPopErrorHandler();
+}
+
+static double wall_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
+/* ---- PETSc start-up -------------------------------------------------------------------------- */
+
+static void finalize_at_exit(void)
+{
+  PetscBool fin = PETSC_TRUE;
+  if (!PetscFinalized(&fin) && !fin)
+    PetscFinalize();
+}
+
+static int petsc_start(ds_ctx *ctx)
+{
+  PetscBool init = PETSC_FALSE;
+  DS_CHECK(ctx, PetscInitialized(&init) == 0, DS_ERR_LIBRARY, "PETSc: PetscInitialized failed");
+  if (init)
+    return DS_OK;
+  /* deshell handles its own signals: no PETSc handlers */
+  DS_CHECK(ctx, PetscOptionsSetValue(NULL, "-no_signal_handler", NULL) == 0, DS_ERR_LIBRARY,
+           "PETSc: cannot set -no_signal_handler");
+  PetscErrorCode e = PetscInitializeNoArguments();
+  DS_CHECK(ctx, e == 0, DS_ERR_LIBRARY, "PETSc: PetscInitializeNoArguments failed (error %d): PETSc or MPI cannot start",
+           (int)e);
+  DS_CHECK(ctx, atexit(finalize_at_exit) == 0, DS_ERR_LIBRARY, "PETSc: atexit failed");
+  return DS_OK;
+}
+
+/* ---- create / destroy ------------------------------------------------------------------------- */
+
+static void pbe_destroy(void *state)
+{
+  pbe *S = state;
+  if (!S)
+    return;
+  push(S);
+  if (S->b)
+    VecDestroy(&S->b);
+  if (S->x)
+    VecDestroy(&S->x);
+  if (S->ksp)
+    KSPDestroy(&S->ksp);
+  if (S->M)
+    MatDestroy(&S->M);
+  pop();
+  ds_ctx *ctx = S->ctx;
+  ds_free(ctx, S->work);
+  ds_free(ctx, S->vals);
+  ds_free(ctx, S->src);
+  ds_free(ctx, S->cols);
+  ds_free(ctx, S->rptr);
+  ds_free(ctx, S);
+}
+
+/* Rows of this process's entries (upper triangle, or full rows), with their source in Ax. */
+static int build_rows(pbe *S)
+{
+  ds_ctx *ctx = S->ctx;
+  const int n = S->n;
+  const int *Ap = S->A->Ap, *Ai = S->A->Ai;
+  S->rptr = ds_calloc(ctx, (size_t)n + 1, sizeof *S->rptr);
+  DS_CHECK_ALLOC(ctx, S->rptr);
+  for (int j = 0; j < n; j++)
+    for (int p = Ap[j]; p < Ap[j + 1]; p++) {
+      const int i = Ai[p]; /* entry (i, j), i <= j */
+      S->rptr[i + 1]++;
+      if (S->full && i != j)
+        S->rptr[j + 1]++;
+    }
+  PetscInt longest = 0;
+  for (int r = 0; r < n; r++) {
+    longest = S->rptr[r + 1] > longest ? S->rptr[r + 1] : longest;
+    S->rptr[r + 1] += S->rptr[r];
+  }
+  const size_t tot = (size_t)S->rptr[n];
+  S->cols = ds_malloc(ctx, tot, sizeof *S->cols);
+  DS_CHECK_ALLOC(ctx, S->cols);
+  S->src = ds_malloc(ctx, tot, sizeof *S->src);
+  DS_CHECK_ALLOC(ctx, S->src);
+  S->vals = ds_malloc(ctx, (size_t)longest, sizeof *S->vals);
+  DS_CHECK_ALLOC(ctx, S->vals);
+  PetscInt *next = ds_malloc(ctx, (size_t)n, sizeof *next);
+  DS_CHECK_ALLOC(ctx, next);
+  memcpy(next, S->rptr, sizeof *next * (size_t)n);
+  /* column j of the upper triangle visited in order j = 0, 1, ...: every row's columns come out
+   * ascending (the lower part of a full row, j < i, from column i, is placed before its upper part
+   * by a second pass) */
+  if (S->full)
+    for (int j = 0; j < n; j++)
+      for (int p = Ap[j]; p < Ap[j + 1]; p++) {
+        const int i = Ai[p];
+        if (i != j) { /* (j, i) of row j, column i < j */
+          S->cols[next[j]] = i;
+          S->src[next[j]++] = p;
+        }
+      }
+  for (int j = 0; j < n; j++)
+    for (int p = Ap[j]; p < Ap[j + 1]; p++) {
+      const int i = Ai[p];
+      S->cols[next[i]] = j;
+      S->src[next[i]++] = p;
+    }
+  ds_free(ctx, next);
+  return DS_OK;
+}
+
+static int pbe_create_in(pbe *S, const char *options)
+{
+  ds_ctx *ctx = S->ctx;
+  const int n = S->n;
+  if (options)
+    PCALL(S, PetscOptionsInsertString(NULL, options));
+  S->comm = PETSC_COMM_SELF;
+  /* rows owned: PETSc's default split into contiguous blocks (all of them on one process) */
+  PetscInt nl = PETSC_DECIDE, ng = n, last = 0;
+  PCALL(S, PetscSplitOwnership(S->comm, &nl, &ng));
+  DS_CHECK(ctx, MPI_Scan(&nl, &last, 1, MPIU_INT, MPI_SUM, S->comm) == MPI_SUCCESS, DS_ERR_LIBRARY, "MPI_Scan failed");
+  S->rlo = last - nl;
+  S->rhi = last;
+  PCALL(S, MatCreate(S->comm, &S->M));
+  PCALL(S, MatSetSizes(S->M, nl, nl, n, n));
+  PCALL(S, MatSetType(S->M, MATMPISBAIJ));
+  PCALL(S, MatSetFromOptions(S->M));
+  PetscBool sbaij = PETSC_FALSE, aij = PETSC_FALSE;
+  PCALL(S, PetscObjectTypeCompareAny((PetscObject)S->M, &sbaij, MATSBAIJ, MATSEQSBAIJ, MATMPISBAIJ, ""));
+  PCALL(S, PetscObjectTypeCompareAny((PetscObject)S->M, &aij, MATAIJ, MATSEQAIJ, MATMPIAIJ, ""));
+  if (!sbaij && !aij) {
+    MatType t = NULL;
+    MatGetType(S->M, &t);
+    return DS_ERROR(ctx, DS_ERR_INPUT, "PETSc option -mat_type %s: not supported (sbaij or aij)", t ? t : "?");
+  }
+  S->full = aij;
+  DS_CALL(ctx, build_rows(S));
+  /* exact preallocation of the owned rows: diagonal block [rlo, rhi) and the rest */
+  PetscInt *dnz = ds_calloc(ctx, (size_t)(4 * nl + 1), sizeof *dnz);
+  DS_CHECK_ALLOC(ctx, dnz);
+  PetscInt *onz = dnz + nl, *dnzu = dnz + 2 * nl, *onzu = dnz + 3 * nl;
+  for (PetscInt r = S->rlo; r < S->rhi; r++)
+    for (PetscInt k = S->rptr[r]; k < S->rptr[r + 1]; k++) {
+      const PetscInt c = S->cols[k];
+      const int in = c >= S->rlo && c < S->rhi;
+      (in ? dnz : onz)[r - S->rlo]++;
+      if (c >= r)
+        (in ? dnzu : onzu)[r - S->rlo]++;
+    }
+  PetscErrorCode e = MatXAIJSetPreallocation(S->M, 1, dnz, onz, dnzu, onzu);
+  ds_free(ctx, dnz);
+  PCHECK(S, e, "MatXAIJSetPreallocation");
+  PetscInt rlo = 0, rhi = 0;
+  PCALL(S, MatGetOwnershipRange(S->M, &rlo, &rhi));
+  DS_CHECK(ctx, rlo == S->rlo && rhi == S->rhi, DS_ERR_INTERNAL, "PETSc: rows [%d, %d) owned, [%d, %d) expected",
+           (int)rlo, (int)rhi, (int)S->rlo, (int)S->rhi);
+  PCALL(S, MatSetOption(S->M, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE));
+  PCALL(S, MatSetOption(S->M, MAT_SYMMETRIC, PETSC_TRUE));
+  PCALL(S, MatSetOption(S->M, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
+  /* solver */
+  PCALL(S, KSPCreate(S->comm, &S->ksp));
+  PCALL(S, KSPSetOperators(S->ksp, S->M, S->M));
+  PCALL(S, KSPSetType(S->ksp, KSPPREONLY));
+  PCALL(S, KSPGetPC(S->ksp, &S->pc));
+  PCALL(S, PCSetType(S->pc, PCCHOLESKY));
+  PCALL(S, PCFactorSetMatSolverType(S->pc, MATSOLVERMUMPS));
+  PCALL(S, KSPSetErrorIfNotConverged(S->ksp, PETSC_FALSE));
+  PCALL(S, KSPSetFromOptions(S->ksp));
+  PCALL(S, PCFactorSetUpMatSolverType(S->pc));
+  PCALL(S, PCFactorGetMatrix(S->pc, &S->F));
+  MatSolverType st = NULL;
+  PCALL(S, PCFactorGetMatSolverType(S->pc, &st));
+  DS_CHECK(ctx, st && !strcmp(st, MATSOLVERMUMPS), DS_ERR_INPUT,
+           "PETSc option -pc_factor_mat_solver_type %s: the petsc backend needs mumps (its inertia)", st ? st : "none");
+  /* deshell's MUMPS settings; options given in solver.petsc_options are read at the analysis and win */
+  PCALL(S, MatMumpsSetIcntl(S->F, 13, 1));
+  PCALL(S, MatMumpsSetIcntl(S->F, 24, 1));
+  PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->b));
+  PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->x));
+  S->work = ds_malloc(ctx, (size_t)n, sizeof *S->work);
+  DS_CHECK_ALLOC(ctx, S->work);
+  snprintf(S->info, sizeof S->info, "PETSc %d.%d.%d, MUMPS %s, %s", PETSC_VERSION_MAJOR, PETSC_VERSION_MINOR,
+           PETSC_VERSION_SUBMINOR, MUMPS_VERSION, S->full ? "mpiaij" : "mpisbaij");
+  return DS_OK;
+}
+
+static int pbe_create(ds_ctx *ctx, const ds_sparse_view *A, const char *options, void **state)
+{
+  *state = NULL;
+  DS_CALL(ctx, petsc_start(ctx));
+  pbe *S = ds_calloc(ctx, 1, sizeof *S);
+  DS_CHECK_ALLOC(ctx, S);
+  S->ctx = ctx;
+  S->A = A;
+  S->n = A->n;
+  S->neg = S->zero = -1;
+  push(S);
+  int rc = pbe_create_in(S, options);
+  pop();
+  if (rc) {
+    pbe_destroy(S);
+    return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
+  }
+  *state = S;
+  return DS_OK;
+}
+
+/* ---- factorisation ---------------------------------------------------------------------------- */
+
+/* M = the current values (zeroed, then every entry of this process added). */
+static int load_values(pbe *S)
+{
+  const double *Ax = S->A->Ax;
+  PCALL(S, MatZeroEntries(S->M));
+  for (PetscInt r = 0; r < S->n; r++) {
+    const PetscInt lo = S->rptr[r], cnt = S->rptr[r + 1] - lo;
+    if (!cnt)
+      continue;
+    for (PetscInt k = 0; k < cnt; k++)
+      S->vals[k] = Ax[S->src[lo + k]];
+    PCALL(S, MatSetValues(S->M, 1, &r, cnt, S->cols + lo, S->vals, ADD_VALUES));
+  }
+  PCALL(S, MatAssemblyBegin(S->M, MAT_FINAL_ASSEMBLY));
+  PCALL(S, MatAssemblyEnd(S->M, MAT_FINAL_ASSEMBLY));
+  return DS_OK;
+}
+
+/* MUMPS's INFOG(i) / RINFOG(i) of the factor */
+static int infog(pbe *S, PetscInt i, PetscInt *v)
+{
+  PCALL(S, MatMumpsGetInfog(S->F, i, v));
+  return DS_OK;
+}
+
+/* Warn once about options in PETSc's database that nothing used (typing errors). */
+static void report_unused(pbe *S)
+{
+  S->options_checked = 1;
+  PetscInt nleft = 0;
+  char **names = NULL, **values = NULL;
+  if (PetscOptionsLeftGet(NULL, &nleft, &names, &values))
+    return;
+  for (PetscInt i = 0; i < nleft; i++)
+    ds_log(S->ctx, DS_LOG_WARN, "solver.petsc_options: PETSc did not use the option -%s%s%s", names[i],
+           values[i] ? " " : "", values[i] ? values[i] : "");
+  PetscOptionsLeftRestore(NULL, &nleft, &names, &values);
+}
+
+static int factor_in(pbe *S, int *kind)
+{
+  ds_ctx *ctx = S->ctx;
+  *kind = DS_SPARSE_NONE;
+  S->neg = S->zero = -1;
+  DS_CALL(ctx, load_values(S));
+  PetscInt info1 = 0;
+  for (int attempt = 0;; attempt++) {
+    S->n_factor++;
+    PCALL(S, KSPSetUp(S->ksp));
+    PCALL(S, infog(S, 1, &info1));
+    const int workspace = info1 == -8 || info1 == -9 || info1 == -14 || info1 == -15 || info1 == -17 || info1 == -20;
+    if (!workspace || attempt == 4)
+      break;
+    /* more delayed pivots than the analysis planned for: more workspace, and factorise again */
+    PetscInt icntl14 = 0;
+    PCALL(S, MatMumpsGetIcntl(S->F, 14, &icntl14));
+    icntl14 = icntl14 > 0 ? 2 * icntl14 : 40;
+    ds_log(ctx, DS_LOG_INFO, "MUMPS: workspace too small (INFOG(1) = %d); factorising again with ICNTL(14) = %d",
+           (int)info1, (int)icntl14);
+    PCALL(S, MatMumpsSetIcntl(S->F, 14, icntl14));
+    S->icntl14 = (int)icntl14;
+    S->retries++;
+    DS_CALL(ctx, load_values(S)); /* a new matrix state: the PC factorises again */
+  }
+  S->analysed = 1;
+  if (!S->options_checked)
+    report_unused(S);
+  PCFailedReason why = PC_NOERROR;
+  PCALL(S, PCGetFailedReason(S->pc, &why));
+  if (info1 == -10)
+    return DS_ERROR(ctx, DS_NOT_POSDEF, "MUMPS LDLᵀ: the matrix is numerically singular (INFOG(1) = -10)");
+  if (info1 < 0 || why != PC_NOERROR) {
+    PetscInt info2 = 0;
+    DS_CALL(ctx, infog(S, 2, &info2));
+    return DS_ERROR(ctx, info1 == -13 ? DS_ERR_MEMORY : DS_ERR_LIBRARY,
+                    "MUMPS LDLᵀ failed: INFOG(1) = %d, INFOG(2) = %d (PC failed reason %d; see the MUMPS manual, "
+                    "section Error diagnostics)",
+                    (int)info1, (int)info2, (int)why);
+  }
+  PetscInt v = 0;
+  DS_CALL(ctx, infog(S, 12, &v));
+  S->neg = (int)v;
+  DS_CALL(ctx, infog(S, 28, &v));
+  S->zero = (int)v;
+  DS_CALL(ctx, infog(S, 13, &v));
+  S->delayed = (int)v;
+  DS_CALL(ctx, infog(S, 29, &v));
+  S->nnz_factor = (double)v;
+  DS_CALL(ctx, infog(S, 22, &v));
+  S->mem_mb = (double)v;
+  PetscReal fl = 0;
+  PCALL(S, MatMumpsGetRinfog(S->F, 3, &fl));
+  S->flops = (double)fl;
+  if (S->zero > 0)
+    return DS_ERROR(ctx, DS_NOT_POSDEF,
+                    "MUMPS LDLᵀ: %d null pivots (INFOG(28)): the matrix is singular to working precision; %d negative "
+                    "pivots",
+                    S->zero, S->neg);
+  *kind = DS_SPARSE_LDLT_PIVOTED;
+  return DS_OK;
+}
+
+static int pbe_factor(void *state, int hint, int *kind)
+{
+  (void)hint; /* the pivoted LDLᵀ needs no definiteness guess */
+  pbe *S = state;
+  const double t0 = wall_now();
+  push(S);
+  int rc = factor_in(S, kind);
+  pop();
+  S->wall += wall_now() - t0;
+  if (rc)
+    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
+  return DS_OK;
+}
+
+static int pbe_inertia(void *state, int *neg, int *zero, int *kind)
+{
+  pbe *S = state;
+  const double t0 = wall_now();
+  push(S);
+  int rc = factor_in(S, kind);
+  PetscInt nneg = 0, nzero = 0;
+  if (rc == DS_OK) {
+    PetscErrorCode e = MatGetInertia(S->F, &nneg, &nzero, NULL);
+    if (e)
+      rc = petsc_fail(S, e, "MatGetInertia (it needs ICNTL(24) = 1: do not override -mat_mumps_icntl_24)", __LINE__,
+                      __func__);
+  }
+  pop();
+  S->wall += wall_now() - t0;
+  if (rc == DS_NOT_POSDEF) {
+    *neg = S->neg > 0 ? S->neg : 0;
+    *zero = S->zero > 0 ? S->zero : 1;
+    *kind = DS_SPARSE_NONE;
+  } else if (rc == DS_OK) {
+    *neg = (int)nneg;
+    *zero = (int)nzero;
+  }
+  if (rc)
+    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
+  return DS_OK;
+}
+
+static int pbe_analyze(void *state)
+{
+  (void)state; /* MUMPS's analysis uses the values: it runs with the first factorisation */
+  return DS_OK;
+}
+
+/* ---- solves ----------------------------------------------------------------------------------- */
+
+static int solve_in(pbe *S, int nrhs, const double *B, double *X)
+{
+  ds_ctx *ctx = S->ctx;
+  const PetscInt nl = S->rhi - S->rlo;
+  if (nrhs == 1) {
+    const double *b = B;
+    if (B == X) {
+      memcpy(S->work, B, sizeof(double) * (size_t)nl);
+      b = S->work;
+    }
+    PCALL(S, VecPlaceArray(S->b, b));
+    PCALL(S, VecPlaceArray(S->x, X));
+    PetscErrorCode e = KSPSolve(S->ksp, S->b, S->x);
+    VecResetArray(S->b);
+    VecResetArray(S->x);
+    PCHECK(S, e, "KSPSolve");
+  } else {
+    Mat Bm = NULL, Xm = NULL;
+    double *bcopy = NULL;
+    if (B == X) {
+      bcopy = ds_malloc(ctx, (size_t)nl * (size_t)nrhs, sizeof *bcopy);
+      DS_CHECK_ALLOC(ctx, bcopy);
+      memcpy(bcopy, B, sizeof(double) * (size_t)nl * (size_t)nrhs);
+    }
+    PetscErrorCode e = MatCreateDense(S->comm, nl, PETSC_DECIDE, S->n, nrhs, bcopy ? bcopy : (double *)B, &Bm);
+    if (!e)
+      e = MatCreateDense(S->comm, nl, PETSC_DECIDE, S->n, nrhs, X, &Xm);
+    if (!e)
+      e = KSPMatSolve(S->ksp, Bm, Xm);
+    MatDestroy(&Xm);
+    MatDestroy(&Bm);
+    ds_free(ctx, bcopy);
+    PCHECK(S, e, "KSPMatSolve");
+  }
+  KSPConvergedReason why = KSP_CONVERGED_ITERATING;
+  PCALL(S, KSPGetConvergedReason(S->ksp, &why));
+  DS_CHECK(ctx, why >= 0, DS_ERR_LIBRARY, "PETSc: the solve with the MUMPS factor failed (KSP reason %s)",
+           KSPConvergedReasons[why]);
+  return DS_OK;
+}
+
+static int pbe_solve(void *state, int kind, int nrhs, const double *B, double *X)
+{
+  pbe *S = state;
+  DS_CHECK(S->ctx, kind == DS_SPARSE_LDLT_PIVOTED, DS_ERR_INTERNAL, "petsc solve: factor kind %d is not MUMPS's", kind);
+  push(S);
+  int rc = solve_in(S, nrhs, B, X);
+  pop();
+  if (rc)
+    return ds_ctx_trace(S->ctx, rc, __FILE__, __LINE__, __func__);
+  return DS_OK;
+}
+
+/* ---- statistics ------------------------------------------------------------------------------- */
+
+static void pbe_stats(const void *state, ds_sparse_stats *st)
+{
+  const pbe *S = state;
+  st->n_factor[DS_SPARSE_LDLT_PIVOTED] = S->n_factor;
+  st->wall_factor[DS_SPARSE_LDLT_PIVOTED] = S->wall;
+  st->ext_neg = S->neg;
+  st->ext_zero = S->zero;
+  st->ext_flops = S->flops;
+  st->ext_nnz_factor = S->nnz_factor;
+  st->ext_mem_mb = S->mem_mb;
+  st->ext_delayed = S->delayed;
+  st->ext_retries = S->retries;
+  snprintf(st->ext_info, sizeof st->ext_info, "%s", S->info);
+  st->bytes += sizeof(PetscInt) * ((size_t)S->n + 1 + (size_t)(S->rptr ? S->rptr[S->n] : 0)) +
+               sizeof(int) * (size_t)(S->rptr ? S->rptr[S->n] : 0) + sizeof(double) * (size_t)S->n;
+}
+
+static const ds_sparse_backend PETSC_BACKEND = {DS_SPARSE_BACKEND_ABI, sizeof(ds_sparse_stats), "petsc",
+                                                pbe_create,  pbe_destroy, pbe_analyze, pbe_factor,
+                                                pbe_inertia, pbe_solve,   pbe_stats};
+
+__attribute__((visibility("default"))) const ds_sparse_backend *ds_sparse_backend_petsc(void)
+{
+  return &PETSC_BACKEND;
+}

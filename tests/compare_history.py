@@ -5,10 +5,9 @@
 # one apart (the stopping test of a step can sit at the residual's round-off, where two exact solvers
 # decide it differently: the state then differs by one round-off-sized correction); every other
 # column but wall_s within RTOL (default 1e-9) of the column's largest magnitude. In rows that are
-# located critical points (critical != 0), lambda and V within CRIT_RTOL relative (default 1e-9): the
-# sign of the critical eigenvalue at a bisection trial next to the critical point is decided by
-# rounding, and where that eigenvalue stays below round-off over a range of lambda the two solvers
-# bracket different points of it. A missing column, a non-finite value or a row count mismatch fails.
+# located critical points (critical != 0), lambda and V within CRIT_RTOL relative to their own value
+# (default 1e-9; a scene whose critical eigenvalue is within rounding of zero over a range of lambda
+# may need more). A missing column, a non-finite value or a row count mismatch fails.
 # Prints one line per column with the largest difference; exit 0 if all hold.
 import csv
 import math

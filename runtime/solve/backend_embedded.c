@@ -507,25 +507,28 @@ static int emb_solve(void *state, int kind, int nrhs, const double *B, double *X
   }
   DS_CHECK(ctx, kind == DS_SPARSE_LLT || kind == DS_SPARSE_LDLT, DS_ERR_INTERNAL,
            "embedded solve: factor kind %d is not an embedded factor", kind);
+  /* one column at a time: each solution has the bits of a single solve (CHOLMOD's blocked multi-column
+   * kernels round differently), at the cost of one pass over L per column, which is what the blocked
+   * solve costs here too */
   cholmod_factor *L = kind == DS_SPARSE_LLT ? S->Lllt : S->Lldl;
-  cholmod_dense Bd;
-  memset(&Bd, 0, sizeof Bd);
-  Bd.nrow = n;
-  Bd.ncol = (size_t)nrhs;
-  Bd.nzmax = n * (size_t)nrhs;
-  Bd.d = n;
-  Bd.x = (void *)B; /* read only */
-  Bd.z = NULL;
-  Bd.xtype = CHOLMOD_REAL;
-  Bd.dtype = CHOLMOD_DOUBLE;
-  S->cc.status = CHOLMOD_OK;
-  int ok = cholmod_solve2(CHOLMOD_A, L, &Bd, NULL, &S->X, NULL, &S->Y, &S->E, &S->cc);
-  DS_CALL(ctx, CM_CHECK(S, ok, "cholmod_solve2"));
-  DS_CHECK(ctx, S->X && S->X->nrow == n && S->X->ncol == (size_t)nrhs, DS_ERR_INTERNAL,
-           "cholmod_solve2: solution has the wrong shape");
-  const double *Xx = S->X->x;
-  for (int r = 0; r < nrhs; r++)
-    memcpy(X + n * (size_t)r, Xx + S->X->d * (size_t)r, sizeof(double) * n);
+  for (int r = 0; r < nrhs; r++) {
+    cholmod_dense Bd;
+    memset(&Bd, 0, sizeof Bd);
+    Bd.nrow = n;
+    Bd.ncol = 1;
+    Bd.nzmax = n;
+    Bd.d = n;
+    Bd.x = (void *)(B + n * (size_t)r); /* read only */
+    Bd.z = NULL;
+    Bd.xtype = CHOLMOD_REAL;
+    Bd.dtype = CHOLMOD_DOUBLE;
+    S->cc.status = CHOLMOD_OK;
+    int ok = cholmod_solve2(CHOLMOD_A, L, &Bd, NULL, &S->X, NULL, &S->Y, &S->E, &S->cc);
+    DS_CALL(ctx, CM_CHECK(S, ok, "cholmod_solve2"));
+    DS_CHECK(ctx, S->X && S->X->nrow == n && S->X->ncol == 1, DS_ERR_INTERNAL,
+             "cholmod_solve2: solution has the wrong shape");
+    memcpy(X + n * (size_t)r, S->X->x, sizeof(double) * n);
+  }
   return DS_OK;
 }
 

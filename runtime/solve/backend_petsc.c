@@ -1,11 +1,14 @@
 /* runtime/solve/backend_petsc.c: the PETSc linear-solver backend: MUMPS's symmetric indefinite LDLᵀ with pivoting through KSPPREONLY + PCCHOLESKY, inertia from its pivots (built as the module libdeshell_petsc.so).
  *
- * Matrix: PETSc's distributed symmetric format MATMPISBAIJ (block size 1, upper triangle), or
- * MATMPIAIJ (full rows) with -mat_type aij; preallocated exactly from the pattern, so filling it
- * never allocates. Each factorisation zeroes it and adds this process's entries row by row with
- * global indices (MatSetValues, ADD_VALUES), then assembles: the same code sums the parts of several
- * ranks, the off-process rows going through PETSc's stash. Today the communicator is PETSC_COMM_SELF
- * and the view holds every entry (each process solves its whole system).
+ * Matrix: PETSc's symmetric format MATSBAIJ (block size 1, upper triangle; MATMPISBAIJ on a
+ * communicator of several ranks), or MATAIJ (full rows) with -mat_type aij; preallocated exactly
+ * from the pattern, so filling it never allocates. Each factorisation zeroes it and adds this
+ * process's entries row by row with global indices (MatSetValues, ADD_VALUES), then assembles: the
+ * same code sums the parts of several ranks, the off-process rows going through PETSc's stash. On
+ * one process, once the local block's CSR arrays are checked to equal our row lists, the values are
+ * written into its array directly (a sixth of a factorisation's time at 10k dofs). Today the
+ * communicator is PETSC_COMM_SELF and the view holds every entry (each process solves its whole
+ * system).
  *
  * Solver: KSPPREONLY + PCCHOLESKY with MATSOLVERMUMPS, i.e. MUMPS with SYM = 2 (general symmetric:
  * LDLᵀ with 1x1 and 2x2 threshold pivots), METIS or whatever ICNTL(7) picks, ICNTL(13) = 1 (no
@@ -15,8 +18,11 @@
  * values for its scaling and matching) and is kept: later factorisations are numeric only. A
  * factorisation that runs out of MUMPS workspace (INFOG(1) = -8, -9, -14, -15, -17, -20: more delayed
  * pivots than the analysis estimated) is repeated with ICNTL(14) doubled, up to four times.
- * User options (solver.petsc_options) go into PETSc's options database before KSPSetFromOptions and
- * take precedence over the settings above; options PETSc did not use are reported once as a warning.
+ * User options (solver.petsc_options) go into PETSc's (process-wide) options database under a prefix
+ * of this state's own ("ds<address>_", set on its matrix and solver), so that two systems in one
+ * process do not see each other's options; they are read by MatSetFromOptions, KSPSetFromOptions and
+ * the MUMPS analysis, take precedence over the settings above, are reported once as a warning if
+ * nothing used them, and are removed from the database with the state.
  *
  * PETSc is initialised the first time a state is created in a process (PetscInitializeNoArguments,
  * which initialises MPI unless the process already has; PETSc's signal handlers off) and finalised
@@ -33,6 +39,7 @@
 #define MUMPS_VERSION "(version unknown)"
 #endif
 
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -47,6 +54,7 @@ typedef struct pbe {
   PC pc;
   Mat F;                   /* the factor (owned by the PC) */
   int full;                /* M stores full rows (AIJ), else the upper triangle (SBAIJ) */
+  int direct;              /* values go straight into the local block's array (checked layout) */
   PetscInt rlo, rhi;       /* rows this process owns */
   /* this process's entries by global row: row r's are cols[rptr[r] .. rptr[r+1]-1], values Ax[src[.]] */
   PetscInt *rptr, *cols;
@@ -56,6 +64,9 @@ typedef struct pbe {
   Vec b, x;                /* array-less vectors placed on the caller's arrays */
   int analysed;            /* the first factorisation (with the analysis) is done */
   int options_checked;     /* unused options reported */
+  char prefix[40];         /* options prefix of this state, "ds<address>_" */
+  char **optnames;         /* the options this state put into the database (prefixed, without '-') */
+  int noptnames;
   int neg, zero;           /* inertia of the last factorisation, -1 none */
   int delayed, retries, icntl14;
   double flops, nnz_factor, mem_mb, wall;
@@ -163,8 +174,13 @@ static void pbe_destroy(void *state)
     KSPDestroy(&S->ksp);
   if (S->M)
     MatDestroy(&S->M);
+  for (int i = 0; i < S->noptnames; i++)
+    PetscOptionsClearValue(NULL, S->optnames[i]);
   pop();
   ds_ctx *ctx = S->ctx;
+  for (int i = 0; i < S->noptnames; i++)
+    ds_free(ctx, S->optnames[i]);
+  ds_free(ctx, S->optnames);
   ds_free(ctx, S->work);
   ds_free(ctx, S->vals);
   ds_free(ctx, S->src);
@@ -225,12 +241,69 @@ static int build_rows(pbe *S)
   return DS_OK;
 }
 
+/* Put the user's options into the database under this state's prefix: every token that starts with
+ * '-' and is not a number is an option name (-mat_mumps_icntl_14 -> -ds<address>_mat_mumps_icntl_14). */
+static int insert_options(pbe *S, const char *options)
+{
+  ds_ctx *ctx = S->ctx;
+  const size_t len = strlen(options), np = strlen(S->prefix);
+  size_t ntok = 1;
+  for (size_t i = 0; i < len; i++)
+    ntok += options[i] == '-';
+  char *out = ds_malloc(ctx, len + ntok * np + 1, 1);
+  DS_CHECK_ALLOC(ctx, out);
+  S->optnames = ds_calloc(ctx, ntok, sizeof *S->optnames);
+  if (!S->optnames) {
+    ds_free(ctx, out);
+    return ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  }
+  size_t o = 0;
+  for (size_t i = 0; i < len;) {
+    if (options[i] == ' ' || options[i] == '\t') {
+      out[o++] = options[i++];
+      continue;
+    }
+    size_t j = i;
+    while (j < len && options[j] != ' ' && options[j] != '\t')
+      j++;
+    char *end = NULL;
+    const int number = strtod(options + i, &end) != 0.0 || end != options + i;
+    if (options[i] == '-' && !number && j > i + 1) {
+      const size_t skip = options[i + 1] == '-' ? 2 : 1; /* -name or --name */
+      out[o++] = '-';
+      memcpy(out + o, S->prefix, np);
+      o += np;
+      memcpy(out + o, options + i + skip, j - i - skip);
+      char *name = ds_malloc(ctx, np + (j - i - skip) + 2, 1);
+      if (!name) {
+        ds_free(ctx, out);
+        return ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+      }
+      name[0] = '-';
+      memcpy(name + 1, out + o - np, np + (j - i - skip));
+      name[np + (j - i - skip) + 1] = '\0';
+      S->optnames[S->noptnames++] = name;
+      o += j - i - skip;
+    } else {
+      memcpy(out + o, options + i, j - i);
+      o += j - i;
+    }
+    i = j;
+  }
+  out[o] = '\0';
+  PetscErrorCode e = PetscOptionsInsertString(NULL, out);
+  ds_free(ctx, out);
+  PCHECK(S, e, "PetscOptionsInsertString (solver.petsc_options)");
+  return DS_OK;
+}
+
 static int pbe_create_in(pbe *S, const char *options)
 {
   ds_ctx *ctx = S->ctx;
   const int n = S->n;
+  snprintf(S->prefix, sizeof S->prefix, "ds%lx_", (unsigned long)(uintptr_t)S);
   if (options)
-    PCALL(S, PetscOptionsInsertString(NULL, options));
+    DS_CALL(ctx, insert_options(S, options));
   S->comm = PETSC_COMM_SELF;
   /* rows owned: PETSc's default split into contiguous blocks (all of them on one process) */
   PetscInt nl = PETSC_DECIDE, ng = n, last = 0;
@@ -240,7 +313,8 @@ static int pbe_create_in(pbe *S, const char *options)
   S->rhi = last;
   PCALL(S, MatCreate(S->comm, &S->M));
   PCALL(S, MatSetSizes(S->M, nl, nl, n, n));
-  PCALL(S, MatSetType(S->M, MATMPISBAIJ));
+  PCALL(S, MatSetType(S->M, MATSBAIJ));
+  PCALL(S, MatSetOptionsPrefix(S->M, S->prefix));
   PCALL(S, MatSetFromOptions(S->M));
   PetscBool sbaij = PETSC_FALSE, aij = PETSC_FALSE;
   PCALL(S, PetscObjectTypeCompareAny((PetscObject)S->M, &sbaij, MATSBAIJ, MATSEQSBAIJ, MATMPISBAIJ, ""));
@@ -276,6 +350,7 @@ static int pbe_create_in(pbe *S, const char *options)
   PCALL(S, MatSetOption(S->M, MAT_SYMMETRY_ETERNAL, PETSC_TRUE));
   /* solver */
   PCALL(S, KSPCreate(S->comm, &S->ksp));
+  PCALL(S, KSPSetOptionsPrefix(S->ksp, S->prefix));
   PCALL(S, KSPSetOperators(S->ksp, S->M, S->M));
   PCALL(S, KSPSetType(S->ksp, KSPPREONLY));
   PCALL(S, KSPGetPC(S->ksp, &S->pc));
@@ -296,8 +371,10 @@ static int pbe_create_in(pbe *S, const char *options)
   PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->x));
   S->work = ds_malloc(ctx, (size_t)n, sizeof *S->work);
   DS_CHECK_ALLOC(ctx, S->work);
+  MatType mt = NULL;
+  PCALL(S, MatGetType(S->M, &mt));
   snprintf(S->info, sizeof S->info, "PETSc %d.%d.%d, MUMPS %s, %s", PETSC_VERSION_MAJOR, PETSC_VERSION_MINOR,
-           PETSC_VERSION_SUBMINOR, MUMPS_VERSION, S->full ? "mpiaij" : "mpisbaij");
+           PETSC_VERSION_SUBMINOR, MUMPS_VERSION, mt ? mt : "?");
   return DS_OK;
 }
 
@@ -324,10 +401,49 @@ static int pbe_create(ds_ctx *ctx, const ds_sparse_view *A, const char *options,
 
 /* ---- factorisation ---------------------------------------------------------------------------- */
 
+/* The local diagonal block of M stores exactly this process's rows in our order (one process, and its
+ * CSR arrays equal rptr/cols): then values can be written into its array directly. */
+static int check_direct(pbe *S)
+{
+  PetscMPIInt size = 0;
+  PCALL(S, MPI_Comm_size(S->comm, &size));
+  if (size != 1)
+    return DS_OK;
+  Mat Ad = NULL;
+  PCALL(S, MatGetDiagonalBlock(S->M, &Ad));
+  PetscInt nrow = 0;
+  const PetscInt *ia = NULL, *ja = NULL;
+  PetscBool done = PETSC_FALSE;
+  PCALL(S, MatGetRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &nrow, &ia, &ja, &done));
+  int same = done && nrow == S->n;
+  for (PetscInt r = 0; same && r <= S->n; r++)
+    same = ia[r] == S->rptr[r];
+  for (PetscInt k = 0; same && k < S->rptr[S->n]; k++)
+    same = ja[k] == S->cols[k];
+  PCALL(S, MatRestoreRowIJ(Ad, 0, PETSC_FALSE, PETSC_FALSE, &nrow, &ia, &ja, &done));
+  S->direct = same;
+  return DS_OK;
+}
+
 /* M = the current values (zeroed, then every entry of this process added). */
 static int load_values(pbe *S)
 {
   const double *Ax = S->A->Ax;
+  if (S->direct) {
+    /* one process: the block's value array in CSR order; the assembly marks M changed */
+    Mat Ad = NULL;
+    PetscScalar *a = NULL;
+    PCALL(S, MatGetDiagonalBlock(S->M, &Ad));
+    PCALL(S, S->full ? MatSeqAIJGetArray(Ad, &a) : MatSeqSBAIJGetArray(Ad, &a));
+    const PetscInt tot = S->rptr[S->n];
+    for (PetscInt k = 0; k < tot; k++)
+      a[k] = Ax[S->src[k]];
+    PCALL(S, S->full ? MatSeqAIJRestoreArray(Ad, &a) : MatSeqSBAIJRestoreArray(Ad, &a));
+    PCALL(S, MatAssemblyBegin(S->M, MAT_FINAL_ASSEMBLY));
+    PCALL(S, MatAssemblyEnd(S->M, MAT_FINAL_ASSEMBLY));
+    PCALL(S, KSPSetOperators(S->ksp, S->M, S->M));
+    return DS_OK;
+  }
   PCALL(S, MatZeroEntries(S->M));
   for (PetscInt r = 0; r < S->n; r++) {
     const PetscInt lo = S->rptr[r], cnt = S->rptr[r + 1] - lo;
@@ -339,6 +455,11 @@ static int load_values(pbe *S)
   }
   PCALL(S, MatAssemblyBegin(S->M, MAT_FINAL_ASSEMBLY));
   PCALL(S, MatAssemblyEnd(S->M, MAT_FINAL_ASSEMBLY));
+  /* new values for the solver: the next KSPSetUp refactorises (numerically: same nonzero pattern);
+   * without this KSPSetUp returns at once and the factorisation would wait for the next solve */
+  PCALL(S, KSPSetOperators(S->ksp, S->M, S->M));
+  if (!S->analysed)
+    DS_CALL(S->ctx, check_direct(S));
   return DS_OK;
 }
 
@@ -349,18 +470,17 @@ static int infog(pbe *S, PetscInt i, PetscInt *v)
   return DS_OK;
 }
 
-/* Warn once about options in PETSc's database that nothing used (typing errors). */
+/* Warn once about this state's options that nothing used (typing errors, options of other solvers). */
 static void report_unused(pbe *S)
 {
   S->options_checked = 1;
-  PetscInt nleft = 0;
-  char **names = NULL, **values = NULL;
-  if (PetscOptionsLeftGet(NULL, &nleft, &names, &values))
-    return;
-  for (PetscInt i = 0; i < nleft; i++)
-    ds_log(S->ctx, DS_LOG_WARN, "solver.petsc_options: PETSc did not use the option -%s%s%s", names[i],
-           values[i] ? " " : "", values[i] ? values[i] : "");
-  PetscOptionsLeftRestore(NULL, &nleft, &names, &values);
+  const size_t np = strlen(S->prefix);
+  for (int i = 0; i < S->noptnames; i++) {
+    PetscBool used = PETSC_TRUE;
+    if (PetscOptionsUsed(NULL, S->optnames[i] + 1, &used) || used) /* the database's names have no '-' */
+      continue;
+    ds_log(S->ctx, DS_LOG_WARN, "solver.petsc_options: PETSc did not use the option -%s", S->optnames[i] + 1 + np);
+  }
 }
 
 static int factor_in(pbe *S, int *kind)

@@ -207,9 +207,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
         P->B[i] = P->r[i] * P->scale[i];
         P->B[n + i] = P->rl[i] * P->scale[i];
       }
-      rc = ds_sparse_solve(A, P->B, P->X);
-      if (!rc)
-        rc = ds_sparse_solve(A, P->B + n, P->X + n);
+      rc = ds_sparse_solve_multiple(A, 2, P->B, P->X); /* one pass over the factor for both */
       if (rc)
         return rc;
       double *a = P->X, *b = P->X + n;

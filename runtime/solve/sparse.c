@@ -53,14 +53,13 @@ struct ds_sparse {
   int current;              /* enum ds_sparse_factor_kind of the current factor */
   const ds_sparse_backend *cur_be; /* the backend that holds it */
   void *cur_state;
-  int n_factor[DS_SPARSE_NKIND];     /* numeric factorisations attempted, by kind */
-  double wall_factor[DS_SPARSE_NKIND]; /* their wall time [s], by kind (analysis included) */
-  int n_solve;
+  int n_solve;              /* right-hand sides solved */
+  int n_factorize, n_inertia; /* calls */
+  double wall_solve;        /* time in solves [s] */
 
   int ncolor;              /* element colouring (0: not yet computed) */
   int *color_ptr;          /* [ncolor+1] */
   int *color_elem;         /* [nelem] */
-
 };
 
 /* ---- create / destroy --------------------------------------------------------------------- */
@@ -547,6 +546,13 @@ void ds_sparse_csc(ds_sparse *S, const int **Ap, const int **Ai, double **Ax)
 
 /* ---- backends ------------------------------------------------------------------------------- */
 
+static double wall_now(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return ts.tv_sec + 1e-9 * ts.tv_nsec;
+}
+
 int ds_sparse_set_backend(ds_sparse *S, const char *name, const char *options)
 {
   if (!S)
@@ -646,6 +652,7 @@ int ds_sparse_factorize(ds_sparse *S, int hint)
     return DS_ERR_INPUT;
   set_current(S, NULL, NULL, DS_SPARSE_NONE);
   int kind = DS_SPARSE_NONE;
+  S->n_factorize++;
   DS_CALL(S->ctx, S->be->factor(S->bstate, hint, &kind));
   set_current(S, S->be, S->bstate, kind);
   return DS_OK;
@@ -662,6 +669,7 @@ int ds_sparse_inertia(ds_sparse *S, int *neg, int *zero)
     return DS_ERR_INPUT;
   set_current(S, NULL, NULL, DS_SPARSE_NONE);
   int nneg = 0, nzero = 0, kind = DS_SPARSE_NONE;
+  S->n_inertia++;
   int rc = S->be->inertia(S->bstate, &nneg, &nzero, &kind);
   if (rc == DS_OK || rc == DS_NOT_POSDEF) {
     if (neg)
@@ -687,7 +695,11 @@ int ds_sparse_solve_multiple(ds_sparse *S, int nrhs, const double *B, double *X)
            "ds_sparse_solve: no current factor (call ds_sparse_factorize, _factor, _factor_lu or _factor_ldl first)");
   if (nrhs == 0)
     return DS_OK;
-  DS_CALL(ctx, S->cur_be->solve(S->cur_state, S->current, nrhs, B, X));
+  const double t0 = wall_now();
+  const int rc = S->cur_be->solve(S->cur_state, S->current, nrhs, B, X);
+  S->wall_solve += wall_now() - t0;
+  if (rc)
+    return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   S->n_solve += nrhs;
   return DS_OK;
 }
@@ -1016,6 +1028,9 @@ void ds_sparse_stats_get(const ds_sparse *S, ds_sparse_stats *st)
   if (S->color_ptr)
     st->bytes += sizeof(int) * ((size_t)S->ncolor + 1 + ne);
   st->n_solve = S->n_solve;
+  st->n_factorize = S->n_factorize;
+  st->n_inertia = S->n_inertia;
+  st->wall_solve = S->wall_solve;
   st->current = S->current;
   st->ncolor = S->ncolor;
   st->backend = S->be->name;

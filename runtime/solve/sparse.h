@@ -103,6 +103,9 @@ typedef struct ds_sparse_stats {
   int ncolor;            /* number of element colours (0 before ds_sparse_color_elements) */
   /* backends: */
   const char *backend;   /* the selected backend's name ("embedded", "petsc"); static string */
+  int n_factorize;        /* calls of ds_sparse_factorize */
+  int n_inertia;          /* calls of ds_sparse_inertia */
+  double wall_solve;      /* wall time in ds_sparse_solve / _solve_multiple [s] */
   int n_factor[DS_SPARSE_NKIND];       /* numeric factorisations attempted, by kind (failed ones too) */
   double wall_factor[DS_SPARSE_NKIND]; /* their wall time [s], by kind; symbolic analyses included */
   int ext_neg, ext_zero;  /* external backend: inertia of its last factorisation (-1: none) */
@@ -274,6 +277,8 @@ int ds_sparse_inertia(ds_sparse *S, int *neg, int *zero);
 int ds_sparse_solve(ds_sparse *S, const double *b, double *x);
 
 /* Solve A X = B for nrhs right-hand sides, column-major n x nrhs with leading dimension n.
+ * Embedded backend: column by column, so each column has the bits of ds_sparse_solve; petsc: one
+ * MUMPS solve for all (one pass over the factors: two columns cost about one).
  * [in] B, [out] X (may alias B). Returns as ds_sparse_solve. */
 int ds_sparse_solve_multiple(ds_sparse *S, int nrhs, const double *B, double *X);
 

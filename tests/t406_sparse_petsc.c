@@ -20,10 +20,17 @@
  *    an option nobody reads is reported as a warning on the log stream, those read (-mat_type,
  *    -mat_mumps_icntl_14) are not; the options of one system do not reach another (the first
  *    system, created without options, still factorises as SBAIJ after the second's -mat_type aij);
- *  - switching back to the embedded backend: LLᵀ again; unknown backend names are DS_ERR_INPUT.
+ *  - switching back to the embedded backend: LLᵀ again; unknown backend names are DS_ERR_INPUT;
+ *  - a factorisation that runs out of MUMPS workspace is analysed and factorised again with more: the
+ *    hemisphere's tangent (cases/hemisphere.ini, 9,909 dofs, at lambda = 0.3, not equilibrated) with
+ *    MUMPS's scaling off (-mat_mumps_icntl_8 0) delays ~7,000 pivots, more than the analysis planned
+ *    for (INFOG(1) = -9); the retries succeed and the solve's relative residual is below 1e-11 (measured
+ *    1.1e-12: the unscaled shell tangent is far worse conditioned than the model problem; 10x margin).
  * TEST_REQUIRES: petsc
  */
 #define _GNU_SOURCE /* open_memstream */
+#include "app/case.h"
+#include "shell/model.h"
 #include "solve/sparse.h"
 #include "testutil.h"
 
@@ -348,6 +355,36 @@ int main(void)
   TCHECK(ds_sparse_set_backend(S, "mumps", NULL) == DS_ERR_INPUT && strstr(ds_ctx_message(ctx), "unknown"),
          "unknown backend: %s", ds_ctx_message(ctx));
   ds_ctx_clear(ctx);
+
+  /* ---- MUMPS workspace exhausted by delayed pivots: analysis and factorisation again ---- */
+  {
+    const char *sets[] = {"solver.backend=petsc", "solver.petsc_options=-mat_mumps_icntl_8 0"};
+    ds_case *c = NULL;
+    rc = ds_case_load(ctx, "cases/hemisphere.ini", 2, sets, &c);
+    TCHECK(rc == DS_OK, "hemisphere: %s", ds_ctx_message(ctx));
+    if (!rc) {
+      ds_model *m = ds_case_model(c);
+      const int nh = ds_model_nfree(m);
+      double *r = malloc(sizeof(double) * nh), *bh = malloc(sizeof(double) * nh), *xh = malloc(sizeof(double) * nh);
+      ds_model_set_lambda(m, 0.3);
+      TCHECK(ds_model_assemble(m, r, NULL, 1) == DS_OK, "hemisphere assembly: %s", ds_ctx_message(ctx));
+      ds_sparse *H = ds_model_matrix(m);
+      rc = ds_sparse_factorize(H, DS_SPARSE_HINT_NONE);
+      ds_sparse_stats_get(H, &st);
+      for (int i = 0; i < nh; i++)
+        bh[i] = 1.0 + i % 7;
+      double rh = rc ? NAN : (ds_sparse_solve(H, bh, xh), relres(H, xh, bh));
+      TCHECK(rc == DS_OK && st.ext_retries >= 1 && rh < 1e-11, "workspace retries: rc %d, %d retries, residual %.3e (%s)",
+             rc, st.ext_retries, rh, ds_ctx_message(ctx));
+      printf("hemisphere tangent without MUMPS's scaling: %d delayed pivots, %d workspace retries, residual %.2e\n",
+             st.ext_delayed, st.ext_retries, rh);
+      free(r);
+      free(bh);
+      free(xh);
+    }
+    ds_ctx_clear(ctx);
+    ds_case_destroy(&c);
+  }
 
   ds_sparse_destroy(&S);
   model_free(&M);

@@ -17,7 +17,8 @@
  * garbage). The symbolic analysis runs at the first factorisation (MUMPS's analysis looks at the
  * values for its scaling and matching) and is kept: later factorisations are numeric only. A
  * factorisation that runs out of MUMPS workspace (INFOG(1) = -8, -9, -14, -15, -17, -20: more delayed
- * pivots than the analysis estimated) is repeated with ICNTL(14) doubled, up to four times.
+ * pivots than the analysis estimated) is repeated, analysis included (MUMPS sizes its workspace
+ * there), with ICNTL(14) doubled, up to four times.
  * User options (solver.petsc_options) go into PETSc's (process-wide) options database under a prefix
  * of this state's own ("ds<address>_", set on its matrix and solver), so that two systems in one
  * process do not see each other's options; they are read by MatSetFromOptions, KSPSetFromOptions and
@@ -26,7 +27,8 @@
  *
  * PETSc is initialised the first time a state is created in a process (PetscInitializeNoArguments,
  * which initialises MPI unless the process already has; PETSc's signal handlers off) and finalised
- * at exit (atexit). PETSc's error handler is replaced, during each call into it, by one that records
+ * at exit (atexit). A process started by mpirun with several ranks is refused (bad input) until the
+ * distributed assembly exists: every rank would solve the whole system and write the same files. PETSc's error handler is replaced, during each call into it, by one that records
  * the first error message into the state, which the ds_error message then carries.
  */
 #include "solve/backend.h"
@@ -155,6 +157,13 @@ static int petsc_start(ds_ctx *ctx)
   DS_CHECK(ctx, e == 0, DS_ERR_LIBRARY, "PETSc: PetscInitializeNoArguments failed (error %d): PETSc or MPI cannot start",
            (int)e);
   DS_CHECK(ctx, atexit(finalize_at_exit) == 0, DS_ERR_LIBRARY, "PETSc: atexit failed");
+  PetscMPIInt size = 1, rank = 0;
+  DS_CHECK(ctx, MPI_Comm_size(PETSC_COMM_WORLD, &size) == MPI_SUCCESS && MPI_Comm_rank(PETSC_COMM_WORLD, &rank) ==
+           MPI_SUCCESS, DS_ERR_LIBRARY, "MPI_Comm_size failed");
+  /* each process would solve the whole system and write the same files */
+  DS_CHECK(ctx, size == 1, DS_ERR_INPUT,
+           "the petsc backend runs on one process for now (this is rank %d of %d): run deshell without mpirun",
+           (int)rank, (int)size);
   return DS_OK;
 }
 
@@ -238,6 +247,41 @@ static int build_rows(pbe *S)
       S->src[next[i]++] = p;
     }
   ds_free(ctx, next);
+  return DS_OK;
+}
+
+/* The PC's MUMPS factor with deshell's settings (again after a PCReset): ICNTL(13) = ICNTL(24) = 1;
+ * options given in solver.petsc_options are read at the analysis and win. */
+static int setup_factor(pbe *S)
+{
+  PCALL(S, PCFactorSetUpMatSolverType(S->pc));
+  PCALL(S, PCFactorGetMatrix(S->pc, &S->F));
+  MatSolverType st = NULL;
+  PCALL(S, PCFactorGetMatSolverType(S->pc, &st));
+  DS_CHECK(S->ctx, st && !strcmp(st, MATSOLVERMUMPS), DS_ERR_INPUT,
+           "PETSc option -pc_factor_mat_solver_type %s: the petsc backend needs mumps (its inertia)", st ? st : "none");
+  PCALL(S, MatMumpsSetIcntl(S->F, 13, 1));
+  PCALL(S, MatMumpsSetIcntl(S->F, 24, 1));
+  return DS_OK;
+}
+
+/* -<prefix>name value in the database (replacing the user's), removed with the state. */
+static int set_option(pbe *S, const char *name, const char *value)
+{
+  char full[200];
+  snprintf(full, sizeof full, "-%s%s", S->prefix, name);
+  int known = 0;
+  for (int i = 0; i < S->noptnames && !known; i++)
+    known = !strcmp(S->optnames[i], full);
+  if (!known) {
+    char **grown = ds_realloc(S->ctx, S->optnames, (size_t)S->noptnames + 1, sizeof *grown);
+    DS_CHECK_ALLOC(S->ctx, grown);
+    S->optnames = grown;
+    S->optnames[S->noptnames] = ds_strdup(S->ctx, full);
+    DS_CHECK_ALLOC(S->ctx, S->optnames[S->noptnames]);
+    S->noptnames++;
+  }
+  PCALL(S, PetscOptionsSetValue(NULL, full, value));
   return DS_OK;
 }
 
@@ -358,15 +402,7 @@ static int pbe_create_in(pbe *S, const char *options)
   PCALL(S, PCFactorSetMatSolverType(S->pc, MATSOLVERMUMPS));
   PCALL(S, KSPSetErrorIfNotConverged(S->ksp, PETSC_FALSE));
   PCALL(S, KSPSetFromOptions(S->ksp));
-  PCALL(S, PCFactorSetUpMatSolverType(S->pc));
-  PCALL(S, PCFactorGetMatrix(S->pc, &S->F));
-  MatSolverType st = NULL;
-  PCALL(S, PCFactorGetMatSolverType(S->pc, &st));
-  DS_CHECK(ctx, st && !strcmp(st, MATSOLVERMUMPS), DS_ERR_INPUT,
-           "PETSc option -pc_factor_mat_solver_type %s: the petsc backend needs mumps (its inertia)", st ? st : "none");
-  /* deshell's MUMPS settings; options given in solver.petsc_options are read at the analysis and win */
-  PCALL(S, MatMumpsSetIcntl(S->F, 13, 1));
-  PCALL(S, MatMumpsSetIcntl(S->F, 24, 1));
+  DS_CALL(ctx, setup_factor(S));
   PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->b));
   PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->x));
   S->work = ds_malloc(ctx, (size_t)n, sizeof *S->work);
@@ -497,16 +533,21 @@ static int factor_in(pbe *S, int *kind)
     const int workspace = info1 == -8 || info1 == -9 || info1 == -14 || info1 == -15 || info1 == -17 || info1 == -20;
     if (!workspace || attempt == 4)
       break;
-    /* more delayed pivots than the analysis planned for: more workspace, and factorise again */
+    /* more delayed pivots than the analysis planned for: MUMPS sizes its workspace at the analysis
+     * (ICNTL(14) percent above its estimate), so analyse again with twice the margin, then factorise */
     PetscInt icntl14 = 0;
     PCALL(S, MatMumpsGetIcntl(S->F, 14, &icntl14));
     icntl14 = icntl14 > 0 ? 2 * icntl14 : 40;
-    ds_log(ctx, DS_LOG_INFO, "MUMPS: workspace too small (INFOG(1) = %d); factorising again with ICNTL(14) = %d",
-           (int)info1, (int)icntl14);
-    PCALL(S, MatMumpsSetIcntl(S->F, 14, icntl14));
+    ds_log(ctx, DS_LOG_INFO, "MUMPS: workspace too small (INFOG(1) = %d); analysing and factorising again with "
+           "ICNTL(14) = %d", (int)info1, (int)icntl14);
+    char v[32];
+    snprintf(v, sizeof v, "%d", (int)icntl14);
+    DS_CALL(ctx, set_option(S, "mat_mumps_icntl_14", v));
     S->icntl14 = (int)icntl14;
     S->retries++;
-    DS_CALL(ctx, load_values(S)); /* a new matrix state: the PC factorises again */
+    PCALL(S, PCReset(S->pc));
+    DS_CALL(ctx, load_values(S)); /* the operators again (PCReset dropped them) */
+    DS_CALL(ctx, setup_factor(S));
   }
   S->analysed = 1;
   if (!S->options_checked)

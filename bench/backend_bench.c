@@ -31,7 +31,7 @@
 #define _GNU_SOURCE /* fopencookie */
 #include "benchutil.h"
 #include "app/case.h"
-#include "shell/model.h"
+#include "solve/problem.h"
 #include "solve/sparse.h"
 
 #include <math.h>
@@ -73,7 +73,8 @@ typedef struct watch {
 static void take(watch *w, snap *s)
 {
   ds_sparse_stats st;
-  ds_sparse_stats_get(ds_model_matrix(ds_case_model(w->c)), &st);
+  const ds_problem *pb = ds_case_problem(w->c);
+  ds_sparse_stats_get(pb->ops->matrix(pb->data), &st);
   s->t = bench_wall() - w->t0;
   s->calls = st.n_factorize + st.n_inertia;
   for (int k = 0; k < DS_SPARSE_NKIND; k++) {
@@ -208,7 +209,8 @@ static int run_scene(const scene *sc, const char *backend, int threads, const ch
   r->wall = bench_wall() - w.t0;
   r->cpu = bench_cpu_process() - c0;
   fflush(log);
-  ds_sparse_stats_get(ds_model_matrix(ds_case_model(c)), &r->end);
+  const ds_problem *pb = ds_case_problem(c);
+  ds_sparse_stats_get(pb->ops->matrix(pb->data), &r->end);
   ds_ctx_set_log(ctx, stderr);
   fclose(log);
   if (rc)

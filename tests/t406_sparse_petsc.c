@@ -1,5 +1,7 @@
 /* tests/t406_sparse_petsc.c: the petsc linear-solver backend of the global system object (runtime/solve/backend_petsc.c through sparse.h): MUMPS LDLᵀ solves, inertia, singular and saddle-point matrices, several right-hand sides, critical modes, options, switching backends.
  *
+ * TEST_REQUIRES: petsc
+ *
  * Model problem: an m x m lattice of 3x3-node patches (2 dofs per node, randomly numbered, the nodes
  * on x = 0 constrained; neighbouring patches overlap), each patch a random SPD "Laplacian-like" block
  * (1 + r)(I - 11ᵀ/nd) + 0.1 R Rᵀ / nd, plus one dof that no element touches (its row is zero: the
@@ -26,7 +28,6 @@
  *    MUMPS's scaling off (-mat_mumps_icntl_8 0) delays ~7,000 pivots, more than the analysis planned
  *    for (INFOG(1) = -9); the retries succeed and the solve's relative residual is below 1e-11 (measured
  *    1.1e-12: the unscaled shell tangent is far worse conditioned than the model problem; 10x margin).
- * TEST_REQUIRES: petsc
  */
 #define _GNU_SOURCE /* open_memstream */
 #include "app/case.h"

@@ -1,7 +1,8 @@
 /* tests/t511_cantilever_moment.c: cases/cantilever_moment.ini (16x1 cells, k = 3, Koiter law) rolls
  * into a full circle: tip (mean of the tip edge) against the exact arc R = E I / M at all 20 load
- * levels, within 1e-3 L (issue requirement; the discretisation error of this mesh is ~5e-4 L at the
- * full circle, measured), for both edge measures; Newton needs at most 20 iterations per level.
+ * levels, within 1e-3 L (the accuracy asked of the scene; the discretisation error of this mesh is
+ * 4.6e-4 L at the full circle, measured), for both edge measures; Newton needs at most 20 iterations
+ * per level (measured 9).
  * TEST_TIMEOUT: 600
  */
 #include "testcase.h"
@@ -25,18 +26,17 @@ int main(void)
       double lam = tc_get(&h, r, "lambda"), Rr = EI / (lam * Mmax);
       double ux = Rr * sin(L / Rr) - L, uz = Rr * (1 - cos(L / Rr));
       double e = hypot(tc_get(&h, r, "ux_tip") - ux, tc_get(&h, r, "uz_tip") - uz) / L;
-      worst = fmax(worst, e);
-      maxit = (int)fmax(maxit, tc_get(&h, r, "newton_its"));
+      worst = tmax(worst, e);
+      maxit = (int)tmax(maxit, tc_geti(&h, r, "newton_its"));
       if (fabs(lam * 20 - round(lam * 20)) < 1e-9)
         nlev++;
     }
     printf("%s: %d levels, worst tip error %.3e L, max Newton iterations %d\n", measures[v], nlev, worst, maxit);
-    TCHECK(nlev == 20, "expected 20 load levels, got %d", nlev);
-    TCHECK(worst < 1e-3, "tip error %.3e L > 1e-3 L", worst);
-    TCHECK(maxit <= 20, "Newton iterations %d", maxit);
-    free(h.v);
+    TFIG(measures[v], "load levels", nlev, "==", 20);
+    TFIG(measures[v], "worst tip error / L", worst, "<", 1e-3);
+    TFIG(measures[v], "max Newton iterations per level", maxit, "<=", 20);
+    tc_free(&h);
     tc_rmdir(out);
   }
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

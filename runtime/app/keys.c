@@ -14,6 +14,12 @@ static const ds_keyspec KEYS[] = {
     {"mesh.pattern", DS_KEY_CHOICE, "right | left | alternate | crossed cell split"},
     {"mesh.size", DS_KEY_DOUBLE, "Gmsh Mesh.MeshSizeMax for .geo files [m]"},
     {"mesh.options", DS_KEY_STRING, "extra reader options (see ds_mesh_read_gmsh)"},
+    {"mesh.trust_geo", DS_KEY_BOOL, "let a .geo run commands and write files (SystemCall, Printf > file, Save, ...; "
+                                    "default false: such a .geo is refused)"},
+    {"mesh.time_limit", DS_KEY_DOUBLE, "wall-clock limit of reading or meshing mesh.file with Gmsh [s] (default 300)"},
+    {"mesh.memory_limit", DS_KEY_DOUBLE, "memory (address space) limit of the Gmsh process [MB] (default 8192; 0: "
+                                         "none)"},
+    {"mesh.file_limit", DS_KEY_DOUBLE, "largest mesh.file (and file it includes) read [MB] (default 1024)"},
     {"geometry.t", DS_KEY_DOUBLE, "reference thickness [m]"},
     {"geometry.R", DS_KEY_DOUBLE, "radius of the arc / sphere midsurface [m]"},
     {"geometry.a", DS_KEY_DOUBLE, "half chord of the arc [m]"},

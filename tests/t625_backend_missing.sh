@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t615_backend_missing.sh: selecting the petsc backend where it cannot work ends the run with one
+# tests/t625_backend_missing.sh: selecting the petsc backend where it cannot work ends the run with one
 # line that says why and what to do, and leaves no output behind.
 #   Built without PETSc (DESHELL_HAVE_PETSC=0): solver.backend = petsc is bad input, exit 2, the line names
 #   the key and says how to get it (petsc-dev, DESHELL_PETSC=ON).
@@ -12,7 +12,7 @@
 set -u
 BIN=${DESHELL_BIN:-build/deshell}
 cd "${DESHELL_SRC:-.}" || exit 1
-WORK=$(mktemp -d "${TMPDIR:-/tmp}/t615.XXXXXX") || exit 1
+WORK=$(mktemp -d "${TMPDIR:-/tmp}/t625.XXXXXX") || exit 1
 trap 'rm -rf "$WORK"' EXIT
 fails=0
 # expect WANT_EXIT PATTERN [env ...] -- ARGS: one stderr line matching PATTERN, exit WANT_EXIT, no output files

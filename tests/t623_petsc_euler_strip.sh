@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t613_petsc_euler_strip.sh: the Euler strip (cases/euler_strip.ini: riks, located bifurcation after 20
+# tests/t623_petsc_euler_strip.sh: the Euler strip (cases/euler_strip.ini: riks, located bifurcation after 20
 # bisections, branch switch, buckled branch to 1.5 P_cr) with the petsc backend gives the embedded backend's
 # history: columns within 1e-9 of their size, the located bifurcation at the same lambda to 1e-9, the same
 # neg_eig and critical columns, newton_its at most one apart. The strip's critical eigenvalue is ~1e-14

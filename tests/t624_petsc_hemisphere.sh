@@ -1,5 +1,5 @@
 #!/bin/bash
-# tests/t614_petsc_hemisphere.sh: the first 6 arc-length steps of the clamped hemisphere under voltage
+# tests/t624_petsc_hemisphere.sh: the first 6 arc-length steps of the clamped hemisphere under voltage
 # (cases/hemisphere.ini, 9,909 free dofs, riks; solver.max_steps = 6 ends the path there with exit 3) with
 # the petsc backend give the embedded backend's history: monitors, lambda, V within 1e-9 of each column's
 # size, the same neg_eig, newton_its at most one apart.

@@ -12,6 +12,7 @@
  * already carries only lam_0, p_0 and no e_j. The run prints the kernel it uses.
  */
 #include "app/case_impl.h"
+#include "solve/comm.h"
 #include "kernels/kernels.h"
 #include "shell/problem_shell.h"
 #include <math.h>
@@ -450,11 +451,18 @@ static int add_voltage(ds_case *c, const ds_mesh_label *reg, double V)
 
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **out)
 {
+  return ds_case_load_mpi(ctx, NULL, path, nset, sets, out);
+}
+
+int ds_case_load_mpi(ds_ctx *ctx, const ds_comm *comm, const char *path, int nset, const char *const *sets,
+                     ds_case **out)
+{
   *out = NULL;
   ds_case *c = ds_calloc(ctx, 1, sizeof *c);
   if (!c)
     return DS_ERR_MEMORY;
   c->ctx = ctx;
+  c->comm = comm;
   int rc = ds_params_create(ctx, &c->p);
   if (rc)
     goto fail;
@@ -1007,7 +1015,10 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     static const char *const backends[] = {"embedded", "petsc", NULL};
     int be;
     const char *po = NULL;
-    CALL(ds_params_get_choice(ctx, p, "solver.backend", "embedded", DS_PARAM_DEFAULT, backends, &be));
+    CALL(ds_case_distribute(c));
+    /* one process: the embedded solver; several: petsc, the one that runs there */
+    CALL(ds_params_get_choice(ctx, p, "solver.backend", ds_comm_parallel(comm) ? "petsc" : "embedded",
+                              DS_PARAM_DEFAULT, backends, &be));
     CALL(ds_params_get_string(ctx, p, "solver.petsc_options", "", DS_PARAM_DEFAULT, &po));
     if (!be && po && po[0]) {
       rc = DS_PARAMS_ERROR(ctx, p, "solver.petsc_options", DS_ERR_INPUT, "needs solver.backend = petsc");

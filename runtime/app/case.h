@@ -15,6 +15,12 @@ typedef struct ds_case ds_case;
  * Validates every key and value (errors name file, line, key) and builds mesh and model.
  * Returns DS_OK, DS_ERR_INPUT, DS_ERR_MEMORY, ... */
 int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *sets, ds_case **c);
+/* The same for a run on the processes comm (solve/comm.h; borrowed for the case's life; NULL: one
+ * process): on several, collective (every rank loads the same scene), and the shell's elements are
+ * partitioned over the ranks (solver.backend defaults to petsc, the only one that runs there). */
+struct ds_comm;
+int ds_case_load_mpi(ds_ctx *ctx, const struct ds_comm *comm, const char *path, int nset, const char *const *sets,
+                     ds_case **c);
 void ds_case_destroy(ds_case **c);
 
 /* Run the load path, writing history.csv, solution.h5 and solution.xdmf into outdir, and (unless

@@ -34,6 +34,7 @@ struct ds_case {
   ds_model *model;
   ds_solid *solid;     /* model.solid = 3d: the 3D counterpart that ds_case_run solves instead */
   ds_problem prob;     /* what ds_case_run solves: the shell model or the 3D counterpart */
+  const struct ds_comm *comm; /* the processes of a distributed run (borrowed; NULL: one process) */
   ds_thick_opts topt;
   double prm[8];
   char law[32];
@@ -71,6 +72,11 @@ int ds_case_need_label(ds_case *c, const char *key, int dim, const ds_mesh_label
 int ds_case_get3(ds_case *c, const char *key, double *v);
 /* A point key acts at the nearest node: reject points off the surface. */
 int ds_case_check_point(ds_case *c, const char *key, const double x[3]);
+
+/* A distributed run (c->comm with several processes; a no-op otherwise): the same scene on every
+ * rank, the element partition, the model's part (distribute.c). After the problem is made, before
+ * the matrix's backend is selected. */
+int ds_case_distribute(ds_case *c);
 
 /* [monitor.*] sections into c->mon (monitors.c). */
 int ds_case_load_monitors(ds_case *c);

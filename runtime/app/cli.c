@@ -9,6 +9,7 @@
 #include "kernels/kernels.h"
 #include "core/params.h"
 #include "app/reference.h"
+#include "solve/comm.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -260,12 +261,22 @@ static int cmd_run(int argc, char **argv)
     return EXIT_FATAL;
   }
   ds_ctx_set_verbosity(ctx, verb);
+  /* under mpirun with several processes: a distributed run, whose log and errors rank 0 prints (every
+   * rank ends with the same status: solve/comm.h) */
+  ds_comm comm;
   ds_case *c = NULL;
-  int st = ds_case_load(ctx, casefile, nset, sets, &c);
+  int st = ds_comm_world(ctx, &comm);
+  const int quiet_rank = st == DS_OK && comm.rank > 0 && verb <= DS_LOG_INFO;
+  if (quiet_rank)
+    ds_ctx_set_verbosity(ctx, DS_LOG_QUIET);
+  if (st == DS_OK)
+    st = ds_case_load_mpi(ctx, &comm, casefile, nset, sets, &c);
   if (st == DS_OK)
     st = ds_case_run(ctx, c, outdir, restart != NULL);
   int code = EXIT_OK;
-  if (st != DS_OK) {
+  if (st != DS_OK && quiet_rank)
+    code = exit_code(st);
+  else if (st != DS_OK) {
     /* the log runs at INFO by default here: show the call trace only with -v */
     if (verb <= DS_LOG_INFO)
       ds_ctx_set_verbosity(ctx, DS_LOG_WARN);

@@ -6,6 +6,7 @@
 #include "app/case_impl.h"
 #include "io/output.h"
 #include "io/restart.h"
+#include "solve/comm.h"
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -28,6 +29,7 @@ typedef struct runstate {
   int step_off;      /* converged steps of the earlier stages */
   double stage_end[DS_RESTART_MAXSTAGE]; /* load factor at the end of each stage */
   int stop;          /* the stop condition ended the path */
+  int root;          /* this process writes the output (rank 0 of a distributed run) */
 } runstate;
 
 /* the voltage at load factor lambda of the current stage [V] */
@@ -89,16 +91,17 @@ static int on_step(void *user, const ds_problem *p, const ds_step_info *info)
    * last converged state in solution.h5 */
   int save = (info->at_target && c->every > 0 && s->level % c->every == 0) || last || info->critical ||
              !info->at_target;
-  int rc;
-  if (save)
+  int rc = DS_OK;
+  if (s->root && save)
     rc = write_fields(s, info);
-  else {
+  else if (s->root) {
     /* history row only */
     const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
     rc = ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
                         info->newton_its, info->wall, extra, 0, NULL);
   }
-  if (rc)
+  /* a distributed run: every process holds the whole state, rank 0 writes; a failed write stops all */
+  if ((rc = ds_comm_agree(c->comm, c->ctx, rc)))
     return rc;
   s->stop = done;
   if (crit_done)
@@ -134,16 +137,20 @@ static int on_checkpoint(void *user, const ds_problem *p, const ds_path_state *p
   ds_case *c = s->c;
   if (!c->checkpoint)
     return DS_OK;
+  if (!s->root)
+    return ds_comm_agree(c->comm, c->ctx, DS_OK);
   ds_restart r = {.ps = *ps, .level = s->level, .stop_start = s->stop_start, .stage = s->stage,
                   .step_off = s->step_off, .lambda = p->ops->lambda(p->data), .params = s->params};
   p->ops->state(p->data, &r.ndof, &r.x, &r.nelem, &r.nY, &r.Y);
   memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
   void *buf;
   size_t n;
-  DS_CALL(c->ctx, ds_restart_pack(c->ctx, &r, &buf, &n));
-  int rc = ds_output_checkpoint(s->out, buf, n);
+  int rc = ds_restart_pack(c->ctx, &r, &buf, &n);
+  if (rc)
+    return ds_comm_agree(c->comm, c->ctx, rc);
+  rc = ds_output_checkpoint(s->out, buf, n);
   ds_free(c->ctx, buf);
-  return rc;
+  return ds_comm_agree(c->comm, c->ctx, rc);
 }
 
 /* Restart: read the checkpoint of outdir and put the model, the driver and *ps in its state. Sets *have
@@ -299,6 +306,20 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   }
   if ((rc = ds_restart_params_text(ctx, c->p, &s.params)))
     goto done;
+  s.root = !ds_comm_parallel(c->comm) || c->comm->rank == 0;
+  if (ds_comm_parallel(c->comm)) {
+    /* a checkpoint is continued on as many processes as wrote it (the partition, and the order of the
+     * sums, depend on them): the count is one of its parameters */
+    const size_t len = strlen(s.params) + 32;
+    char *t = ds_malloc(ctx, len, 1);
+    if (!t) {
+      rc = ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+      goto done;
+    }
+    snprintf(t, len, "%smpirun.np=%d\n", s.params, c->comm->size);
+    ds_free(ctx, s.params);
+    s.params = t;
+  }
   if (restart) {
     struct stat sb;
     if (stat(outdir, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
@@ -306,13 +327,24 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
                     outdir);
       goto done;
     }
-    if ((rc = load_checkpoint(&s, outdir, &r, &have)))
+    /* every process reads the checkpoint (before rank 0 opens the output again) */
+    rc = load_checkpoint(&s, outdir, &r, &have);
+    if (rc == DS_ERR_INPUT && strstr(ds_ctx_message(ctx), "mpirun.np")) {
+      char msg[900];
+      snprintf(msg, sizeof msg, "%s", ds_ctx_message(ctx));
+      msg[strcspn(msg, "\n")] = '\0';
+      ds_ctx_clear(ctx);
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s (mpirun.np is the number of processes, not set for one: a checkpoint is "
+                    "continued on as many processes as wrote it)", msg);
+    }
+    if ((rc = ds_comm_agree(c->comm, ctx, rc)))
       goto done;
-    if ((rc = ds_output_check_unlocked(ctx, outdir))) {
+    if (s.root && (rc = ds_output_check_unlocked(ctx, outdir))) {
       if (rc == DS_ERR_IO)
         rc = DS_ERR_INPUT; /* another writer holds it: as for the writer below */
-      goto done;
     }
+    if ((rc = ds_comm_agree(c->comm, ctx, rc)))
+      goto done;
     if (!have)
       ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
     else if (r.ps.done && (!c->nstage || r.stage == c->nstage - 1)) {
@@ -326,13 +358,13 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   const char *units[MAXMON];
   ds_case_monitor_units(c, ubuf, units);
   const ds_output_columns cols = {c->nmon, names, units, c->nstage ? 3 : 2, extra_names, extra_units};
-  if (have)
+  if (s.root && have)
     rc = ds_output_open_append(ctx, outdir, &om, &cols, s.step_off + r.ps.step, &s.out);
-  else
+  else if (s.root)
     rc = ds_output_create(ctx, outdir, &om, &cols, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
-  if (rc)
+  if ((rc = ds_comm_agree(c->comm, ctx, rc)))
     goto done;
   if (have)
     ds_log(ctx, DS_LOG_WARN, "restart: continuing the run in '%s' after step %d (lambda = %.9g%s)", outdir,

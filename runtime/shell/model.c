@@ -14,6 +14,7 @@
 #include "shell/condense.h"
 #include "core/threads.h"
 #include "solve/assemble.h"
+#include "solve/comm.h"
 #include <math.h>
 #include <string.h>
 #ifdef _OPENMP
@@ -84,6 +85,10 @@ struct ds_model {
   ds_bc bc[64];
   int nload;
   ds_load load[64];
+  /* a distributed run (ds_model_set_partition): this rank evaluates and condenses its elements only */
+  const ds_comm *comm;  /* borrowed; NULL on one process */
+  unsigned char *own;  /* [nelem] 1: this rank's element */
+  double *dYall;       /* [nelem][nY] recovered local increments, summed over the ranks */
 };
 
 static int alloc_all(ds_model *m);
@@ -196,7 +201,7 @@ void ds_model_destroy(ds_model **mp)
                   m->fhold, m->Vhold, m->phold,
                   m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Sall, m->rcall, m->rcVall, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
-                  m->dUe, m->dYe};
+                  m->dUe, m->dYe, m->own, m->dYall};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
     ds_free(c, ptrs[i]);
   for (int t = 0; m->tw && t < m->nthreads; t++) {
@@ -704,7 +709,7 @@ static void local_increment(ds_model *m)
       m->yscale[j] = fmax(m->yscale[j], fabs(m->Y[(size_t)e * nY + j]));
   double mx = 0.0;
   for (int e = 0; e < m->nelem; e++)
-    for (int j = 0; j < nY; j++) {
+    for (int j = 0; j < nY && (!m->own || m->own[e]); j++) {
       const double sc = m->yscale[j] > 0 ? m->yscale[j] : 1.0;
       mx = fmax(mx, fabs(m->zs[(size_t)e * nY + j]) / sc);
     }
@@ -712,6 +717,22 @@ static void local_increment(ds_model *m)
 }
 
 double ds_model_local_increment(const ds_model *m) { return m->local_inc; }
+
+int ds_model_set_partition(ds_model *m, const ds_comm *comm, const int *part)
+{
+  if (!ds_comm_parallel(comm))
+    return DS_OK;
+  DS_CHECK(m->ctx, m->A && !m->own, DS_ERR_INTERNAL, "ds_model_set_partition: once, after ds_model_setup");
+  m->own = ds_calloc(m->ctx, (size_t)m->nelem, 1);
+  DS_CHECK_ALLOC(m->ctx, m->own);
+  for (int e = 0; e < m->nelem; e++)
+    m->own[e] = part[e] == comm->rank;
+  m->dYall = ds_malloc(m->ctx, (size_t)m->nelem * (size_t)(m->nY > 0 ? m->nY : 1), sizeof(double));
+  DS_CHECK_ALLOC(m->ctx, m->dYall);
+  m->comm = comm;
+  DS_CALL(m->ctx, ds_sparse_set_comm(m->A, comm, m->own));
+  return DS_OK;
+}
 
 /* the element loop of ds_model_assemble (solve/assemble.h) */
 typedef struct asm_ctx {
@@ -724,6 +745,8 @@ static int asm_eval(void *user, int e, int t)
 {
   ds_model *m = ((asm_ctx *)user)->m;
   const size_t nU = (size_t)m->nU;
+  if (m->own && !m->own[e])
+    return DS_OK; /* another rank's element */
   return element_condensed(m, &m->tw[t], e, m->Sall + (size_t)e * nU * nU, m->rcall + (size_t)e * nU,
                            m->rcVall + (size_t)e * nU);
 }
@@ -732,6 +755,8 @@ static int asm_scatter(void *user, int e)
 {
   asm_ctx *a = user;
   ds_model *m = a->m;
+  if (m->own && !m->own[e])
+    return DS_OK;
   const int nU = m->nU;
   const int *ef = m->efree + (size_t)e * nU;
   const double *rce = m->rcall + (size_t)e * nU, *rcVe = m->rcVall + (size_t)e * nU;
@@ -757,15 +782,22 @@ int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK)
   int fail_elem, fail_thread;
   const int fail = ds_assemble_elements(m->A, m->nelem, m->nthreads, asm_eval, asm_scatter, &a, &fail_elem, &fail_thread);
   ds_model_blas_threads(m, blas_threads);
-  if (fail && fail_thread < 0)
-    return fail; /* a scatter failure, recorded in m->ctx */
-  if (fail) {
-    int code = ds_error(m->ctx, fail, __FILE__, __LINE__, __func__, "%s", ds_ctx_message(m->tw[fail_thread].ctx));
+  int code = fail;
+  if (fail && fail_thread >= 0) {
+    code = ds_error(m->ctx, fail, __FILE__, __LINE__, __func__, "%s", ds_ctx_message(m->tw[fail_thread].ctx));
     for (int t = 0; t < m->nthreads; t++)
       ds_ctx_clear(m->tw[t].ctx);
-    return code;
   }
+  /* (a scatter failure is recorded in m->ctx.) A distributed run: an element failing on any rank cuts
+   * the step on every rank; then the residual is the sum of the ranks' parts */
+  code = ds_comm_agree(m->comm, m->ctx, code);
+  if (code)
+    return code;
+  DS_CALL(m->ctx, ds_comm_sum(m->comm, m->ctx, r, m->nfree));
+  if (rl)
+    DS_CALL(m->ctx, ds_comm_sum(m->comm, m->ctx, rl, m->nfree));
   local_increment(m);
+  DS_CALL(m->ctx, ds_comm_max(m->comm, m->ctx, &m->local_inc, 1));
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0) {
       r[m->dfree[d]] -= m->fhold[d] + m->lambda * m->fext[d];
@@ -819,15 +851,29 @@ void ds_model_free_to_nodes(const ds_model *m, const double *vfree, double *u)
 void ds_model_update(ds_model *m, const double *dx, double dlam)
 {
   const int nU = m->nU, nY = m->nY;
+  if (m->dYall)
+    memset(m->dYall, 0, sizeof(double) * (size_t)m->nelem * (size_t)nY);
   for (int e = 0; e < m->nelem; e++) {
+    if (m->own && !m->own[e])
+      continue; /* recovered by its rank (below) */
     const int *ef = m->efree + (size_t)e * nU, *ed = m->edofs + (size_t)e * nU;
     for (int i = 0; i < nU; i++)
       m->dUe[i] = ef[i] >= 0 ? dx[ef[i]] : dlam * m->pres[ed[i]];
+    double *dY = m->dYall ? m->dYall + (size_t)e * nY : m->dYe;
     ds_condense_recover(nU, nY, m->Zs + (size_t)e * nY * nU, m->zs + (size_t)e * nY, m->zVs + (size_t)e * nY,
-                        m->dUe, dlam, m->dYe);
-    double *Ye = m->Y + (size_t)e * nY;
-    for (int j = 0; j < nY; j++)
-      Ye[j] += m->dYe[j];
+                        m->dUe, dlam, dY);
+    if (!m->dYall) {
+      double *Ye = m->Y + (size_t)e * nY;
+      for (int j = 0; j < nY; j++)
+        Ye[j] += dY[j];
+    }
+  }
+  if (m->dYall) {
+    /* every rank holds every element's locals: the owners' increments, the others' zeros, summed (exact) */
+    const size_t ny = (size_t)m->nelem * nY;
+    const int ok = ds_comm_sum(m->comm, m->ctx, m->dYall, (int)ny) == DS_OK;
+    for (size_t k = 0; k < ny; k++)
+      m->Y[k] += ok ? m->dYall[k] : NAN; /* NaN: the next assembly fails (and says why in the log) */
   }
   for (int d = 0; d < m->ndof; d++)
     if (m->dfree[d] >= 0)

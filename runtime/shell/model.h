@@ -115,6 +115,15 @@ void ds_model_set_lambda(ds_model *m, double lambda);
  * cut the step; the message names the element), DS_NOT_POSDEF (singular local block), or an error. */
 int ds_model_assemble(ds_model *m, double *r, double *rl, int wantK);
 
+/* A distributed run (solve/comm.h; a no-op on one process): this rank evaluates, condenses and
+ * assembles the elements e with part[e] == comm->rank only; ds_model_assemble is then collective (the
+ * residual summed over the ranks, an element failure on any rank returned on every rank, the matrix
+ * a part per rank: ds_sparse_set_comm), and ds_model_update recovers this rank's elements' locals and
+ * sums the increments over the ranks, so that every rank holds the whole state (x, Y) at all times.
+ * Once, after ds_model_setup and before the matrix's backend is selected; comm is borrowed. */
+struct ds_comm;
+int ds_model_set_partition(ds_model *m, const struct ds_comm *comm, const int *part);
+
 /* Largest local Newton increment |KYY^-1 rY|_j of the last assembly (all elements), relative to the
  * largest |Y_j| of each local unknown over the mesh: the local residuals the condensed residual can miss. */
 double ds_model_local_increment(const ds_model *m);

@@ -17,17 +17,20 @@
  * MPI. The module is built from the same headers; ds_sparse_backend.abi and .stats_size must match
  * the loader's, or it is refused.
  *
- * Distributed matrices: the view is the part of A that this process assembles (its elements' entries,
- * global row and column numbers); a backend that distributes A (PETSc) sums the parts of all ranks
- * into rows owned by ranks (MatSetValues with ADD_VALUES, off-process entries through PETSc's stash).
- * The right-hand sides and solutions of `solve` are then the rows the rank owns (row_lo .. row_hi-1),
- * and the counts of `inertia` are global. On one process every row is owned.
+ * Distributed matrices (view.distributed, a run on several processes: comm.h): every rank holds the
+ * whole pattern, and values only from its own elements (zero elsewhere); mask[i] = 1 for the dofs of
+ * its elements, and its part of A is the entries (i, j) with mask[i] and mask[j]. A backend that
+ * distributes A (PETSc) sums the parts of all ranks into rows owned by ranks (MatSetValues with
+ * ADD_VALUES, off-process entries through PETSc's stash). The right-hand sides and solutions of
+ * `solve` are whole vectors, the same on every rank (the backend solves with its rows and gathers the
+ * solution on every rank), and the counts of `inertia` are global. Only the PETSc backend accepts a
+ * distributed view.
  */
 #pragma once
 #include "core/ctx.h"
 #include "solve/sparse.h"
 
-#define DS_SPARSE_BACKEND_ABI 1
+#define DS_SPARSE_BACKEND_ABI 2
 
 /* The values of A as the object stores them: upper triangle, CSC, diagonal last in each column (the
  * layout of sparse.h). Borrowed from the object for its whole life; Ax changes between calls (the
@@ -38,6 +41,8 @@ typedef struct ds_sparse_view {
   const int *Ap;    /* [n+1] */
   const int *Ai;    /* [nnz] */
   const double *Ax; /* [nnz] */
+  int distributed;  /* 1: one part of a matrix summed over the ranks of a distributed run (above) */
+  const unsigned char *mask; /* [n] with distributed: the dofs of this rank's elements */
 } ds_sparse_view;
 
 typedef struct ds_sparse_backend {
@@ -76,3 +81,6 @@ int ds_sparse_backend_load(ds_ctx *ctx, const char *name, const ds_sparse_backen
 
 /* Symbol the PETSc module exports (the only one). */
 #define DS_SPARSE_PETSC_ENTRY "ds_sparse_backend_petsc"
+/* The PETSc module's start of a distributed run: int ds_comm_petsc(ds_ctx *, ds_comm *) starts PETSc
+ * and MPI and fills the communicator of MPI_COMM_WORLD (comm.h). */
+#define DS_COMM_PETSC_ENTRY "ds_comm_petsc"

@@ -14,7 +14,9 @@
  */
 #define _GNU_SOURCE /* dl_iterate_phdr, readlink */
 #include "solve/backend.h"
+#include "solve/comm.h"
 
+#include <stdlib.h>
 #include <string.h>
 
 #ifdef DESHELL_HAVE_PETSC
@@ -78,14 +80,16 @@ static int module_path(char *buf, size_t size, int which)
   return 1;
 }
 
-static int load_petsc(ds_ctx *ctx, const ds_sparse_backend **be)
+/* dlopen the module (once: dlopen of an open library returns the same handle); path[PATH_MAX + 64] */
+static int open_module(ds_ctx *ctx, void **hp, char *path)
 {
-  char path[PATH_MAX + 64], tried[3 * (PATH_MAX + 64)] = "";
+  *hp = NULL;
+  char tried[3 * (PATH_MAX + 64)] = "";
   const char *first_error = NULL;
   char errbuf[512] = "";
   void *h = NULL;
   for (int which = 0; which < 3 && !h; which++) {
-    if (!module_path(path, sizeof path, which))
+    if (!module_path(path, PATH_MAX + 64, which))
       continue;
     if (which > 0 && access(path, F_OK) != 0) {
       size_t l = strlen(tried);
@@ -109,6 +113,15 @@ static int load_petsc(ds_ctx *ctx, const ds_sparse_backend **be)
                     "to its path, or rebuild deshell)",
                     DESHELL_PETSC_MODULE, tried);
   }
+  *hp = h;
+  return DS_OK;
+}
+
+static int load_petsc(ds_ctx *ctx, const ds_sparse_backend **be)
+{
+  char path[PATH_MAX + 64];
+  void *h = NULL;
+  DS_CALL(ctx, open_module(ctx, &h, path));
   void *sym = dlsym(h, DS_SPARSE_PETSC_ENTRY);
   DS_CHECK(ctx, sym != NULL, DS_ERR_LIBRARY, "solver backend petsc: %s has no symbol %s", path,
            DS_SPARSE_PETSC_ENTRY);
@@ -127,7 +140,57 @@ static int load_petsc(ds_ctx *ctx, const ds_sparse_backend **be)
   *be = b;
   return DS_OK;
 }
+
+static int load_comm(ds_ctx *ctx, ds_comm *c)
+{
+  const ds_sparse_backend *be = NULL;
+  DS_CALL(ctx, load_petsc(ctx, &be)); /* the module's interface version is checked there */
+  char path[PATH_MAX + 64];
+  void *h = NULL;
+  DS_CALL(ctx, open_module(ctx, &h, path));
+  void *sym = dlsym(h, DS_COMM_PETSC_ENTRY);
+  DS_CHECK(ctx, sym != NULL, DS_ERR_LIBRARY, "distributed run: %s has no symbol %s (rebuild it)", path,
+           DS_COMM_PETSC_ENTRY);
+  int (*entry)(ds_ctx *, ds_comm *);
+  memcpy(&entry, &sym, sizeof sym);
+  DS_CALL(ctx, entry(ctx, c));
+  return DS_OK;
+}
 #endif /* DESHELL_HAVE_PETSC */
+
+/* the number of processes a launcher started, from its environment (1: none) */
+static int launched_size(void)
+{
+  static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE", "MPI_LOCALNRANKS", NULL};
+  for (int i = 0; vars[i]; i++) {
+    const char *v = getenv(vars[i]);
+    if (v && v[0]) {
+      char *end = NULL;
+      const long n = strtol(v, &end, 10);
+      if (end && !*end && n >= 1 && n < 1 << 24)
+        return (int)n;
+    }
+  }
+  return 1;
+}
+
+int ds_comm_world(ds_ctx *ctx, ds_comm *c)
+{
+  memset(c, 0, sizeof *c);
+  c->size = 1;
+  const int n = launched_size();
+  if (n <= 1)
+    return DS_OK;
+#ifdef DESHELL_HAVE_PETSC
+  DS_CALL(ctx, load_comm(ctx, c));
+  return DS_OK;
+#else
+  return DS_ERROR(ctx, DS_ERR_INPUT,
+                  "started by mpirun with %d processes, but this deshell is built without PETSc, which distributed runs "
+                  "need: install it (apt-get install petsc-dev) and rebuild (cmake -B build -DDESHELL_PETSC=ON && "
+                  "cmake --build build), or run deshell without mpirun", n);
+#endif /* DESHELL_HAVE_PETSC */
+}
 
 int ds_sparse_backend_load(ds_ctx *ctx, const char *name, const ds_sparse_backend **be)
 {

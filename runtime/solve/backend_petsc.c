@@ -32,6 +32,7 @@
  * the first error message into the state, which the ds_error message then carries.
  */
 #include "solve/backend.h"
+#include "solve/comm.h"
 
 #include <petscksp.h>
 #if __has_include(<dmumps_c.h>)
@@ -61,6 +62,10 @@ typedef struct pbe {
   /* this process's entries by global row: row r's are cols[rptr[r] .. rptr[r+1]-1], values Ax[src[.]] */
   PetscInt *rptr, *cols;
   int *src;
+  /* a distributed view: the entries this rank sends (mask[i] && mask[j]), by row as above */
+  PetscInt *srptr, *scols;
+  int *ssrc;
+  PetscMPIInt size, *counts, *displs; /* rows of each rank (the gather of a solution) */
   PetscScalar *vals;       /* [longest row] gather buffer */
   double *work;            /* [n] solve buffer when B aliases X */
   Vec b, x;                /* array-less vectors placed on the caller's arrays */
@@ -157,13 +162,6 @@ static int petsc_start(ds_ctx *ctx)
   DS_CHECK(ctx, e == 0, DS_ERR_LIBRARY, "PETSc: PetscInitializeNoArguments failed (error %d): PETSc or MPI cannot start",
            (int)e);
   DS_CHECK(ctx, atexit(finalize_at_exit) == 0, DS_ERR_LIBRARY, "PETSc: atexit failed");
-  PetscMPIInt size = 1, rank = 0;
-  DS_CHECK(ctx, MPI_Comm_size(PETSC_COMM_WORLD, &size) == MPI_SUCCESS && MPI_Comm_rank(PETSC_COMM_WORLD, &rank) ==
-           MPI_SUCCESS, DS_ERR_LIBRARY, "MPI_Comm_size failed");
-  /* each process would solve the whole system and write the same files */
-  DS_CHECK(ctx, size == 1, DS_ERR_INPUT,
-           "the petsc backend runs on one process for now (this is rank %d of %d): run deshell without mpirun",
-           (int)rank, (int)size);
   return DS_OK;
 }
 
@@ -195,6 +193,10 @@ static void pbe_destroy(void *state)
   ds_free(ctx, S->src);
   ds_free(ctx, S->cols);
   ds_free(ctx, S->rptr);
+  ds_free(ctx, S->ssrc);
+  ds_free(ctx, S->scols);
+  ds_free(ctx, S->srptr);
+  ds_free(ctx, S->counts);
   ds_free(ctx, S);
 }
 
@@ -247,6 +249,35 @@ static int build_rows(pbe *S)
       S->src[next[i]++] = p;
     }
   ds_free(ctx, next);
+  return DS_OK;
+}
+
+/* A distributed view: the entries of build_rows' lists that this rank sends, those (i, j) with mask[i]
+ * and mask[j] (the others hold zeros here: no element of this rank couples i and j). */
+static int build_send_rows(pbe *S)
+{
+  ds_ctx *ctx = S->ctx;
+  const int n = S->n;
+  const unsigned char *mask = S->A->mask;
+  DS_CHECK(ctx, mask != NULL, DS_ERR_INTERNAL, "distributed view without a mask");
+  S->srptr = ds_calloc(ctx, (size_t)n + 1, sizeof *S->srptr);
+  DS_CHECK_ALLOC(ctx, S->srptr);
+  for (int r = 0; r < n; r++)
+    for (PetscInt k = S->rptr[r]; k < S->rptr[r + 1]; k++)
+      S->srptr[r + 1] += mask[r] && mask[S->cols[k]];
+  for (int r = 0; r < n; r++)
+    S->srptr[r + 1] += S->srptr[r];
+  const size_t tot = (size_t)S->srptr[n];
+  S->scols = ds_malloc(ctx, tot ? tot : 1, sizeof *S->scols);
+  DS_CHECK_ALLOC(ctx, S->scols);
+  S->ssrc = ds_malloc(ctx, tot ? tot : 1, sizeof *S->ssrc);
+  DS_CHECK_ALLOC(ctx, S->ssrc);
+  for (int r = 0, o = 0; r < n; r++)
+    for (PetscInt k = S->rptr[r]; k < S->rptr[r + 1]; k++)
+      if (mask[r] && mask[S->cols[k]]) {
+        S->scols[o] = S->cols[k];
+        S->ssrc[o++] = S->src[k];
+      }
   return DS_OK;
 }
 
@@ -348,7 +379,8 @@ static int pbe_create_in(pbe *S, const char *options)
   snprintf(S->prefix, sizeof S->prefix, "ds%lx_", (unsigned long)(uintptr_t)S);
   if (options)
     DS_CALL(ctx, insert_options(S, options));
-  S->comm = PETSC_COMM_SELF;
+  S->comm = S->A->distributed ? PETSC_COMM_WORLD : PETSC_COMM_SELF;
+  PCALL(S, MPI_Comm_size(S->comm, &S->size));
   /* rows owned: PETSc's default split into contiguous blocks (all of them on one process) */
   PetscInt nl = PETSC_DECIDE, ng = n, last = 0;
   PCALL(S, PetscSplitOwnership(S->comm, &nl, &ng));
@@ -370,6 +402,18 @@ static int pbe_create_in(pbe *S, const char *options)
   }
   S->full = aij;
   DS_CALL(ctx, build_rows(S));
+  if (S->A->distributed)
+    DS_CALL(ctx, build_send_rows(S));
+  /* the rows of every rank, for the gather of the solutions */
+  S->counts = ds_malloc(ctx, 2 * (size_t)S->size, sizeof *S->counts);
+  DS_CHECK_ALLOC(ctx, S->counts);
+  S->displs = S->counts + S->size;
+  PetscMPIInt nlm = (PetscMPIInt)nl;
+  PCALL(S, MPI_Allgather(&nlm, 1, MPI_INT, S->counts, 1, MPI_INT, S->comm));
+  for (PetscMPIInt q = 0, at = 0; q < S->size; q++) {
+    S->displs[q] = at;
+    at += S->counts[q];
+  }
   /* exact preallocation of the owned rows: diagonal block [rlo, rhi) and the rest */
   PetscInt *dnz = ds_calloc(ctx, (size_t)(4 * nl + 1), sizeof *dnz);
   DS_CHECK_ALLOC(ctx, dnz);
@@ -405,7 +449,7 @@ static int pbe_create_in(pbe *S, const char *options)
   DS_CALL(ctx, setup_factor(S));
   PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->b));
   PCALL(S, VecCreateMPIWithArray(S->comm, 1, nl, n, NULL, &S->x));
-  S->work = ds_malloc(ctx, (size_t)n, sizeof *S->work);
+  S->work = ds_malloc(ctx, 2 * (size_t)n, sizeof *S->work);
   DS_CHECK_ALLOC(ctx, S->work);
   MatType mt = NULL;
   PCALL(S, MatGetType(S->M, &mt));
@@ -418,6 +462,12 @@ static int pbe_create(ds_ctx *ctx, const ds_sparse_view *A, const char *options,
 {
   *state = NULL;
   DS_CALL(ctx, petsc_start(ctx));
+  PetscMPIInt wsize = 1;
+  DS_CHECK(ctx, MPI_Comm_size(PETSC_COMM_WORLD, &wsize) == MPI_SUCCESS, DS_ERR_LIBRARY, "MPI_Comm_size failed");
+  /* several processes that each solve a whole system of their own would each write the same results */
+  DS_CHECK(ctx, wsize == 1 || A->distributed, DS_ERR_INPUT,
+           "this system is not distributed over the %d processes of the run (a distributed run supports the shell "
+           "model: deshell run under mpirun)", (int)wsize);
   pbe *S = ds_calloc(ctx, 1, sizeof *S);
   DS_CHECK_ALLOC(ctx, S);
   S->ctx = ctx;
@@ -481,13 +531,15 @@ static int load_values(pbe *S)
     return DS_OK;
   }
   PCALL(S, MatZeroEntries(S->M));
+  const PetscInt *rptr = S->srptr ? S->srptr : S->rptr, *cols = S->srptr ? S->scols : S->cols;
+  const int *src = S->srptr ? S->ssrc : S->src;
   for (PetscInt r = 0; r < S->n; r++) {
-    const PetscInt lo = S->rptr[r], cnt = S->rptr[r + 1] - lo;
+    const PetscInt lo = rptr[r], cnt = rptr[r + 1] - lo;
     if (!cnt)
       continue;
     for (PetscInt k = 0; k < cnt; k++)
-      S->vals[k] = Ax[S->src[lo + k]];
-    PCALL(S, MatSetValues(S->M, 1, &r, cnt, S->cols + lo, S->vals, ADD_VALUES));
+      S->vals[k] = Ax[src[lo + k]];
+    PCALL(S, MatSetValues(S->M, 1, &r, cnt, cols + lo, S->vals, ADD_VALUES));
   }
   PCALL(S, MatAssemblyBegin(S->M, MAT_FINAL_ASSEMBLY));
   PCALL(S, MatAssemblyEnd(S->M, MAT_FINAL_ASSEMBLY));
@@ -637,10 +689,36 @@ static int pbe_analyze(void *state)
 
 /* ---- solves ----------------------------------------------------------------------------------- */
 
+/* A distributed solve: whole vectors in and out on every rank; each rank solves with its rows and the
+ * solution is gathered on all (one right-hand side at a time). */
+static int solve_dist(pbe *S, int nrhs, const double *B, double *X)
+{
+  const PetscInt nl = S->rhi - S->rlo;
+  double *b = S->work, *x = S->work + S->n;
+  for (int c = 0; c < nrhs; c++) {
+    memcpy(b, B + (size_t)c * S->n + S->rlo, sizeof(double) * (size_t)nl);
+    PCALL(S, VecPlaceArray(S->b, b));
+    PCALL(S, VecPlaceArray(S->x, x));
+    PetscErrorCode e = KSPSolve(S->ksp, S->b, S->x);
+    VecResetArray(S->b);
+    VecResetArray(S->x);
+    PCHECK(S, e, "KSPSolve");
+    KSPConvergedReason why = KSP_CONVERGED_ITERATING;
+    PCALL(S, KSPGetConvergedReason(S->ksp, &why));
+    DS_CHECK(S->ctx, why >= 0, DS_ERR_LIBRARY, "PETSc: the solve with the MUMPS factor failed (KSP reason %s)",
+             KSPConvergedReasons[why]);
+    PCALL(S, MPI_Allgatherv(x, (PetscMPIInt)nl, MPI_DOUBLE, X + (size_t)c * S->n, S->counts, S->displs, MPI_DOUBLE,
+                            S->comm));
+  }
+  return DS_OK;
+}
+
 static int solve_in(pbe *S, int nrhs, const double *B, double *X)
 {
   ds_ctx *ctx = S->ctx;
   const PetscInt nl = S->rhi - S->rlo;
+  if (S->size > 1)
+    return solve_dist(S, nrhs, B, X);
   if (nrhs == 1) {
     const double *b = B;
     if (B == X) {
@@ -716,4 +794,175 @@ static const ds_sparse_backend PETSC_BACKEND = {DS_SPARSE_BACKEND_ABI, sizeof(ds
 __attribute__((visibility("default"))) const ds_sparse_backend *ds_sparse_backend_petsc(void)
 {
   return &PETSC_BACKEND;
+}
+
+/* ---- the communicator of a distributed run (comm.h) ------------------------------------------------ */
+
+static MPI_Op mpi_op(int op)
+{
+  return op == DS_COMM_MAX ? MPI_MAX : op == DS_COMM_MIN ? MPI_MIN : MPI_SUM;
+}
+
+/* reduced on rank 0 (MPI's reduction order there is fixed for a given size), then broadcast: every rank
+ * gets the same bits, which an MPI_Allreduce does not promise */
+static int comm_reduce(MPI_Datatype t, size_t size, void *v, int n, int op)
+{
+  int rank = 0;
+  if (MPI_Comm_rank(PETSC_COMM_WORLD, &rank) != MPI_SUCCESS)
+    return DS_ERR_LIBRARY;
+  int rc = rank == 0 ? MPI_Reduce(MPI_IN_PLACE, v, n, t, mpi_op(op), 0, PETSC_COMM_WORLD)
+                     : MPI_Reduce(v, NULL, n, t, mpi_op(op), 0, PETSC_COMM_WORLD);
+  (void)size;
+  if (rc == MPI_SUCCESS)
+    rc = MPI_Bcast(v, n, t, 0, PETSC_COMM_WORLD);
+  return rc == MPI_SUCCESS ? DS_OK : DS_ERR_LIBRARY;
+}
+
+static int comm_reduce_double(void *impl, double *v, int n, int op)
+{
+  (void)impl;
+  return comm_reduce(MPI_DOUBLE, sizeof *v, v, n, op);
+}
+
+static int comm_reduce_int(void *impl, int *v, int n, int op)
+{
+  (void)impl;
+  return comm_reduce(MPI_INT, sizeof *v, v, n, op);
+}
+
+static int comm_bcast(void *impl, void *buf, size_t n, int root)
+{
+  (void)impl;
+  for (size_t at = 0; at < n;) {
+    const int chunk = n - at > (size_t)1 << 30 ? 1 << 30 : (int)(n - at);
+    if (MPI_Bcast((char *)buf + at, chunk, MPI_BYTE, root, PETSC_COMM_WORLD) != MPI_SUCCESS)
+      return DS_ERR_LIBRARY;
+    at += (size_t)chunk;
+  }
+  return DS_OK;
+}
+
+typedef struct part_state {
+  ds_ctx *ctx;
+  char msg[512];
+} part_state;
+
+static PetscErrorCode part_error(MPI_Comm comm, int line, const char *fun, const char *file, PetscErrorCode n,
+                                 PetscErrorType p, const char *mess, void *ctx)
+{
+  (void)comm;
+  part_state *S = ctx;
+  if (p == PETSC_ERROR_INITIAL && !S->msg[0])
+    snprintf(S->msg, sizeof S->msg, "%s (PETSc error %d in %s, %s:%d)", mess && mess[0] ? mess : "?", (int)n,
+             fun ? fun : "?", file ? file : "?", line);
+  return n;
+}
+
+#define PPCALL(expr)                                                                                    \
+  do {                                                                                                  \
+    PetscErrorCode ppcall_e_ = (expr);                                                                  \
+    if (ppcall_e_) {                                                                                    \
+      rc = ds_error(P->ctx, DS_ERR_LIBRARY, __FILE__, __LINE__, __func__, "PETSc: %s failed: %s", #expr,  \
+                    P->msg[0] ? P->msg : "no message");                                                 \
+      goto done;                                                                                        \
+    }                                                                                                   \
+  } while (0)
+
+/* The rows [lo, hi) of the dual graph (PETSc's split) go into an MPIAdj matrix on every rank;
+ * MatPartitioning splits it into size parts; the parts of all elements are gathered on every rank. */
+static int partition_in(part_state *P, int nelem, const int *xadj, const int *adj, const char *options, int *part,
+                        char *method, size_t method_size)
+{
+  int rc = DS_OK;
+  Mat G = NULL;
+  MatPartitioning mp = NULL;
+  IS is = NULL;
+  PetscMPIInt size = 1, rank = 0, *counts = NULL, *displs = NULL;
+  PetscInt nl = PETSC_DECIDE, ng = nelem, last = 0, *ia = NULL, *ja = NULL;
+  PPCALL(MPI_Comm_size(PETSC_COMM_WORLD, &size));
+  PPCALL(MPI_Comm_rank(PETSC_COMM_WORLD, &rank));
+  PPCALL(PetscSplitOwnership(PETSC_COMM_WORLD, &nl, &ng));
+  PPCALL(MPI_Scan(&nl, &last, 1, MPIU_INT, MPI_SUM, PETSC_COMM_WORLD));
+  const PetscInt lo = last - nl;
+  /* MatCreateMPIAdj takes ia and ja (PetscMalloc'ed) */
+  PPCALL(PetscMalloc1(nl + 1, &ia));
+  ia[0] = 0;
+  for (PetscInt e = 0; e < nl; e++)
+    ia[e + 1] = ia[e] + (xadj[lo + e + 1] - xadj[lo + e]);
+  PPCALL(PetscMalloc1(ia[nl] > 0 ? ia[nl] : 1, &ja));
+  for (PetscInt e = 0; e < nl; e++)
+    for (int k = xadj[lo + e]; k < xadj[lo + e + 1]; k++)
+      ja[ia[e] + k - xadj[lo + e]] = adj[k];
+  PPCALL(MatCreateMPIAdj(PETSC_COMM_WORLD, nl, nelem, ia, ja, NULL, &G));
+  ia = ja = NULL;
+  PPCALL(MatPartitioningCreate(PETSC_COMM_WORLD, &mp));
+  PPCALL(MatPartitioningSetAdjacency(mp, G));
+  PPCALL(MatPartitioningSetNParts(mp, size));
+  PPCALL(MatPartitioningSetType(mp, MATPARTITIONINGPTSCOTCH));
+  if (options && options[0])
+    PPCALL(PetscOptionsInsertString(NULL, options));
+  PPCALL(MatPartitioningSetFromOptions(mp));
+  PPCALL(MatPartitioningApply(mp, &is));
+  MatPartitioningType t = NULL;
+  PPCALL(MatPartitioningGetType(mp, &t));
+  snprintf(method, method_size, "PETSc MatPartitioning %s", t ? t : "?");
+  const PetscInt *pi = NULL;
+  PPCALL(ISGetIndices(is, &pi));
+  int *mine = ds_malloc(P->ctx, (size_t)(nl > 0 ? nl : 1), sizeof *mine);
+  counts = ds_malloc(P->ctx, 2 * (size_t)size, sizeof *counts);
+  if (!mine || !counts) {
+    ISRestoreIndices(is, &pi);
+    ds_free(P->ctx, mine);
+    rc = ds_ctx_trace(P->ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+    goto done;
+  }
+  displs = counts + size;
+  for (PetscInt e = 0; e < nl; e++)
+    mine[e] = (int)pi[e];
+  ISRestoreIndices(is, &pi);
+  PetscMPIInt nlm = (PetscMPIInt)nl;
+  int e1 = MPI_Allgather(&nlm, 1, MPI_INT, counts, 1, MPI_INT, PETSC_COMM_WORLD);
+  for (PetscMPIInt q = 0, at = 0; q < size; q++) {
+    displs[q] = at;
+    at += counts[q];
+  }
+  if (e1 == MPI_SUCCESS)
+    e1 = MPI_Allgatherv(mine, nlm, MPI_INT, part, counts, displs, MPI_INT, PETSC_COMM_WORLD);
+  ds_free(P->ctx, mine);
+  if (e1 != MPI_SUCCESS)
+    rc = ds_error(P->ctx, DS_ERR_LIBRARY, __FILE__, __LINE__, __func__, "MPI_Allgatherv of the partition failed");
+done:
+  ds_free(P->ctx, counts);
+  PetscFree(ia);
+  PetscFree(ja);
+  ISDestroy(&is);
+  MatPartitioningDestroy(&mp);
+  MatDestroy(&G);
+  return rc;
+}
+
+static int comm_partition(void *impl, ds_ctx *ctx, int nelem, const int *xadj, const int *adj, const char *options,
+                          int *part, char *method, size_t method_size)
+{
+  (void)impl;
+  part_state P = {.ctx = ctx};
+  PetscPushErrorHandler(part_error, &P);
+  int rc = partition_in(&P, nelem, xadj, adj, options, part, method, method_size);
+  PetscPopErrorHandler();
+  return rc;
+}
+
+static const ds_comm_ops COMM_OPS = {comm_reduce_double, comm_reduce_int, comm_bcast, comm_partition};
+
+__attribute__((visibility("default"))) int ds_comm_petsc(ds_ctx *ctx, ds_comm *c)
+{
+  DS_CALL(ctx, petsc_start(ctx));
+  int size = 1, rank = 0;
+  DS_CHECK(ctx, MPI_Comm_size(PETSC_COMM_WORLD, &size) == MPI_SUCCESS && MPI_Comm_rank(PETSC_COMM_WORLD, &rank) ==
+           MPI_SUCCESS, DS_ERR_LIBRARY, "MPI_Comm_size failed");
+  c->rank = rank;
+  c->size = size;
+  c->ops = size > 1 ? &COMM_OPS : NULL;
+  c->impl = NULL;
+  return DS_OK;
 }

@@ -88,18 +88,21 @@ static double wdot(const path *P, const double *a, const double *b)
 /* Symmetric diagonal scaling D A D of the assembled matrix (D = |diag A|^-1/2): displacements and
  * edge rotations differ in stiffness by (R/t)^2 and more for thin shells; the factorisation of the
  * equilibrated matrix is far more accurate, and a congruence keeps the inertia. */
-static void equilibrate(path *P)
+static int equilibrate(path *P)
 {
   const int *Ap, *Ai;
   double *Ax;
   ds_sparse_csc(matrix(P), &Ap, &Ai, &Ax);
+  /* the diagonal (of the ranks' parts summed, in a distributed run) into scale, then D */
+  DS_CALL(P->ctx, ds_sparse_diagonal(matrix(P), P->scale));
   for (int j = 0; j < P->n; j++) {
-    double dj = Ax[Ap[j + 1] - 1]; /* the diagonal is the last entry of its column */
+    const double dj = P->scale[j];
     P->scale[j] = dj > 0 ? 1.0 / sqrt(dj) : (dj < 0 ? 1.0 / sqrt(-dj) : 1.0);
   }
   for (int j = 0; j < P->n; j++)
     for (int p = Ap[j]; p < Ap[j + 1]; p++)
       Ax[p] *= P->scale[Ai[p]] * P->scale[j];
+  return DS_OK;
 }
 
 /* Factor the equilibrated matrix with the matrix's backend (embedded: LLᵀ, UMFPACK LU when it is not
@@ -189,8 +192,9 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
     }
     if (it > o->maxit)
       break;
-    equilibrate(P);
-    rc = factor(P);
+    rc = equilibrate(P);
+    if (!rc)
+      rc = factor(P);
     if (rc)
       return rc;
     ds_sparse *A = matrix(P);
@@ -341,7 +345,7 @@ static int step_from_committed(path *P, int con, double len, int *its, double *r
 static int stability(path *P, int *neg)
 {
   double t0 = now();
-  equilibrate(P);
+  DS_CALL(P->ctx, equilibrate(P));
   int zero = 0;
   ds_sparse *A = matrix(P);
   int rc = ds_sparse_inertia(A, neg, &zero);

@@ -17,6 +17,7 @@
 #define _GNU_SOURCE /* dladdr, RTLD_DEFAULT, realpath */
 #include "solve/sparse.h"
 #include "solve/backend.h"
+#include "solve/comm.h"
 
 #include <dlfcn.h>
 #include <limits.h>
@@ -56,6 +57,11 @@ struct ds_sparse {
   int n_solve;              /* right-hand sides solved */
   int n_factorize, n_inertia; /* calls */
   double wall_solve;        /* time in solves [s] */
+
+  /* a distributed run (ds_sparse_set_comm): this rank holds its elements' values only */
+  const ds_comm *comm;     /* borrowed; NULL on one process */
+  unsigned char *mask;     /* [n] dofs of this rank's elements */
+  unsigned char *downer;   /* [n] this rank is the lowest whose elements hold the dof (it adds diagonal shifts) */
 
   int ncolor;              /* element colouring (0: not yet computed) */
   int *color_ptr;          /* [ncolor+1] */
@@ -299,6 +305,8 @@ void ds_sparse_destroy(ds_sparse **Sp)
   if (S->emb)
     ds_sparse_backend_embedded()->destroy(S->emb);
   ds_free(ctx, S->options);
+  ds_free(ctx, S->mask);
+  ds_free(ctx, S->downer);
   ds_free(ctx, S->color_elem);
   ds_free(ctx, S->color_ptr);
   ds_free(ctx, S->map);
@@ -522,6 +530,55 @@ void ds_sparse_matvec(const ds_sparse *S, const double *x, double *y)
     }
     y[j] += yj;
   }
+  /* a distributed run: the sum of the ranks' parts (NaN if that fails: the caller's test then fails) */
+  if (S->comm && ds_comm_sum(S->comm, S->ctx, y, n) != DS_OK)
+    for (int i = 0; i < n; i++)
+      y[i] = NAN;
+}
+
+int ds_sparse_diagonal(const ds_sparse *S, double *d)
+{
+  for (int j = 0; j < S->n; j++)
+    d[j] = S->Ax[S->Ap[j + 1] - 1];
+  if (S->comm)
+    DS_CALL(S->ctx, ds_comm_sum(S->comm, S->ctx, d, S->n));
+  return DS_OK;
+}
+
+int ds_sparse_set_comm(ds_sparse *S, const ds_comm *comm, const unsigned char *own)
+{
+  ds_ctx *ctx = S->ctx;
+  if (!ds_comm_parallel(comm))
+    return DS_OK;
+  DS_CHECK(ctx, !S->mask && S->bstate == S->emb, DS_ERR_INTERNAL,
+           "ds_sparse_set_comm: once, before the backend is selected");
+  const int n = S->n;
+  S->mask = ds_calloc(ctx, (size_t)n, 1);
+  DS_CHECK_ALLOC(ctx, S->mask);
+  S->downer = ds_calloc(ctx, (size_t)n, 1);
+  DS_CHECK_ALLOC(ctx, S->downer);
+  for (int e = 0; e < S->nelem; e++)
+    if (own[e])
+      for (size_t k = S->eptr[e]; k < S->eptr[e + 1]; k++)
+        if (S->edof[k] >= 0)
+          S->mask[S->edof[k]] = 1;
+  int *low = ds_malloc(ctx, (size_t)n, sizeof *low);
+  DS_CHECK_ALLOC(ctx, low);
+  for (int i = 0; i < n; i++)
+    low[i] = S->mask[i] ? comm->rank : comm->size;
+  int rc = ds_comm_reduce_int(comm, ctx, low, n, DS_COMM_MIN);
+  for (int i = 0; i < n && rc == DS_OK; i++) {
+    if (low[i] == comm->size)
+      rc = DS_ERROR(ctx, DS_ERR_INTERNAL, "distributed matrix: dof %d is in no rank's elements", i);
+    S->downer[i] = low[i] == comm->rank;
+  }
+  ds_free(ctx, low);
+  if (rc)
+    return rc;
+  S->comm = comm;
+  S->view.distributed = 1;
+  S->view.mask = S->mask;
+  return DS_OK;
 }
 
 int ds_sparse_n(const ds_sparse *S)
@@ -565,6 +622,8 @@ int ds_sparse_set_backend(ds_sparse *S, const char *name, const char *options)
   void *st = NULL;
   char *opt = NULL;
   if (!strcmp(name, "embedded")) {
+    DS_CHECK(ctx, !S->comm, DS_ERR_INPUT, "the embedded solver runs on one process (this run has %d): use the petsc "
+             "backend, or run deshell without mpirun", S->comm ? S->comm->size : 1);
     DS_CHECK(ctx, !options, DS_ERR_INPUT, "the embedded solver takes no options (got '%s')", options);
     be = ds_sparse_backend_embedded();
     st = S->emb;
@@ -739,6 +798,8 @@ static double norm1(const ds_sparse *S, double *col)
       if (i != j)
         col[i] += fabs(S->Ax[p]);
     }
+  if (S->comm && ds_comm_sum(S->comm, S->ctx, col, n) != DS_OK)
+    return NAN;
   for (int j = 0; j < n; j++)
     big = fmax(big, col[j]);
   return big;
@@ -925,7 +986,8 @@ int ds_sparse_lowest_mode(ds_sparse *S, double shift, double *x, int maxit, doub
       DS_CHECK_ALLOC_GOTO(ctx, rc, done, dsave);
       for (int j = 0; j < n; j++) {
         dsave[j] = S->Ax[S->Ap[j + 1] - 1];
-        S->Ax[S->Ap[j + 1] - 1] -= shift;
+        if (!S->downer || S->downer[j]) /* distributed: one rank's part carries the shift */
+          S->Ax[S->Ap[j + 1] - 1] -= shift;
       }
       shifted = 1;
     }

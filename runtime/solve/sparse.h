@@ -182,8 +182,20 @@ typedef int (*ds_sparse_element_fn)(void *user, int e, double *Ke);
  * where fn failed (values are then partially assembled); DS_ERR_MEMORY. */
 int ds_sparse_assemble(ds_sparse *S, ds_sparse_element_fn fn, void *user, int nthreads);
 
-/* y = A x using the symmetric upper-triangle storage. [in] x[n], [out] y[n] (distinct from x). */
+/* y = A x using the symmetric upper-triangle storage. [in] x[n], [out] y[n] (distinct from x). In a
+ * distributed run (ds_sparse_set_comm) collective: the sum of the ranks' parts (NaN if MPI fails). */
 void ds_sparse_matvec(const ds_sparse *S, const double *x, double *y);
+
+/* d[n] = the diagonal of A (in a distributed run, of the sum of the ranks' parts: collective). */
+int ds_sparse_diagonal(const ds_sparse *S, double *d);
+
+/* A distributed run (solve/comm.h; a no-op on one process): this rank assembles the elements e with
+ * own[e] = 1 only, so its values are its part of A; products with A (ds_sparse_matvec, collective) sum
+ * the parts, a diagonal shift goes into one rank's part, and the backend (petsc: the only one that
+ * accepts it) sums them into its distributed matrix. Once, before ds_sparse_set_backend; comm is
+ * borrowed for the object's life. Returns DS_OK, DS_ERR_MEMORY, DS_ERR_LIBRARY (MPI). */
+struct ds_comm;
+int ds_sparse_set_comm(ds_sparse *S, const struct ds_comm *comm, const unsigned char *own);
 
 /* Order and stored upper-triangle entries (diagonal included). */
 int ds_sparse_n(const ds_sparse *S);

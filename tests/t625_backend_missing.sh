@@ -4,10 +4,9 @@
 #   Built without PETSc (DESHELL_HAVE_PETSC=0): solver.backend = petsc is bad input, exit 2, the line names
 #   the key and says how to get it (petsc-dev, DESHELL_PETSC=ON).
 #   Built with PETSc: the module named by DESHELL_PETSC_MODULE cannot be loaded: exit 1 (a library error),
-#   the first line names the module file and gives the loader's reason (the call trace follows);
-#   under `mpirun -np 2` (Open MPI, allowed to run as root) each rank ends with exit 2 and says that the
-#   backend runs on one process for now; a -mat_type PETSc cannot factorise with
-#   MUMPS's Cholesky is bad input (exit 2, naming solver.petsc_options).
+#   the first line names the module file and gives the loader's reason (the call trace follows); a
+#   -mat_type PETSc cannot factorise with MUMPS's Cholesky is bad input (exit 2, naming
+#   solver.petsc_options). (Distributed runs' bad input: t629.)
 # TEST_TIMEOUT: 120
 set -u
 BIN=${DESHELL_BIN:-build/deshell}
@@ -47,20 +46,6 @@ if [[ ${DESHELL_HAVE_PETSC:-0} == 1 ]]; then
     DESHELL_PETSC_MODULE="$WORK/bad.so" -- tests/bad_input/ok.ini --set solver.backend=petsc
   expect 2 "^deshell: error: --set solver\.petsc_options=-mat_type dense: PETSc option -mat_type [a-z]*dense: not supported \(sbaij or aij\)$" \
     X=1 -- tests/bad_input/ok.ini --set solver.backend=petsc --set "solver.petsc_options=-mat_type dense"
-  if command -v mpirun > /dev/null; then
-    rm -rf "$WORK/out"
-    OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 120 mpirun -np 2 "$BIN" run tests/bad_input/ok.ini \
-      --set solver.backend=petsc -q --out "$WORK/out" > "$WORK/stdout" 2> "$WORK/stderr"
-    rc=$?
-    n=$(grep -c "^deshell: error: --set solver\.backend=petsc: the petsc backend runs on one process for now (this is rank [01] of 2)" "$WORK/stderr")
-    if [[ $rc -ne 0 && $n -eq 2 && ! -e "$WORK/out/history.csv" ]]; then
-      echo "ok   mpirun -np 2: exit $rc, both ranks refuse the petsc backend"
-    else
-      echo "FAIL mpirun -np 2: exit $rc, $n refusal lines"; head -c 1500 "$WORK/stderr"; fails=$((fails + 1))
-    fi
-  else
-    echo "FAIL no mpirun in a PETSc build (Debian openmpi-bin comes with petsc-dev)"; fails=$((fails + 1))
-  fi
 else
   expect 2 "^deshell: error: --set solver\.backend=petsc: this deshell is built without PETSc: install it \(apt-get install petsc-dev\) and rebuild \(cmake .*-DDESHELL_PETSC=ON" \
     X=1 -- tests/bad_input/ok.ini --set solver.backend=petsc

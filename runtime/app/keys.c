@@ -71,8 +71,8 @@ static const ds_choice UNSTABLE[] = {
 static const ds_registry UNSTABLE_R = DS_REGISTRY_ROWS("unstable policy", UNSTABLE);
 
 static const ds_choice BACKENDS[] = {
-    {{"embedded", "CHOLMOD supernodal LLᵀ, UMFPACK LU where LLᵀ fails (one process only)"}, 0},
-    {{"petsc", "MUMPS's pivoted LDLᵀ through PETSc (docs/parallel.md); the one that runs under mpirun"}, 1},
+    {{"embedded", "CHOLMOD supernodal LLᵀ, UMFPACK LU where LLᵀ fails; one process only"}, 0},
+    {{"petsc", "MUMPS's pivoted LDLᵀ through PETSc, see docs/parallel.md; the one that runs under mpirun"}, 1},
 };
 static const ds_registry BACKEND_R = DS_REGISTRY_ROWS("linear solver", BACKENDS);
 

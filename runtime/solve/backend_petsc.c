@@ -6,9 +6,10 @@
  * process's entries row by row with global indices (MatSetValues, ADD_VALUES), then assembles: the
  * same code sums the parts of several ranks, the off-process rows going through PETSc's stash. On
  * one process, once the local block's CSR arrays are checked to equal our row lists, the values are
- * written into its array directly (a sixth of a factorisation's time at 10k dofs). Today the
- * communicator is PETSC_COMM_SELF and the view holds every entry (each process solves its whole
- * system).
+ * written into its array directly (a sixth of a factorisation's time at 10k dofs). A distributed
+ * view (backend.h: a run on several processes) gets PETSC_COMM_WORLD, rows split by PETSc's default
+ * contiguous blocks, and each rank adds the entries its elements couple; its solves take and return
+ * whole vectors (each rank's rows solved, the solution gathered on all).
  *
  * Solver: KSPPREONLY + PCCHOLESKY with MATSOLVERMUMPS, i.e. MUMPS with SYM = 2 (general symmetric:
  * LDLᵀ with 1x1 and 2x2 threshold pivots), METIS or whatever ICNTL(7) picks, ICNTL(13) = 1 (no
@@ -27,9 +28,13 @@
  *
  * PETSc is initialised the first time a state is created in a process (PetscInitializeNoArguments,
  * which initialises MPI unless the process already has; PETSc's signal handlers off) and finalised
- * at exit (atexit). A process started by mpirun with several ranks is refused (bad input) until the
- * distributed assembly exists: every rank would solve the whole system and write the same files. PETSc's error handler is replaced, during each call into it, by one that records
- * the first error message into the state, which the ds_error message then carries.
+ * at exit (atexit). Under mpirun with several ranks only a distributed view is accepted (a system of its
+ * own per rank would be solved P times and its results written P times). PETSc's error handler is
+ * replaced, during each call into it, by one that records the first error message into the state,
+ * which the ds_error message then carries.
+ *
+ * The module also gives the runtime its communicator (comm.h, ds_comm_petsc): reductions, broadcast and
+ * the element partition (MatPartitioning on an MPIAdj graph, PT-Scotch by default).
  */
 #include "solve/backend.h"
 #include "solve/comm.h"
@@ -805,14 +810,13 @@ static MPI_Op mpi_op(int op)
 
 /* reduced on rank 0 (MPI's reduction order there is fixed for a given size), then broadcast: every rank
  * gets the same bits, which an MPI_Allreduce does not promise */
-static int comm_reduce(MPI_Datatype t, size_t size, void *v, int n, int op)
+static int comm_reduce(MPI_Datatype t, void *v, int n, int op)
 {
   int rank = 0;
   if (MPI_Comm_rank(PETSC_COMM_WORLD, &rank) != MPI_SUCCESS)
     return DS_ERR_LIBRARY;
   int rc = rank == 0 ? MPI_Reduce(MPI_IN_PLACE, v, n, t, mpi_op(op), 0, PETSC_COMM_WORLD)
                      : MPI_Reduce(v, NULL, n, t, mpi_op(op), 0, PETSC_COMM_WORLD);
-  (void)size;
   if (rc == MPI_SUCCESS)
     rc = MPI_Bcast(v, n, t, 0, PETSC_COMM_WORLD);
   return rc == MPI_SUCCESS ? DS_OK : DS_ERR_LIBRARY;
@@ -821,13 +825,13 @@ static int comm_reduce(MPI_Datatype t, size_t size, void *v, int n, int op)
 static int comm_reduce_double(void *impl, double *v, int n, int op)
 {
   (void)impl;
-  return comm_reduce(MPI_DOUBLE, sizeof *v, v, n, op);
+  return comm_reduce(MPI_DOUBLE, v, n, op);
 }
 
 static int comm_reduce_int(void *impl, int *v, int n, int op)
 {
   (void)impl;
-  return comm_reduce(MPI_INT, sizeof *v, v, n, op);
+  return comm_reduce(MPI_INT, v, n, op);
 }
 
 static int comm_bcast(void *impl, void *buf, size_t n, int root)

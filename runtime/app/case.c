@@ -19,6 +19,7 @@
 #include "solve/comm.h"
 #include "app/geometry.h"
 #include "kernels/kernels.h"
+#include "kernels/laws.h"
 #include "shell/problem_shell.h"
 #include <math.h>
 #include <stdio.h>
@@ -302,7 +303,7 @@ static void warn_unused(ds_case *c)
 typedef struct model_keys {
   int k, shell, kin, membrane, edgem, K, KE, nxi, qdeg, koiter;
   int gen_flat, gen_nofield, gen_efield, gen_pre;
-  const dsk_kernel *lawk;       /* the law's kernel (NULL: koiter) */
+  const dsk_law *law;           /* the law of the registry (NULL: koiter) */
   int has_field_load;           /* load.V or [voltage.*] */
   int nvsec;
   const char **vsec;            /* [voltage.*] section names (ds_free) */
@@ -328,23 +329,21 @@ static int parse_model_keys(ds_case *c, model_keys *mk)
   return DS_OK;
 }
 
-/* material.law: a generated law's kernel, or Koiter's law. */
+/* material.law: a law of the registry (runtime/kernels/laws.h), or Koiter's law. */
 static int parse_law_name(ds_case *c, model_keys *mk)
 {
   const char *lawname;
   DS_CALL(c->ctx, ds_case_string(c, "material.law", &lawname));
   mk->koiter = !strcmp(lawname, "koiter");
   if (!mk->koiter) {
-    char kn[80];
-    snprintf(kn, sizeof kn, "law_%.70s", lawname);
-    mk->lawk = ds_kernel_find(kn);
-    if (!mk->lawk || strlen(lawname) >= sizeof c->law) {
+    mk->law = ds_law_find(lawname);
+    if (!mk->law || strlen(lawname) >= sizeof c->law) {
       char list[512] = "";
-      int nk;
-      const dsk_kernel *all = ds_kernels_all(&nk);
-      for (int i = 0; i < nk; i++)
-        if (all[i].kind == DSK_KIND_LAW && strlen(list) + strlen(all[i].law) + 3 < sizeof list) {
-          strcat(list, all[i].law);
+      int nl;
+      const dsk_law *all = ds_laws_all(&nl);
+      for (int i = 0; i < nl; i++)
+        if (strlen(list) + strlen(all[i].name) + 3 < sizeof list) {
+          strcat(list, all[i].name);
           strcat(list, ", ");
         }
       return DS_PARAMS_ERROR(c->ctx, c->p, "material.law", DS_ERR_INPUT, "unknown law '%.100s' (generated: %skoiter)",
@@ -404,8 +403,9 @@ static int parse_field(ds_case *c, model_keys *mk)
   return DS_OK;
 }
 
-/* The law's constants into c->prm (Koiter: t, E, nu; a generated law: its constants by the names the
- * generator gave them, then eps with a field), and no constant of another law. */
+/* The law's constants into c->prm (Koiter: t, E, nu; a law of the registry: its constants read, bounded and
+ * checked for admissibility by its metadata (ds_law_read, the parser `deshell reference` uses too), then eps
+ * with a field), and no constant of another law. */
 static int parse_constants(ds_case *c, const model_keys *mk, int *np)
 {
   ds_ctx *ctx = c->ctx;
@@ -422,41 +422,18 @@ static int parse_constants(ds_case *c, const model_keys *mk, int *np)
     c->prm[(*np)++] = E;
     c->prm[(*np)++] = nu;
   } else {
-    /* each constant must be > 0, except N > 1 (Arruda-Boyce chain segments) and mu2 >= 0 (a Mooney-Rivlin
-     * law may have no I2 term) */
-    for (int j = 0; j < mk->lawk->nprm; j++) {
-      char key[80];
-      const char *pname = mk->lawk->prm_names[j];
-      snprintf(key, sizeof key, "material.%s", pname);
-      if (!strcmp(pname, "mu2"))
-        DS_CALL(ctx, ds_params_get_double(ctx, p, key, 0, 0, INFINITY, 0, &c->prm[*np]));
-      else
-        DS_CALL(ctx, ds_params_get_double(ctx, p, key, 0, !strcmp(pname, "N") ? 1.0 : 0.0, INFINITY, DS_PARAM_LO_OPEN,
-                                          &c->prm[*np]));
-      (*np)++;
-    }
+    DS_CHECK(ctx, mk->law->nprm + 1 <= (int)(sizeof c->prm / sizeof c->prm[0]), DS_ERR_INTERNAL,
+             "law %s has %d constants (at most %d)", mk->law->name, mk->law->nprm,
+             (int)(sizeof c->prm / sizeof c->prm[0]) - 1);
+    DS_CALL(ctx, ds_law_read(ctx, p, mk->law, 0, c->prm, NULL));
+    *np = mk->law->nprm;
     if (c->efield != DS_EFIELD_NONE)
       DS_CALL(ctx, ds_case_double(c, "material.eps", &c->prm[(*np)++]));
   }
   /* a constant of another law is a mistake, not something to ignore */
-  for (int i = 0; i < ds_params_count(p); i++) {
-    const char *sec, *key;
-    ds_params_entry(p, i, &sec, &key, NULL, NULL, NULL);
-    if (strcmp(sec, "material") || !strcmp(key, "law") || !strcmp(key, "eps") || !strcmp(key, "density") ||
-        !strncmp(key, "prestretch", 10))
-      continue;
-    int ok = 0;
-    if (mk->koiter)
-      ok = !strcmp(key, "E") || !strcmp(key, "nu");
-    else
-      for (int j = 0; j < mk->lawk->nprm; j++)
-        ok |= !strcmp(key, mk->lawk->prm_names[j]);
-    if (!ok) {
-      char full[96];
-      snprintf(full, sizeof full, "material.%.80s", key);
-      return DS_PARAMS_ERROR(ctx, p, full, DS_ERR_INPUT, "not a constant of the law '%s'", c->law);
-    }
-  }
+  static const char *const also_law[] = {"law", "eps", "density", "prestretch*", NULL};
+  static const char *const also_koiter[] = {"law", "eps", "density", "prestretch*", "E", "nu", NULL};
+  DS_CALL(ctx, ds_law_check_foreign(ctx, p, c->law, mk->law, mk->koiter ? also_koiter : also_law, 0));
   return DS_OK;
 }
 
@@ -643,6 +620,24 @@ static int make_solid(ds_case *c, const model_keys *mk)
     return DS_PARAMS_ERROR(ctx, p, key, DS_ERR_INPUT,
                            "model.solid = 3d: this part of the scene has no 3D counterpart yet (supported: a "
                            "generated law, load.V on the whole body, bc.*, monitor.*, the path methods and stages)");
+  /* the 3D kernels exist for the laws in the invariants (derive/variants.py); the laws with them are listed
+   * from the registry */
+  char kn[96], have[256] = "";
+  snprintf(kn, sizeof kn, "solid_%s_%s", c->law, c->efield == DS_EFIELD_COUPLED ? "coupled" : "prescribed");
+  if (!ds_kernel_find(kn)) {
+    int nlaw;
+    const dsk_law *laws = ds_laws_all(&nlaw);
+    for (int l = 0; l < nlaw; l++) {
+      snprintf(kn, sizeof kn, "solid_%s_%s", laws[l].name, c->efield == DS_EFIELD_COUPLED ? "coupled" : "prescribed");
+      if (ds_kernel_find(kn))
+        snprintf(have + strlen(have), sizeof have - strlen(have), "%s%s", have[0] ? ", " : "", laws[l].name);
+    }
+    const dsk_law *law = ds_law_find(c->law);
+    return DS_PARAMS_ERROR(ctx, p, "material.law", DS_ERR_INPUT,
+                           "model.solid = 3d: the 3D solid has no kernels for %s (3D laws: %s); the shell models "
+                           "(model.solid = shell) take every law",
+                           law && law->form == DSK_LAW_STRETCHES ? "a law in principal stretches" : "this law", have);
+  }
   const ds_mesh *m = c->mesh;
   double(*n)[3] = NULL;
   if (m->manifold.name) {

@@ -16,6 +16,7 @@
  * already carries only lam_0, p_0 and no e_j. The run prints the kernel it uses.
  */
 #include "app/case_impl.h"
+#include "solve/comm.h"
 #include "app/geometry.h"
 #include "kernels/kernels.h"
 #include "kernels/laws.h"
@@ -1062,6 +1063,27 @@ static int parse_solver(ds_case *c)
 
 /* ---- set-up ------------------------------------------------------------------------------------------ */
 
+
+/* The linear solver of the problem's global system (solver.backend): embedded on one process, petsc,
+ * the one that runs there, under mpirun with several. */
+static int select_backend(ds_case *c)
+{
+  ds_ctx *ctx = c->ctx;
+  const ds_named *row = NULL;
+  DS_CALL(ctx, ds_key_choice_or(ctx, c->p, c->keys, c->nkeys, "solver.backend",
+                                ds_comm_parallel(c->comm) ? "petsc" : "embedded", &row));
+  const char *po = NULL;
+  if (ds_params_has(c->p, "solver.petsc_options")) {
+    DS_CALL(ctx, ds_case_string(c, "solver.petsc_options", &po));
+    if (strcmp(row->name, "petsc") != 0)
+      return DS_PARAMS_ERROR(ctx, c->p, "solver.petsc_options", DS_ERR_INPUT, "needs solver.backend = petsc");
+  }
+  int rc = ds_sparse_set_backend(c->prob.ops->matrix(c->prob.data), row->name, po);
+  if (rc == DS_ERR_INPUT)
+    rc = ds_case_reraise(c, strstr(ds_ctx_message(ctx), "PETSc option") ? "solver.petsc_options" : "solver.backend", rc);
+  return rc;
+}
+
 /* Number the dofs of the model (and the 3D counterpart) and make the problem ds_case_run solves. */
 static int setup_problem(ds_case *c)
 {
@@ -1096,7 +1118,8 @@ static int setup_problem(ds_case *c)
   } else {
     DS_CALL(ctx, ds_problem_shell(ctx, c->model, &c->prob));
   }
-  return DS_OK;
+  DS_CALL(ctx, ds_case_distribute(c));
+  return select_backend(c);
 }
 
 /* The steps of a scene, in the order their errors are found: the key store, the model keys and the law,
@@ -1134,10 +1157,17 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
 int ds_case_load_files(ds_ctx *ctx, int nfile, const char *const *files, int nset, const char *const *sets,
                        ds_case **out)
 {
+  return ds_case_load_mpi(ctx, NULL, nfile, files, nset, sets, out);
+}
+
+int ds_case_load_mpi(ds_ctx *ctx, const ds_comm *comm, int nfile, const char *const *files, int nset,
+                     const char *const *sets, ds_case **out)
+{
   *out = NULL;
   ds_case *c = ds_calloc(ctx, 1, sizeof *c);
   DS_CHECK_ALLOC(ctx, c);
   c->ctx = ctx;
+  c->comm = comm;
   c->stop_mon = -1;
   model_keys mk;
   memset(&mk, 0, sizeof mk);

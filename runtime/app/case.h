@@ -19,6 +19,12 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
  * of a later file win over an earlier one's, --set wins over all (nfile may be 0: --set only). */
 int ds_case_load_files(ds_ctx *ctx, int nfile, const char *const *files, int nset, const char *const *sets,
                        ds_case **c);
+/* ds_case_load_files for a run on the processes comm (solve/comm.h; borrowed for the case's life; NULL:
+ * one process): on several, collective (every rank loads the same scene), and the shell's elements are
+ * partitioned over the ranks (solver.backend defaults to petsc, the only one that runs there). */
+struct ds_comm;
+int ds_case_load_mpi(ds_ctx *ctx, const struct ds_comm *comm, int nfile, const char *const *files, int nset,
+                     const char *const *sets, ds_case **c);
 void ds_case_destroy(ds_case **c);
 
 /* Run the load path, writing history.csv, solution.h5 and solution.xdmf into outdir, and (unless

@@ -124,6 +124,7 @@ struct ds_case {
   ds_model *model;
   ds_solid *solid;               /* model.solid = 3d: the 3D counterpart that ds_case_run solves instead */
   ds_problem prob;               /* what ds_case_run solves: the shell model or the 3D counterpart */
+  const struct ds_comm *comm;    /* the processes of a distributed run (borrowed; NULL: one process) */
   ds_thick_opts topt;
   double prm[8];
   char law[32];
@@ -186,6 +187,11 @@ int ds_case_row_string(ds_case *c, const ds_keyspec *keys, int nkeys, const char
 int ds_case_row_bool(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, int *v);
 int ds_case_row_choice(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, const ds_named **row);
 int ds_case_row_list(ds_case *c, const ds_keyspec *keys, int nkeys, const char *key, double *v, int cap, int *n);
+
+/* A distributed run (c->comm with several processes; a no-op otherwise): the same scene on every
+ * rank, the element partition, the model's part (distribute.c). After the problem is made, before
+ * the matrix's backend is selected. */
+int ds_case_distribute(ds_case *c);
 
 /* The central key table (keys.c): every key that is not a registry row's own. */
 const ds_keyspec *ds_case_central_keys(int *n);

@@ -13,6 +13,7 @@
 #include "core/registry.h"
 #include "shell/model.h"
 #include "shell/thickness.h"
+#include "solve/comm.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -762,13 +763,23 @@ static int cmd_run(int argc, char **argv)
   ds_ctx_set_verbosity(ctx, verb);
   console con = {stderr, isatty(fileno(stderr)), 0};
   ds_ctx_set_log_fn(ctx, console_log, &con);
+  /* under mpirun with several processes: a distributed run, whose log and errors rank 0 prints (every
+   * rank ends with the same status: solve/comm.h) */
+  ds_comm comm;
   ds_case *c = NULL;
-  int st = ds_case_load_files(ctx, nfile, files, nset, sets, &c);
+  int st = ds_comm_world(ctx, &comm);
+  const int quiet_rank = st == DS_OK && comm.rank > 0 && verb <= DS_LOG_INFO;
+  if (quiet_rank)
+    ds_ctx_set_verbosity(ctx, DS_LOG_QUIET);
+  if (st == DS_OK)
+    st = ds_case_load_mpi(ctx, &comm, nfile, files, nset, sets, &c);
   if (st == DS_OK)
     st = ds_case_run(ctx, c, outdir, restart != NULL);
   console_clear(&con);
   int code = EXIT_OK;
-  if (st != DS_OK) {
+  if (st != DS_OK && quiet_rank)
+    code = exit_code(st);
+  else if (st != DS_OK) {
     /* the log runs at INFO by default here: show the call trace only with -v */
     if (verb <= DS_LOG_INFO)
       ds_ctx_set_verbosity(ctx, DS_LOG_WARN);

@@ -70,6 +70,12 @@ static const ds_choice UNSTABLE[] = {
 };
 static const ds_registry UNSTABLE_R = DS_REGISTRY_ROWS("unstable policy", UNSTABLE);
 
+static const ds_choice BACKENDS[] = {
+    {{"embedded", "CHOLMOD supernodal LLᵀ, UMFPACK LU where LLᵀ fails; one process only"}, 0},
+    {{"petsc", "MUMPS's pivoted LDLᵀ through PETSc, see docs/parallel.md; the one that runs under mpirun"}, 1},
+};
+static const ds_registry BACKEND_R = DS_REGISTRY_ROWS("linear solver", BACKENDS);
+
 static const ds_choice STAGES[] = {
     {{"prestretch", "no load: one step to the equilibrium of the pre-stretched reference"}, STAGE_PRESTRETCH},
     {{"gravity", "load.gravity"}, STAGE_GRAVITY},
@@ -203,6 +209,10 @@ static const ds_keyspec KEYS[] = {
     {"solver.stop_value", DS_KEY_DOUBLE, .help = "value of stop_monitor that completes the path (in the monitor's unit)"},
     {"solver.stop_critical", DS_KEY_INT, .help = "N: the N-th located critical point of the path (of the load stage) completes "
                                          "it (on = 1, off = 0)", .def = "0", .range = "[0, 1000000]"},
+    {"solver.backend", DS_KEY_CHOICE, .help = "linear-solver backend",
+     .def_doc = "embedded on one process, petsc under mpirun with several", .choices = &BACKEND_R},
+    {"solver.petsc_options", DS_KEY_STRING, .help = "PETSc options of solver.backend = petsc, e.g. -mat_mumps_icntl_14 40",
+     .def_doc = "none"},
     {"solver.threads", DS_KEY_INT, .help = "threads of the element loop (0: OMP_NUM_THREADS or all cores, at most one per 64 "
                                    "elements); results are bitwise independent of it", .def = "0", .range = "[0, 64]"},
 

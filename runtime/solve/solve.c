@@ -93,33 +93,34 @@ static double wdot(const path *P, const double *a, const double *b)
 /* Symmetric diagonal scaling D A D of the assembled matrix (D = |diag A|^-1/2): displacements and
  * edge rotations differ in stiffness by (R/t)^2 and more for thin shells; the factorisation of the
  * equilibrated matrix is far more accurate, and a congruence keeps the inertia. */
-static void equilibrate(path *P)
+static int equilibrate(path *P)
 {
   const int *Ap, *Ai;
   double *Ax;
   ds_sparse_csc(matrix(P), &Ap, &Ai, &Ax);
+  /* the diagonal (of the ranks' parts summed, in a distributed run) into scale, then D */
+  DS_CALL(P->ctx, ds_sparse_diagonal(matrix(P), P->scale));
   for (int j = 0; j < P->n; j++) {
-    double dj = Ax[Ap[j + 1] - 1]; /* the diagonal is the last entry of its column */
+    const double dj = P->scale[j];
     P->scale[j] = dj > 0 ? 1.0 / sqrt(dj) : (dj < 0 ? 1.0 / sqrt(-dj) : 1.0);
   }
   for (int j = 0; j < P->n; j++)
     for (int p = Ap[j]; p < Ap[j + 1]; p++)
       Ax[p] *= P->scale[Ai[p]] * P->scale[j];
+  return DS_OK;
 }
 
-/* Factor the equilibrated matrix: LLᵀ, UMFPACK LU when it is not positive definite. */
+/* Factor the equilibrated matrix with the matrix's backend (embedded: LLᵀ, UMFPACK LU when it is not
+ * positive definite; on an indefinite stretch of the path the LLᵀ attempt, which costs up to a
+ * factorisation, is skipped). */
 static int factor(path *P)
 {
   ds_sparse *A = matrix(P);
   double t0 = now();
-  int rc = P->indef ? DS_NOT_POSDEF : ds_sparse_factor(A);
+  int rc = ds_sparse_factorize(A, P->indef ? DS_SPARSE_HINT_INDEFINITE : DS_SPARSE_HINT_NONE);
   P->st->factorizations++;
-  if (rc == DS_NOT_POSDEF) {
-    /* a failed LLᵀ costs up to a factorisation: on an indefinite stretch of the path it is skipped */
-    ds_ctx_clear(P->ctx);
-    rc = ds_sparse_factor_lu(A);
+  if (ds_sparse_factor_kind(A) == DS_SPARSE_LU)
     P->st->lu_fallbacks++;
-  }
   P->st->wall_factor += now() - t0;
   if (!rc)
     P->fkind = ds_sparse_factor_kind(A);
@@ -196,8 +197,9 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
     }
     if (it > o->maxit)
       break;
-    equilibrate(P);
-    rc = factor(P);
+    rc = equilibrate(P);
+    if (!rc)
+      rc = factor(P);
     if (rc)
       return rc;
     ds_sparse *A = matrix(P);
@@ -217,9 +219,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
         P->B[i] = P->r[i] * P->scale[i];
         P->B[n + i] = P->rl[i] * P->scale[i];
       }
-      rc = ds_sparse_solve(A, P->B, P->X);
-      if (!rc)
-        rc = ds_sparse_solve(A, P->B + n, P->X + n);
+      rc = ds_sparse_solve_multiple(A, 2, P->B, P->X); /* one pass over the factor for both */
       if (rc)
         return rc;
       double *a = P->X, *b = P->X + n;
@@ -419,7 +419,7 @@ static int step_from_committed(path *P, int con, double len, int *its, double *r
 static int stability(path *P, int *neg)
 {
   double t0 = now();
-  equilibrate(P);
+  DS_CALL(P->ctx, equilibrate(P));
   int zero = 0;
   ds_sparse *A = matrix(P);
   int rc = ds_sparse_inertia(A, neg, &zero);

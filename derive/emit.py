@@ -34,6 +34,7 @@ from shell import shell_problem, kl_problem, koiter_problem, law_problem  # noqa
 from hhj import membrane_problem, curvature_problem, volume_problem, edge_problem  # noqa: E402
 from variants import variants  # noqa: E402
 from solid import solid_problem  # noqa: E402
+from visco import visco_problem  # noqa: E402
 
 
 def geom_problem(which):
@@ -47,9 +48,9 @@ def geom_problem(which):
 
 
 BUILDERS = {"shell": shell_problem, "kl": kl_problem, "koiter": koiter_problem, "law": law_problem,
-            "geom": geom_problem, "solid": solid_problem}
+            "geom": geom_problem, "solid": solid_problem, "visco": visco_problem}
 KINDS = {"law": "DSK_KIND_LAW", "shell": "DSK_KIND_SHELL", "kl": "DSK_KIND_KL",
-         "koiter": "DSK_KIND_KOITER", "geom": "DSK_KIND_GEOM", "solid": "DSK_KIND_SOLID"}
+         "koiter": "DSK_KIND_KOITER", "geom": "DSK_KIND_GEOM", "solid": "DSK_KIND_SOLID", "visco": "DSK_KIND_VISCO"}
 
 
 # ---------------------------------------------------------------------------------------------

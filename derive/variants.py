@@ -9,6 +9,7 @@ variants (constant, uncoupled, coupled) use the same "field" kernel: they differ
 the runtime forms E3(xi) (a datum, or linear in the unknowns e_j).
 Pre-stretch is emitted for flat references (the frame-held membranes of FORMULATION §5).
 """
+from visco import visco_variants
 
 SHELL_LAWS = ["neohooke", "mooneyrivlin", "arrudaboyce", "gent"]
 
@@ -36,4 +37,5 @@ def variants():
     for law in SHELL_LAWS:
         for field in (1, 0):
             out.append(("solid", dict(law=law, field=field)))
+    out += visco_variants()  # viscous branches (derive/visco.py), appended: keeps the order above
     return out

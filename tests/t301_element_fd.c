@@ -134,7 +134,7 @@ int main(void)
       double blift[3 * 16];
       for (int i = 0; i < 3 * nd; i++)
         blift[i] = 2e-4 * trng_range(&r, -1, 1); /* lifted reference kinks ~ h^2 / R */
-      ctxe c = {S, th, w, {X, U, Y, nbar, theta0, {1, -1, 1}, blift, 1.5e4, NULL, NULL}, nU, nY};
+      ctxe c = {S, th, w, {X, U, Y, nbar, theta0, {1, -1, 1}, blift, 1.5e4, NULL, NULL, NULL}, nU, nY};
       const int n = nU + nY;
       double *K = calloc((size_t)n * n, sizeof(double)), *KUU = calloc((size_t)nU * nU, sizeof(double));
       double *KUY = calloc((size_t)nU * nY, sizeof(double)), *KYY = calloc((size_t)nY * nY, sizeof(double));

@@ -726,7 +726,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   c->topt = to;
   int nthreads;
   CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
-  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
+  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads, NULL};
   rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
   if (rc == DS_ERR_INPUT) {
     /* no kernel for this combination, or a model option it does not support: name the key that selects it */

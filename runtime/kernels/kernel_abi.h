@@ -64,10 +64,16 @@ enum dsk_kind {
   DSK_KIND_KOITER = 3, /* compressible Koiter / Saint-Venant midsurface density (already integrated
                           through the thickness): in = (E.., K..), geo = (a11,a12,a22) */
   DSK_KIND_GEOM = 4,   /* pointwise geometric terms of the HHJ element (curvature, edge angle) */
-  DSK_KIND_SOLID = 5   /* 3D density Omega(F, E, p) of FORMULATION §1 (derive/solid.py), per unit reference
+  DSK_KIND_SOLID = 5,  /* 3D density Omega(F, E, p) of FORMULATION §1 (derive/solid.py), per unit reference
                           volume: in = (F11,F12,..,F33 (row-major F_iJ) [, G1,G2,G3 = Grad phi], p);
                           field = 1: coupled (E = -Grad phi an input), geo empty;
                           field = 0: prescribed material field, geo = (E1, E2, E3) */
+  DSK_KIND_VISCO = 6   /* incremental potential of one viscous branch (derive/visco.py) at one point, per unit
+                          reference volume: Pi(x, y) = [ws Psi_b + cv/2 (y - yn)^T M(ys) (y - yn)]/dfp + hn.y,
+                          y the branch's internal variables (the last inputs): shell ("visco_<law>_shell_*":
+                          in = the first 8 inputs of the shell kernel, then y1..y3; geo = the shell kernel's
+                          geo, then (ws, cv, yn1..3, ys1..3, hn1..3)) or solid ("visco_<law>_solid": in =
+                          (F11..F33, y1..y5), geo = (ws, cv, yn1..5, ys1..5, hn1..5)) */
 };
 
 /* Descriptor of one generated kernel (one entry of dsk_registry). */

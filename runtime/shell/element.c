@@ -119,6 +119,7 @@ int ds_elem_npair(const ds_elem_space *S) { return 3 * S->nd; }
 int ds_elem_nd(const ds_elem_space *S) { return S->nd; }
 int ds_elem_ng(const ds_elem_space *S) { return S->ng; }
 int ds_elem_order(const ds_elem_space *S) { return S->k; }
+int ds_elem_nq(const ds_elem_space *S) { return S->quad.n; }
 const double *ds_elem_edge_points(const ds_elem_space *S) { return S->es; }
 
 void ds_elem_space_destroy(ds_elem_space **Sp)
@@ -918,8 +919,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   if (S->kcurv->fn(NULL, nq, w->cgeo, w->cin, w->cout))
     return DS_DOMAIN;
   {
-    int st = ds_thick_eval_batch(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, w->wdq,
-                                 wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
+    int st = ds_thick_eval_batch_visco(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, in->visc,
+                                       w->wdq, wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;
   }
@@ -1283,6 +1284,22 @@ void ds_elem_surface_load(const ds_elem_space *S, const double *X, const double 
   }
   if (area)
     *area = A;
+}
+
+void ds_elem_mass(const ds_elem_space *S, const double *X, double rho_t, double *Me)
+{
+  const int nk = S->nk;
+  memset(Me, 0, sizeof(double) * (size_t)nk * nk);
+  for (int p = 0; p < S->quad.n; p++) {
+    double A1[3], A2[3], n[3];
+    frame(S->tq, p, X, NULL, A1, A2, NULL, NULL, NULL);
+    cross3(A1, A2, n);
+    const double W = rho_t * S->quad.w[p] * sqrt(dot3(n, n));
+    const double *val = S->tq->val + (size_t)p * nk;
+    for (int a = 0; a < nk; a++)
+      for (int b = 0; b < nk; b++)
+        Me[a * nk + b] += W * val[a] * val[b];
+  }
 }
 
 void ds_elem_point(const ds_elem_space *S, const double *X, const double *U, const double theta[2], double xdef[3],

@@ -71,6 +71,8 @@ typedef struct ds_elem_in {
   const ds_prestretch *pre; /* pre-stretch or NULL */
   const double *ref;      /* [ds_elem_reference_size] this element's reference data
                              (ds_elem_reference_data) or NULL: computed at each evaluation */
+  const ds_visco_step *visc; /* viscous branches (thickness model with branches): time step and the history of
+                             the element's quadrature points, hist [nq][ds_thick_nhist]; NULL without branches */
 } ds_elem_in;
 
 /* What an evaluation needs of the reference geometry alone (metric, curvature, weights, pre-stretch
@@ -131,6 +133,9 @@ int ds_elem_reference_angles(const ds_elem_space *S, ds_elem_work *w, const doub
  * (l_11, l_12, l_22) in the local basis. Returns DS_OK or DS_DOMAIN. */
 int ds_elem_reference_lift(const ds_elem_space *S, const double *X, const double *theta0, double *blift);
 
+/* Interior quadrature points of the element (the points that carry the viscous history). */
+int ds_elem_nq(const ds_elem_space *S);
+
 /* Initial local unknowns (sigma = kappa = 0, thickness fields from ds_thick_initial at the
  * element's first quadrature point, projected: constant fields). */
 void ds_elem_initial_Y(const ds_elem_space *S, ds_thick *th, const ds_prestretch *pre, double *Y);
@@ -148,6 +153,9 @@ void ds_elem_edge_load(const ds_elem_space *S, const double *X, int e, int o, co
  * (gravity: rho t g / det F_p): adds dW/dU = int q . N_a dA to fU[nU]. Also returns the element's
  * reference area (may be NULL). */
 void ds_elem_surface_load(const ds_elem_space *S, const double *X, const double q[3], double *fU, double *area);
+
+/* Consistent mass of the element per unit rho_t [kg/m^2]: Me[nk][nk] = int rho_t N_a N_b dA (the interior rule). */
+void ds_elem_mass(const ds_elem_space *S, const double *X, double rho_t, double *Me);
 
 /* Reference area element and normal at a reference point, and the displaced position:
  * xdef[3] = X(theta) + u(theta) (U may be NULL). */

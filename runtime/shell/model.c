@@ -28,6 +28,7 @@ typedef struct tws {
   ds_condense *cd;
   double *X, *Ue, *KUU, *KUY, *KYY, *rU, *rY, *rVU, *rVY, *nbe;
   double *pg, *pH, *pw;  /* follower-pressure scratch (NULL without pressure) */
+  ds_visco_step vs;      /* the viscous step of the element being evaluated */
 } tws;
 
 
@@ -84,10 +85,20 @@ struct ds_model {
   ds_bc bc[64];
   int nload;
   ds_load load[64];
+  /* viscous branches (runtime/shell/visco.h): the committed history of every quadrature point */
+  ds_visco_opts visco;
+  size_t nh;           /* history doubles per element (nq ds_thick_nhist; 0 without branches) */
+  double *hist;        /* [nelem][nh] */
+  double vdt;          /* time step of the internal variables from the committed state (0: frozen) */
+  ds_visco_step vs;    /* the serial paths' step */
+  /* inertia: consistent mass of the midsurface */
+  double rho_t;        /* mass per unit reference area [kg/m^2] (0: none) */
+  double *Me;          /* [nelem][nk][nk] scalar element mass matrices int rho_t N_a N_b dA, or NULL */
+  double *Mblk;        /* [nU][nU] scratch of ds_model_mass_add */
 };
 
 static int alloc_all(ds_model *m);
-static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe);
+static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe, ds_visco_step *vs);
 
 int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds_model **out)
 {
@@ -106,7 +117,9 @@ int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds
     m->pre = *o->pre;
     m->has_pre = 1;
   }
-  int rc = ds_thick_create(ctx, o->thick, &m->th);
+  if (o->visco && o->visco->nbranch > 0)
+    m->visco = *o->visco;
+  int rc = ds_thick_create_visco(ctx, o->thick, &m->visco, &m->th);
   if (!rc)
     rc = ds_elem_space_create(ctx, o->k, o->membrane, o->edge_measure, o->qdeg, ds_thick_nunk(m->th) - 6, &m->S);
   if (!rc)
@@ -124,6 +137,7 @@ int ds_model_create(ds_ctx *ctx, const ds_mesh *mesh, const ds_model_opts *o, ds
   m->nedge = mesh->nedge;
   m->nnode = mesh->nnode;
   m->ndof = 3 * m->nnode + m->k * m->nedge;
+  m->nh = (size_t)ds_elem_nq(m->S) * (size_t)ds_thick_nhist(m->th);
   rc = alloc_all(m);
   if (rc) {
     ds_model_destroy(&m);
@@ -183,6 +197,8 @@ static int alloc_all(ds_model *m)
   ALLOC(m->nbe, 3 * ng * 3, double);
   ALLOC(m->dUe, nU, double);
   ALLOC(m->dYe, nY, double);
+  if (m->nh)
+    ALLOC(m->hist, ne * m->nh, double);
   return DS_OK;
 }
 
@@ -196,7 +212,7 @@ void ds_model_destroy(ds_model **mp)
                   m->fhold, m->Vhold, m->phold,
                   m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Sall, m->rcall, m->rcVall, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
-                  m->dUe, m->dYe};
+                  m->dUe, m->dYe, m->hist, m->Me, m->Mblk};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
     ds_free(c, ptrs[i]);
   for (int t = 0; m->tw && t < m->nthreads; t++) {
@@ -492,6 +508,27 @@ static int average_normals(ds_model *m, const double *x, double *nb, int respect
   return DS_OK;
 }
 
+/* Every element's viscous history at the current state: init = 1 writes the natural state, else the committed
+ * state after a step of m->vdt (the local update at the current, converged state). */
+static int visco_pass(ds_model *m, int init)
+{
+  for (int e = 0; e < m->nelem; e++) {
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe, &m->vs);
+    m->vs.init = init;
+    m->vs.commit = !init;
+    ds_elem_out out = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+    int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
+    m->vs.init = m->vs.commit = 0;
+    if (rc > 0)
+      return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
+                      "element %d: the local update of the viscous branches failed (a point left the model's domain "
+                      "or its Newton did not converge)", e);
+    if (rc)
+      return rc;
+  }
+  return DS_OK;
+}
+
 int ds_model_setup(ds_model *m)
 {
   const ds_mesh *me = m->mesh;
@@ -572,12 +609,25 @@ int ds_model_setup(ds_model *m)
   /* reference data of every element (after the lifts: the density's curvature includes them) */
   m->ref_ready = 0;
   for (int e = 0; e < m->nelem; e++) {
-    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe, &m->vs);
     if (ds_elem_reference_data(m->S, &in, m->ref + (size_t)e * m->nref))
       return ds_error(m->ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__, "element %d: degenerate reference geometry", e);
   }
   m->ref_ready = 1;
   memcpy(m->Y0, m->Y, sizeof(double) * m->nelem * m->nY);
+  /* viscous branches: the natural state at every quadrature point; consistent mass */
+  if (m->hist)
+    DS_CALL(m->ctx, visco_pass(m, 1));
+  if (m->rho_t > 0) {
+    const size_t nk2 = (size_t)m->nk * m->nk;
+    m->Me = ds_malloc(m->ctx, (size_t)m->nelem * nk2, sizeof(double));
+    m->Mblk = ds_calloc(m->ctx, (size_t)m->nU * m->nU, sizeof(double));
+    DS_CHECK_ALLOC(m->ctx, m->Me && m->Mblk);
+    for (int e = 0; e < m->nelem; e++) {
+      gather(m, e, NULL, NULL);
+      ds_elem_mass(m->S, m->X, m->rho_t, m->Me + (size_t)e * nk2);
+    }
+  }
   /* external loads per unit lambda */
   memset(m->fext, 0, sizeof(double) * m->ndof);
   for (int l = 0; l < m->nload; l++)
@@ -602,7 +652,7 @@ int ds_model_setup(ds_model *m)
     tws *w = &m->tw[t];
     if (ds_ctx_create(&w->ctx))
       return ds_error(m->ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__, "thread context");
-    DS_CALL(m->ctx, ds_thick_create(w->ctx, m->o.thick, &w->th));
+    DS_CALL(m->ctx, ds_thick_create_visco(w->ctx, m->o.thick, &m->visco, &w->th));
     DS_CALL(m->ctx, ds_elem_work_create(w->ctx, m->S, &w->w));
     DS_CALL(m->ctx, ds_condense_create(w->ctx, m->nU, m->nY, &w->cd));
     DS_CALL(m->ctx, ds_condense_set_pairing(w->cd, ds_elem_npair(m->S)));
@@ -639,14 +689,20 @@ void ds_model_set_lambda(ds_model *m, double lambda)
 }
 
 /* element e's inputs at the current state, gathered into the buffers X, Ue, nbe */
-static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe)
+static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue, double *nbe, ds_visco_step *vs)
 {
   gather_to(m, e, m->x, X, Ue);
   gather_nbar(m, e, m->nbar, nbe);
   ds_elem_in in = {X, Ue, m->Y + (size_t)e * m->nY, nbe, m->theta0 + (size_t)e * 3 * m->ng,
                    {m->mesh->elem_sign[e][0], m->mesh->elem_sign[e][1], m->mesh->elem_sign[e][2]},
                    m->flat ? NULL : m->blift + (size_t)e * 3 * ds_elem_nd(m->S), m->Vhold[e] + m->lambda * m->Vmax[e],
-                   m->has_pre ? &m->pre : NULL, m->ref_ready ? m->ref + (size_t)e * m->nref : NULL};
+                   m->has_pre ? &m->pre : NULL, m->ref_ready ? m->ref + (size_t)e * m->nref : NULL, NULL};
+  if (m->hist) {
+    vs->dt = m->vdt;
+    vs->init = vs->commit = 0;
+    vs->hist = m->hist + (size_t)e * m->nh;
+    in.visc = vs;
+  }
   return in;
 }
 
@@ -655,7 +711,7 @@ static ds_elem_in element_input(const ds_model *m, int e, double *X, double *Ue,
 static int element_condensed(ds_model *m, tws *w, int e, double *Se, double *rcv, double *rcV)
 {
   const int nU = m->nU, nY = m->nY;
-  ds_elem_in in = element_input(m, e, w->X, w->Ue, w->nbe);
+  ds_elem_in in = element_input(m, e, w->X, w->Ue, w->nbe, &w->vs);
   ds_elem_out out = {0, w->rU, w->rY, w->KUU, w->KUY, w->KYY, w->rVU, w->rVY};
   int rc = ds_elem_eval(m->S, w->th, w->w, &in, &out);
   if (rc > 0)
@@ -779,7 +835,7 @@ int ds_model_element_system(ds_model *m, int e, const double **KUU, const double
                             const double **rU, const double **rY, const int **efree)
 {
   DS_CHECK(m->ctx, e >= 0 && e < m->nelem, DS_ERR_INPUT, "element %d out of range", e);
-  ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+  ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe, &m->vs);
   ds_elem_out out = {0, m->rU, m->rY, m->KUU, m->KUY, m->KYY, NULL, NULL};
   int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
   if (rc)
@@ -858,7 +914,7 @@ static int follow_refresh(ds_model *m, const double *nb)
   double *df = buf, *da = buf + n3, *wts = buf + 2 * n3, *P = buf + 3 * n3, *nbn = buf + (size_t)n3 * (3 + k);
   int rc = DS_OK;
   for (int e = 0; e < m->nelem && rc == DS_OK; e++) {
-    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe);
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe, &m->vs);
     gather_nbar(m, e, nb, nbn);
     if (ds_elem_edge_share_change(m->S, &in, nbn, df, da, wts, P)) {
       rc = ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__,
@@ -900,6 +956,8 @@ static int follow_refresh(ds_model *m, const double *nb)
  * the normals averaged at it). */
 static int commit(ds_model *m, int follow)
 {
+  if (m->hist && follow)
+    DS_CALL(m->ctx, visco_pass(m, 0));
   double *nb = ds_malloc(m->ctx, (size_t)m->nedge * m->ng * 3, sizeof(double));
   if (!nb)
     return DS_ERR_MEMORY;
@@ -984,4 +1042,94 @@ double ds_model_mean_thickness(ds_model *m)
     A += area;
   }
   return A > 0 ? s / A : 1.0;
+}
+
+/* ---- time: viscous branches and inertia ------------------------------------------------------ */
+
+int ds_model_set_time_step(ds_model *m, double dt)
+{
+  DS_CHECK(m->ctx, isfinite(dt) && dt >= 0, DS_ERR_INPUT, "time step %g: must be >= 0", dt);
+  m->vdt = dt;
+  return DS_OK;
+}
+
+double ds_model_time_step(const ds_model *m) { return m->vdt; }
+
+size_t ds_model_nhist(const ds_model *m) { return m->hist ? (size_t)m->nelem * m->nh : 0; }
+const double *ds_model_hist(const ds_model *m) { return m->hist; }
+
+int ds_model_set_hist(ds_model *m, const double *h, size_t n)
+{
+  DS_CHECK(m->ctx, n == ds_model_nhist(m), DS_ERR_INPUT, "viscous history of %zu values, the model has %zu", n,
+           ds_model_nhist(m));
+  for (size_t i = 0; i < n; i++)
+    DS_CHECK(m->ctx, isfinite(h[i]), DS_ERR_INPUT, "viscous history value %zu is not finite", i);
+  if (n)
+    memcpy(m->hist, h, sizeof(double) * n);
+  return DS_OK;
+}
+
+int ds_model_set_mass(ds_model *m, double rho_t)
+{
+  DS_CHECK(m->ctx, !m->tw, DS_ERR_INPUT, "mass: set it before ds_model_setup");
+  DS_CHECK(m->ctx, isfinite(rho_t) && rho_t >= 0, DS_ERR_INPUT, "mass per unit area %g: must be >= 0", rho_t);
+  m->rho_t = rho_t;
+  return DS_OK;
+}
+
+int ds_model_has_mass(const ds_model *m) { return m->Me != NULL; }
+
+void ds_model_mass_apply(const ds_model *m, const double *v, double *Mv)
+{
+  memset(Mv, 0, sizeof(double) * (size_t)m->nfree);
+  if (!m->Me)
+    return;
+  const size_t nk2 = (size_t)m->nk * m->nk;
+  for (int e = 0; e < m->nelem; e++) {
+    const int *ef = m->efree + (size_t)e * m->nU;
+    const double *M = m->Me + (size_t)e * nk2;
+    for (int a = 0; a < m->nk; a++)
+      for (int i = 0; i < 3; i++) {
+        const int fa = ef[3 * a + i];
+        if (fa < 0)
+          continue;
+        double s = 0;
+        for (int b = 0; b < m->nk; b++) {
+          const int fb = ef[3 * b + i];
+          if (fb >= 0)
+            s += M[a * m->nk + b] * v[fb];
+        }
+        Mv[fa] += s;
+      }
+  }
+}
+
+int ds_model_mass_add(ds_model *m, double c, double unit)
+{
+  DS_CHECK(m->ctx, m->Me != NULL, DS_ERR_INPUT, "the model has no mass (material.density)");
+  const size_t nk2 = (size_t)m->nk * m->nk;
+  const int nU = m->nU, nu = 3 * m->nk;
+  for (int e = 0; e < m->nelem; e++) {
+    const double *M = m->Me + (size_t)e * nk2;
+    for (int a = 0; a < m->nk; a++)
+      for (int b = 0; b < m->nk; b++)
+        for (int i = 0; i < 3; i++)
+          m->Mblk[(size_t)(3 * a + i) * nU + 3 * b + i] = c * M[a * m->nk + b];
+    DS_CALL(m->ctx, ds_sparse_add_element(m->A, e, m->Mblk));
+  }
+  if (unit != 0.0)
+    for (int d = 0; d < m->ndof; d++)
+      if (m->dfree[d] >= 0 && d >= 3 * m->nnode)
+        DS_CALL(m->ctx, ds_sparse_add_diag(m->A, m->dfree[d], unit));
+  (void)nu;
+  return DS_OK;
+}
+
+double ds_model_kinetic_energy(const ds_model *m, const double *v, double *work)
+{
+  ds_model_mass_apply(m, v, work);
+  double s = 0;
+  for (int i = 0; i < m->nfree; i++)
+    s += v[i] * work[i];
+  return 0.5 * s;
 }

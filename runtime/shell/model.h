@@ -17,6 +17,7 @@
 #include "mesh/mesh.h"
 #include "solve/sparse.h"
 #include "shell/thickness.h"
+#include "shell/visco.h"
 
 enum ds_bc_type {
   DS_BC_CLAMPED = 0,  /* u = 0, alpha = 0, averaged normal frozen at the reference normal */
@@ -60,6 +61,7 @@ typedef struct ds_model_opts {
   const ds_thick_opts *thick; /* through-thickness model */
   const ds_prestretch *pre;   /* pre-stretch or NULL */
   int nthreads;          /* threads of the element loop (0: OpenMP default, OMP_NUM_THREADS) */
+  const ds_visco_opts *visco; /* viscous branches (runtime/shell/visco.h) or NULL */
 } ds_model_opts;
 
 typedef struct ds_model ds_model;
@@ -159,3 +161,26 @@ void ds_model_restore(ds_model *m);
 double ds_model_thickness_stretch(const ds_model *m, int a);
 /* Mean thickness stretch (area-weighted mean of lam_0) */
 double ds_model_mean_thickness(ds_model *m);
+
+/* ---- time: viscous branches and inertia (docs/time.md) ----------------------------------------- */
+
+/* Time step of the viscous branches from the committed state (dt >= 0 [s]; 0, the default: the internal variables
+ * are frozen, the instantaneous elastic response). Assembly and commit use it; ds_model_commit then makes the
+ * updated internal variables the committed ones. */
+int ds_model_set_time_step(ds_model *m, double dt);
+double ds_model_time_step(const ds_model *m);
+/* The committed viscous history of all elements (restart): n = ds_model_nhist values (0 without branches),
+ * borrowed; ds_model_set_hist copies it back (DS_ERR_INPUT on a size mismatch or non-finite values). */
+size_t ds_model_nhist(const ds_model *m);
+const double *ds_model_hist(const ds_model *m);
+int ds_model_set_hist(ds_model *m, const double *h, size_t n);
+
+/* Mass per unit reference area rho t / det F_p [kg/m^2] of the midsurface (before ds_model_setup): the
+ * consistent mass M = int rho_t N_a N_b dA on the displacement dofs (the edge rotations have none). */
+int ds_model_set_mass(ds_model *m, double rho_t);
+int ds_model_has_mass(const ds_model *m);
+/* Mv = M v on the free dofs (v, Mv [nfree]; the prescribed dofs are at rest). */
+void ds_model_mass_apply(const ds_model *m, const double *v, double *Mv);
+/* Add c M to the model's sparse matrix (after ds_model_assemble), and `unit` to the diagonal of every free
+ * dof without mass (the edge rotations). */
+int ds_model_mass_add(ds_model *m, double c, double unit);

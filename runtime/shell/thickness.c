@@ -47,11 +47,18 @@ struct ds_thick {
   int lcol[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   double lval[DS_THICK_MAX_NXI][16][DS_THICK_MAX_K];
   int hidx[16][16];                  /* packed upper Hessian index of (r, s), r <= s */
+  ds_visco *visco;                   /* viscous branches or NULL */
+  int *vmap;                         /* [cap nxi] history entry of each kernel point of a chunk */
 };
 
 static const char *field_part(int efield) { return efield == DS_EFIELD_NONE ? "nofield" : "field"; }
 
 int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
+{
+  return ds_thick_create_visco(ctx, o, NULL, out);
+}
+
+int ds_thick_create_visco(ds_ctx *ctx, const ds_thick_opts *o, const ds_visco_opts *vo, ds_thick **out)
 {
   *out = NULL;
   DS_CHECK(ctx, o->t > 0 && isfinite(o->t), DS_ERR_INPUT, "thickness t = %g: must be > 0", o->t);
@@ -215,6 +222,18 @@ int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **out)
   /* the coefficients with stride nterm */
   for (int q = 1; q < nxi; q++)
     memmove(th->hc + (size_t)q * nt, th->hc + (size_t)q * nmax, sizeof(double) * (size_t)nt);
+  if (vo && vo->nbranch > 0) {
+    int rc = o->model == DS_MODEL_SHELL
+                 ? ds_visco_create(ctx, k, vo->nbranch, vo->branch, vo->scheme, th->cap * nxi, &th->visco)
+                 : ds_error(ctx, DS_ERR_INPUT, __FILE__, __LINE__, __func__,
+                            "viscous branches need the 3D-stretch shell (model.shell = hhj with a hyperelastic law)");
+    if (!rc && !(th->vmap = ds_malloc(ctx, (size_t)th->cap * nxi, sizeof(int))))
+      rc = DS_ERR_MEMORY;
+    if (rc) {
+      ds_thick_destroy(&th);
+      return rc;
+    }
+  }
   *out = th;
   return DS_OK;
 }
@@ -235,6 +254,8 @@ void ds_thick_destroy(ds_thick **th)
   ds_free(ctx, (*th)->hfi);
   ds_free(ctx, (*th)->hhi);
   ds_free(ctx, (*th)->hc);
+  ds_free(ctx, (*th)->vmap);
+  ds_visco_destroy(&(*th)->visco);
   ds_free(ctx, *th);
   *th = NULL;
 }
@@ -242,6 +263,7 @@ void ds_thick_destroy(ds_thick **th)
 int ds_thick_nunk(const ds_thick *th) { return th->nunk; }
 const dsk_kernel *ds_thick_kernel(const ds_thick *th) { return th->k; }
 int ds_thick_nxi(const ds_thick *th) { return th->nxi; }
+int ds_thick_nhist(const ds_thick *th) { return th->visco ? th->nxi * ds_visco_nhist(th->visco) : 0; }
 
 void ds_thick_initial(const ds_thick *th, const double pre[4], double *y)
 {
@@ -266,7 +288,7 @@ typedef double v4t __attribute__((vector_size(32), aligned(8))); /* 4 doubles, u
 
 /* one chunk of np <= cap midsurface points: kernel point (q, p) at column q np + p */
 DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const double *b_, const double *pre_, double V,
-                      const double *y_, double *w_, double *g_, double *H_, double *gV_)
+                      const double *y_, const ds_visco_step *vs, double *w_, double *g_, double *H_, double *gV_)
 {
   const dsk_kernel *k = th->k;
   const ds_thick_opts *o = &th->o;
@@ -360,6 +382,16 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
   int st = k->fn(th->prm, NP, th->geo, th->in, th->out);
   if (st != 0)
     return DS_DOMAIN;
+  if (th->visco) {
+    /* the viscous branches: their reduced densities added to the kernel outputs (kernel point q np + p is
+     * history entry p nxi + q) */
+    for (int p = 0; p < np; p++)
+      for (int q = 0; q < nxi; q++)
+        th->vmap[q * np + p] = p * nxi + q;
+    st = ds_visco_eval(th->visco, NP, th->geo, th->in, vs, th->vmap, g_ ? (H_ || gV_ ? 2 : 1) : 0, th->out);
+    if (st)
+      return st;
+  }
   double *out = th->out;
   const double *W = th->W;
   /* weights into the kernel outputs: W f, W f_x, W f_xx */
@@ -450,18 +482,34 @@ DSK_CLONES static int eval_chunk(ds_thick *th, int np, const double *a_, const d
   return DS_OK;
 }
 
-int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
-                        const double *y, double *w, double *g, double *H, double *gV)
+int ds_thick_eval_batch_visco(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
+                              const double *y, const ds_visco_step *vs, double *w, double *g, double *H, double *gV)
 {
   const int n = th->nunk;
+  if (th->visco && !vs)
+    return ds_error(th->ctx, DS_ERR_INTERNAL, __FILE__, __LINE__, __func__,
+                    "the model has viscous branches: their time step and history are needed");
+  const size_t nh = (size_t)ds_thick_nhist(th);
   for (int p0 = 0; p0 < np; p0 += th->cap) {
     const int m = np - p0 < th->cap ? np - p0 : th->cap;
-    int rc = eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n, w + p0,
-                        g ? g + (size_t)p0 * n : NULL, H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL);
+    ds_visco_step vc;
+    if (th->visco) {
+      vc = *vs;
+      vc.hist = vs->hist + (size_t)p0 * nh;
+    }
+    int rc = eval_chunk(th, m, a + 3 * p0, b ? b + 3 * p0 : NULL, pre ? pre + 4 * p0 : NULL, V, y + (size_t)p0 * n,
+                        th->visco ? &vc : NULL, w + p0, g ? g + (size_t)p0 * n : NULL,
+                        H ? H + (size_t)p0 * n * n : NULL, gV ? gV + (size_t)p0 * n : NULL);
     if (rc)
       return rc;
   }
   return DS_OK;
+}
+
+int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
+                        const double *y, double *w, double *g, double *H, double *gV)
+{
+  return ds_thick_eval_batch_visco(th, np, a, b, pre, V, y, NULL, w, g, H, gV);
 }
 
 int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const double pre[4], double V,

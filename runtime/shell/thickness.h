@@ -18,6 +18,7 @@
 #pragma once
 #include "core/ctx.h"
 #include "kernels/kernel_abi.h"
+#include "shell/visco.h"
 
 enum ds_shell_model { DS_MODEL_SHELL = 0, DS_MODEL_KL = 1, DS_MODEL_KOITER = 2 };
 enum ds_efield {
@@ -55,6 +56,9 @@ typedef struct ds_thick ds_thick;
  * workspace once. Errors (DS_ERR_INPUT): unknown law, K/KE/nxi out of range, variant not
  * generated (names the kernel), wrong number of constants. */
 int ds_thick_create(ds_ctx *ctx, const ds_thick_opts *o, ds_thick **th);
+/* The same with viscous branches (vo may be NULL or have nbranch = 0: ds_thick_create); model shell only
+ * (DS_ERR_INPUT otherwise). */
+int ds_thick_create_visco(ds_ctx *ctx, const ds_thick_opts *o, const ds_visco_opts *vo, ds_thick **th);
 void ds_thick_destroy(ds_thick **th);
 
 /* Number of unknowns y at a midsurface point. */
@@ -84,6 +88,16 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
  * Results equal np calls of ds_thick_eval. Returns 0 or DS_DOMAIN (some point left the domain). */
 int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
                         const double *y, double *w, double *g, double *H, double *gV);
+
+/* ds_thick_eval_batch with viscous branches: vs gives the time step and the history of the np midsurface points
+ * (vs->hist: [np][ds_thick_nhist], point p's thickness point q at p ds_thick_nhist + q ds_visco_nhist), read and,
+ * with vs->init or vs->commit, written. w, g, H then hold the reduced density (internal variables condensed,
+ * runtime/shell/visco.h). vs must be given if the model has branches and is ignored (may be NULL) if not.
+ * Returns 0, DS_DOMAIN (also when a branch's local update failed: cut the step), or an error. */
+int ds_thick_eval_batch_visco(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
+                              const double *y, const ds_visco_step *vs, double *w, double *g, double *H, double *gV);
+/* History doubles per midsurface point (n_xi points of every branch; 0 without branches). */
+int ds_thick_nhist(const ds_thick *th);
 
 /* Initial values of the unknowns (undeformed, stress-free state): E = kappa = 0, lam_0 = 1,
  * p_0 = 0 (or the pre-stretch state lam_0 = 1/det F_p when pre is given), others 0. */

@@ -2,7 +2,9 @@
  *
  * For each registry entry and a set of states (random admissible ones and extreme ones:
  * in-plane stretch 3 and 1/3, thickness stretch 0.2, t/R from 1e-1 to 1e-4, fields up to the
- * pull-in value; for the 3D solid kernels the same stretches as principal stretches of a rotated F),
+ * pull-in value; for the 3D solid kernels the same stretches as principal stretches of a rotated F; for the
+ * viscous-branch kernels the same host states with internal variables c = C_v^-1 of viscous stretches up to
+ * 2 and 1/2 from the natural state and a dissipation term of the size of the branch energy),
  * the gradient is compared with central differences of the value and the
  * Hessian with central differences of the gradient.
  *
@@ -246,6 +248,80 @@ static void make_solid_state(const dsk_kernel *k, trng *r, double s1, double s2,
   }
 }
 
+/* State of a viscous-branch kernel (DSK_KIND_VISCO): the host state (shell or solid, from the functions above,
+ * on a copy of the descriptor without the history part of the geo), internal variables c = C_v^-1 of
+ * principal viscous stretches (vs, 1/vs) in a rotated frame (random for the random states), the committed
+ * y_n and the metric's point y_s 10 % and 5 % away, the committed force h_n ~ mu / |y| and cv = 10 / tau. */
+static void make_visco_state(const dsk_kernel *k, trng *r, double s1, double s2, double R, double t, double lam,
+                             double fnorm, int randomise, state *st)
+{
+  const int solid = strstr(k->name, "_solid") != NULL, ny = solid ? 5 : 3, nh = 2 + 3 * ny;
+  dsk_kernel host = *k;
+  host.ngeo = solid ? 0 : k->ngeo - nh;
+  if (solid)
+    make_solid_state(&host, r, s1, s2, lam, fnorm, randomise, st);
+  else
+    make_state(&host, r, s1, s2, R, t, lam, fnorm, randomise, st);
+  const double vs = randomise ? trng_range(r, 0.7, 1.4) : (s1 > 1.5 ? 2.0 : (s1 < 0.5 ? 0.5 : 1.2));
+  const double ang = randomise ? trng_range(r, -1.5, 1.5) : 0.4;
+  double y[5];
+  if (solid) {
+    /* c = Q diag(1/vs^2, vs^2, 1) Q^T about a tilted axis (det 1) */
+    const double c = cos(ang), sn = sin(ang), ax[3] = {0.48, 0.6, 0.64};
+    double Q[3][3];
+    const double W[3][3] = {{0, -ax[2], ax[1]}, {ax[2], 0, -ax[0]}, {-ax[1], ax[0], 0}};
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++)
+        Q[i][j] = (i == j ? c : 0) + sn * W[i][j] + (1 - c) * ax[i] * ax[j];
+    const double d[3] = {1 / (vs * vs), vs * vs, 1.0};
+    double C[3][3];
+    for (int i = 0; i < 3; i++)
+      for (int j = 0; j < 3; j++) {
+        C[i][j] = 0;
+        for (int m = 0; m < 3; m++)
+          C[i][j] += Q[i][m] * d[m] * Q[j][m];
+      }
+    y[0] = C[0][0], y[1] = C[0][1], y[2] = C[0][2], y[3] = C[1][1], y[4] = C[1][2];
+  } else {
+    /* y = the natural state Q^ab (or G^ab) stretched by (1/vs^2, vs^2) in a rotated in-plane frame */
+    int iq = -1;
+    for (int i = 0; i < host.ngeo; i++)
+      if (!strcmp(k->geo_names[i], "Q11") || (iq < 0 && !strcmp(k->geo_names[i], "Gi11")))
+        iq = i;
+    const double q11 = st->geo[iq], q12 = st->geo[iq + 1], q22 = st->geo[iq + 2];
+    const double c = cos(ang), sn = sin(ang), d1 = 1 / (vs * vs), d2 = vs * vs;
+    const double P11 = c * c * d1 + sn * sn * d2, P12 = c * sn * (d1 - d2), P22 = sn * sn * d1 + c * c * d2;
+    /* y = L P L^T with L the Cholesky factor of Q */
+    const double l11 = sqrt(q11), l21 = q12 / l11, l22 = sqrt(q22 - l21 * l21);
+    y[0] = l11 * l11 * P11;
+    y[1] = l11 * (l21 * P11 + l22 * P12);
+    y[2] = l21 * l21 * P11 + 2 * l21 * l22 * P12 + l22 * l22 * P22;
+  }
+  double ys = 0;
+  for (int i = 0; i < ny; i++)
+    ys = fmax(ys, fabs(y[i]));
+  int g = host.ngeo;
+  st->geo[g++] = 1.0;  /* ws */
+  st->geo[g++] = 10.0; /* cv = 10 / tau with tau = 1 */
+  for (int i = 0; i < ny; i++)
+    st->geo[g + i] = y[i] * (1 + 0.1 * (i % 2 ? -1 : 1)) + (i == 1 ? 0.02 * ys : 0.0);
+  for (int i = 0; i < ny; i++)
+    st->geo[g + ny + i] = y[i] * (1 + 0.05 * (i % 2 ? 1 : -1));
+  for (int i = 0; i < ny; i++)
+    st->geo[g + 2 * ny + i] = 1e5 / ys * (randomise ? trng_range(r, -1, 1) : 0.3 * (i + 1));
+  /* the scale of each component: |c_ii| on the diagonal, sqrt(c_ii c_jj) off it */
+  const double c33 = solid ? (1 + y[0] * y[4] * y[4] + y[3] * y[2] * y[2] - 2 * y[1] * y[2] * y[4]) /
+                                 (y[0] * y[3] - y[1] * y[1])
+                           : 0.0;
+  const double dg[3] = {y[0], solid ? y[3] : y[2], c33};
+  const int ri[5] = {0, 0, 0, 1, 1}, ci[5] = {0, 1, 2, 1, 2}, ri3[3] = {0, 0, 1}, ci3[3] = {0, 1, 1};
+  for (int i = 0; i < ny; i++) {
+    const int a = solid ? ri[i] : ri3[i], b = solid ? ci[i] : ci3[i];
+    st->in[k->nin - ny + i] = y[i];
+    st->scale[k->nin - ny + i] = sqrt(fabs(dg[a] * dg[b]));
+  }
+}
+
 /* returns the worst scaled error of (gradient, Hessian); -1 if the state is outside the domain */
 static int check(const dsk_kernel *k, const double *prm, const state *st, double *eg, double *eh,
                  double *floor_)
@@ -336,6 +412,8 @@ int main(void)
           make_geom_state(k, &r, s1, s2, cases[c].R, &st);
         else if (k->kind == DSK_KIND_SOLID)
           make_solid_state(k, &r, s1, s2, cases[c].lam, cases[c].f, cases[c].rnd, &st);
+        else if (k->kind == DSK_KIND_VISCO)
+          make_visco_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         else
           make_state(k, &r, s1, s2, cases[c].R, cases[c].t, cases[c].lam, cases[c].f, cases[c].rnd, &st);
         double eg, eh, fl;

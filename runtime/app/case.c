@@ -37,6 +37,8 @@ void ds_case_destroy(ds_case **cp)
   ds_solid_destroy(&c->solid);
   ds_mesh_destroy(&c->mesh);
   ds_params_destroy(&c->p);
+  ds_free(c->ctx, c->tfn.t);
+  ds_free(c->ctx, c->tfn.v);
   ds_free(c->ctx, c->path);
   ds_free(c->ctx, c);
   *cp = NULL;
@@ -726,11 +728,20 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   c->topt = to;
   int nthreads;
   CALL(ds_params_get_int(ctx, p, "solver.threads", 0, 0, 64, DS_PARAM_DEFAULT, &nthreads));
-  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads, NULL};
+  CALL(ds_case_load_visco(c));
+  ds_model_opts mo = {k, membrane, edgem, qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads,
+                      c->visco.nbranch ? &c->visco : NULL};
   rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
   if (rc == DS_ERR_INPUT) {
     /* no kernel for this combination, or a model option it does not support: name the key that selects it */
-    const char *key = shell == 1 && efield == DS_EFIELD_COUPLED ? "model.efield"
+    char vkey[96];
+    if (c->visco.nbranch) {
+      char vs[MAXSEC][64];
+      ds_case_sections(p, "viscous", vs, MAXSEC);
+      snprintf(vkey, sizeof vkey, "viscous.%s.law", vs[0]);
+    }
+    const char *key = c->visco.nbranch && (shell == 1 || koiter) ? vkey
+                      : shell == 1 && efield == DS_EFIELD_COUPLED ? "model.efield"
                       : c->has_pre                              ? "material.prestretch"
                       : kin                                     ? "model.kinematics"
                       : ds_params_has(p, "model.nxi")           ? "model.nxi"
@@ -754,6 +765,8 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
     }
     if (solid)
       CALL(make_solid(c, efield, koiter, nvreg, layers));
+    if (solid && c->visco.nbranch)
+      CALL(ds_solid_set_visco(c->solid, &c->visco));
   }
   /* ---- boundary conditions ---- */
   char secs[MAXSEC][64];
@@ -879,11 +892,14 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
   CALL(ds_case_load_monitors(c));
   /* ---- solver and output ---- */
   ds_solver_opts_default(&c->sopt);
-  static const char *const methods[] = {"load", "crisfield", "riks", NULL};
+  static const char *const methods[] = {"load", "crisfield", "riks", "transient", NULL};
   static const char *const branches[] = {"off", "plus", "minus", NULL};
   int method, branch;
   CALL(ds_params_get_choice(ctx, p, "solver.method", "load", DS_PARAM_DEFAULT, methods, &method));
-  c->sopt.method = method; /* the choice order is enum ds_path_method */
+  c->transient = method == 3; /* time integration (app/timecase.c); its static parts use load control */
+  c->sopt.method = c->transient ? DS_PATH_LOAD : method; /* the choice order is enum ds_path_method */
+  if (c->transient)
+    method = DS_PATH_LOAD;
   CALL(ds_params_get_int(ctx, p, "solver.max_steps", 500, 1, 1000000, DS_PARAM_DEFAULT, &c->sopt.max_steps));
   CALL(ds_params_get_double(ctx, p, "solver.psi", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.psi));
   CALL(ds_params_get_double(ctx, p, "solver.rot_scale", 0.0, 0, INFINITY, DS_PARAM_DEFAULT, &c->sopt.rot_scale));
@@ -965,6 +981,7 @@ int ds_case_load(ds_ctx *ctx, const char *path, int nset, const char *const *set
       }
     c->sopt.xscale = fmax(hi[0] - lo[0], fmax(hi[1] - lo[1], hi[2] - lo[2]));
   }
+  CALL(ds_case_load_time(c));
   rc = ds_model_setup(c->model);
   if (rc == DS_ERR_INPUT) {
     /* a dof-level conflict between conditions on different labels or points (a shared corner node):

@@ -9,6 +9,7 @@
 #include "solid/solid.h"
 #include "io/output.h"
 #include "solve/solve.h"
+#include "solve/transient.h"
 
 #define MAXMON 32
 #define MAXSEC 64
@@ -16,6 +17,17 @@
 
 enum stage_group { STAGE_PRESTRETCH = 0, STAGE_GRAVITY = 1, STAGE_FORCES = 2, STAGE_VOLTAGE = 3 };
 extern const char *const ds_case_stage_names[]; /* by enum stage_group, NULL-terminated */
+
+/* The load function lambda(t) of a transient run ([time] load, app/timecase.c). */
+enum ds_time_fn_kind { DS_TFN_STEP = 0, DS_TFN_RAMP = 1, DS_TFN_SINE = 2, DS_TFN_TABLE = 3 };
+typedef struct ds_time_fn {
+  int kind;                    /* enum ds_time_fn_kind */
+  double level;                /* step and ramp: the level reached */
+  double ramp;                 /* ramp: its duration [s] */
+  double frequency, amplitude, offset; /* sine: offset + amplitude sin(2 pi frequency t) */
+  int n;                       /* table: rows (t, lambda), linear between them, constant outside */
+  double *t, *v;
+} ds_time_fn;
 
 typedef struct monitor {
   char name[64];
@@ -60,6 +72,14 @@ struct ds_case {
   int nvpend;                  /* voltages of the voltage stage (region NULL: all elements) */
   const ds_mesh_label *vpend_reg[MAXSEC + 1];
   double vpend_V[MAXSEC + 1];
+  /* time (app/timecase.c): viscous branches, and the time integration of solver.method = transient */
+  ds_visco_opts visco;
+  int transient;               /* solver.method = transient */
+  ds_transient_opts tropt;     /* [time] */
+  ds_time_fn tfn;              /* time.load */
+  int inertia;                 /* time.inertia */
+  int init_static;             /* time.initial = static: the equilibrium at init_level before the time steps */
+  double init_level;
 };
 /* distinct NAMEs of sections "prefix.NAME" in insertion order (at most nmax) */
 int ds_case_sections(const ds_params *p, const char *prefix, char names[][64], int nmax);
@@ -71,6 +91,13 @@ int ds_case_need_label(ds_case *c, const char *key, int dim, const ds_mesh_label
 int ds_case_get3(ds_case *c, const char *key, double *v);
 /* A point key acts at the nearest node: reject points off the surface. */
 int ds_case_check_point(ds_case *c, const char *key, const double x[3]);
+
+/* The [viscous.*] branches and time.internal into c->visco; the [time] section into c->tropt, c->tfn, ... (and the
+ * model's mass with time.inertia); rejects [time] keys without solver.method = transient (app/timecase.c). */
+int ds_case_load_visco(ds_case *c);
+int ds_case_load_time(ds_case *c);
+/* lambda(t) of c->tfn (ds_load_fn, solve/transient.h). */
+double ds_case_time_load(const void *c, double t, double *next_break);
 
 /* [monitor.*] sections into c->mon (monitors.c). */
 int ds_case_load_monitors(ds_case *c);

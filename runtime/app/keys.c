@@ -84,7 +84,8 @@ static const ds_keyspec KEYS[] = {
     {"solver.max_cuts", DS_KEY_INT, "successive step halvings before giving up (default 10)"},
     {"solver.max_total_cuts", DS_KEY_INT, "step halvings in the whole run before giving up (default 200; 0: no limit)"},
     {"solver.method", DS_KEY_CHOICE, "load (load control with step cutting) | crisfield (arc-length, spherical "
-                                     "constraint) | riks (arc-length, linearised constraint)"},
+                                     "constraint) | riks (arc-length, linearised constraint) | transient (time "
+                                     "integration, [time]; docs/time.md)"},
     {"solver.max_steps", DS_KEY_INT, "arc-length: steps before giving up (default 500)"},
     {"solver.psi", DS_KEY_DOUBLE, "arc-length: load weight of the constraint [m] (default: from the first step)"},
     {"solver.rot_scale", DS_KEY_DOUBLE, "arc-length: length that makes edge rotations displacements [m] (default: model size)"},
@@ -109,6 +110,40 @@ static const ds_keyspec KEYS[] = {
     {"monitor.*.comp", DS_KEY_CHOICE, "ux | uy | uz | ur (spherical radial) | urho (cylindrical radial) | lam"},
     {"monitor.*.scale", DS_KEY_DOUBLE, "the monitor is offset + scale * value (default 1)"},
     {"monitor.*.offset", DS_KEY_DOUBLE, "see scale (default 0)"},
+    /* time (docs/time.md) */
+    {"viscous.*.law", DS_KEY_CHOICE, "neohooke | mooneyrivlin: a viscous branch Psi_b(C C_v^-1) of the material "
+                                     "(default neohooke)"},
+    {"viscous.*.mu", DS_KEY_DOUBLE, "shear modulus of a neo-Hooke branch [Pa]"},
+    {"viscous.*.mu1", DS_KEY_DOUBLE, "first modulus of a Mooney-Rivlin branch [Pa]"},
+    {"viscous.*.mu2", DS_KEY_DOUBLE, "second modulus of a Mooney-Rivlin branch [Pa]"},
+    {"viscous.*.tau", DS_KEY_DOUBLE, "relaxation time of the branch [s] (viscosity tau (mu1 + mu2))"},
+    {"time.internal", DS_KEY_CHOICE, "euler | trapezoidal: update of the branches' internal variables (default "
+                                     "trapezoidal, second order)"},
+    {"time.end", DS_KEY_DOUBLE, "final time [s] (solver.method = transient)"},
+    {"time.dt", DS_KEY_DOUBLE, "first time step, every step without time.adapt [s] (default end / 100)"},
+    {"time.dt_min", DS_KEY_DOUBLE, "smallest time step [s] (default 1e-9 end)"},
+    {"time.dt_max", DS_KEY_DOUBLE, "largest time step [s] (default end)"},
+    {"time.adapt", DS_KEY_BOOL, "adaptive steps from the Newton count and a local error estimate (default on)"},
+    {"time.tol", DS_KEY_DOUBLE, "local error tolerance of the adaptive steps, relative to the model size (default 1e-4)"},
+    {"time.max_steps", DS_KEY_INT, "time steps before giving up (default 100000)"},
+    {"time.inertia", DS_KEY_BOOL, "dynamics with the consistent midsurface mass rho t / det F_p (material.density; "
+                                  "default off: quasi-static)"},
+    {"time.integrator", DS_KEY_CHOICE, "newmark (average acceleration, default) | galpha (generalised-alpha, "
+                                       "time.rho_inf)"},
+    {"time.rho_inf", DS_KEY_DOUBLE, "generalised-alpha spectral radius at infinite frequency, 0..1 (default 0.8)"},
+    {"time.inertia_check", DS_KEY_BOOL, "negative eigenvalues of the tangent after every time step (default off)"},
+    {"time.initial", DS_KEY_CHOICE, "static (the equilibrium at time.initial_level first; default without inertia) | "
+                                    "rest (the current state at rest; default with inertia)"},
+    {"time.initial_level", DS_KEY_DOUBLE, "load factor of the static initial state (default lambda(0))"},
+    {"time.load", DS_KEY_CHOICE, "the load factor lambda(t) of the time-dependent loads: step | ramp | sine | table "
+                                 "(default step)"},
+    {"time.level", DS_KEY_DOUBLE, "step and ramp: lambda reached (default 1)"},
+    {"time.ramp", DS_KEY_DOUBLE, "ramp: lambda = level t / ramp up to t = ramp, then held [s]"},
+    {"time.frequency", DS_KEY_DOUBLE, "sine: lambda = offset + amplitude sin(2 pi frequency t) [Hz]"},
+    {"time.amplitude", DS_KEY_DOUBLE, "sine: amplitude (default 1)"},
+    {"time.offset", DS_KEY_DOUBLE, "sine: offset (default 0)"},
+    {"time.table", DS_KEY_STRING, "table: file of rows 't, lambda' (linear between them, constant outside), relative "
+                                  "to the case file"},
     {"output.every", DS_KEY_INT, "save fields every n-th load level (default 1; 0: last only); sub-steps after a "
                                  "cut, critical points and the last step are always saved"},
     {"output.verbose", DS_KEY_BOOL, "log every Newton iteration"},

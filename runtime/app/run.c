@@ -28,7 +28,32 @@ typedef struct runstate {
   int step_off;      /* converged steps of the earlier stages */
   double stage_end[DS_RESTART_MAXSTAGE]; /* load factor at the end of each stage */
   int stop;          /* the stop condition ended the path */
+  int nextra;        /* extra history columns */
 } runstate;
+
+/* The extra history columns of a step: neg_eig, critical, [stage], and for a transient run time, dt, [kinetic,
+ * energy] (app/timecase.c); ex[8]. */
+static int step_extra(runstate *s, int neg_eig, int critical, double t, double dt, double kinetic, double *ex)
+{
+  const ds_case *c = s->c;
+  int n = 0;
+  ex[n++] = neg_eig;
+  ex[n++] = critical;
+  if (c->nstage)
+    ex[n++] = s->stage + 1;
+  if (c->transient) {
+    ex[n++] = t;
+    ex[n++] = dt;
+    if (c->inertia) {
+      double E = NAN;
+      const ds_problem *p = &c->prob;
+      DS_CALL(c->ctx, p->ops->energy(p->data, &E));
+      ex[n++] = kinetic;
+      ex[n++] = E + kinetic;
+    }
+  }
+  return DS_OK;
+}
 
 /* the voltage at load factor lambda of the current stage [V] */
 static double run_voltage(const runstate *s, double lambda)
@@ -56,7 +81,8 @@ static int write_fields(runstate *s, const ds_step_info *info)
   const double V = run_voltage(s, info->lambda);
   const ds_problem *p = &s->c->prob;
   DS_CALL(s->c->ctx, p->ops->fields(p->data, V, info->mode, f, &nf));
-  const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+  double extra[8];
+  DS_CALL(s->c->ctx, step_extra(s, info->neg_eig, info->critical, 0.0, 0.0, 0.0, extra));
   return ds_output_step(s->out, s->step_off + info->step, info->lambda, V, s->mon, info->newton_its, info->wall, extra,
                         nf, f);
 }
@@ -94,7 +120,8 @@ static int on_step(void *user, const ds_problem *p, const ds_step_info *info)
     rc = write_fields(s, info);
   else {
     /* history row only */
-    const double extra[3] = {info->neg_eig, info->critical, s->stage + 1};
+    double extra[8];
+    DS_CALL(c->ctx, step_extra(s, info->neg_eig, info->critical, 0.0, 0.0, 0.0, extra));
     rc = ds_output_step(s->out, s->step_off + info->step, info->lambda, run_voltage(s, info->lambda), s->mon,
                         info->newton_its, info->wall, extra, 0, NULL);
   }
@@ -118,7 +145,7 @@ static ds_solver_opts stage_opts(const ds_case *c, int i)
   if (!c->nstage)
     return o;
   o.nsteps = c->stage_steps[i];
-  o.lambda_end = 1.0;
+  o.lambda_end = c->transient && i == c->nstage - 1 ? c->init_level : 1.0; /* the time group: its initial level */
   if (c->stage_group[i] == STAGE_PRESTRETCH) {
     o.method = DS_PATH_LOAD;
     o.locate = 0;
@@ -137,6 +164,8 @@ static int on_checkpoint(void *user, const ds_problem *p, const ds_path_state *p
   ds_restart r = {.ps = *ps, .level = s->level, .stop_start = s->stop_start, .stage = s->stage,
                   .step_off = s->step_off, .lambda = p->ops->lambda(p->data), .params = s->params};
   p->ops->state(p->data, &r.ndof, &r.x, &r.nelem, &r.nY, &r.Y);
+  if (p->ops->internal_state)
+    p->ops->internal_state(p->data, &r.nint, &r.zint);
   memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
   void *buf;
   size_t n;
@@ -182,7 +211,14 @@ static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *
     rc = DS_ERROR(ctx, DS_ERR_INPUT,
                   "%s: checkpoint of a model with %d dofs (%d free), %d elements, %d locals each; this case has %d "
                   "(%d), %d, %d", where, r->ndof, r->ps.nfree, r->nelem, r->nY, ndof, nfree, nelem, nY);
-  /* with stages, run_stages rebuilds the stage's loads before it sets the state */
+  if (rc == DS_OK && (r->phase == 1) != (c->transient && r->ntime > 0))
+    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint of %s run", where, r->phase ? "a time-integration" : "a load-path");
+  /* the internal variables (viscous history), then the state; with stages, run_stages rebuilds the stage's loads
+   * before it sets the state */
+  if (rc == DS_OK && p->ops->set_internal_state)
+    rc = p->ops->set_internal_state(p->data, r->zint, r->nint);
+  else if (rc == DS_OK && r->nint)
+    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint with internal variables, the model has none", where);
   if (rc == DS_OK && !r->ps.done && !c->nstage)
     rc = p->ops->set_state(p->data, r->x, r->Y, r->lambda);
   if (rc == DS_OK) {
@@ -246,6 +282,13 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
     const int g = c->stage_group[i];
     if (i > 0 && !ps)
       DS_CALL(ctx, start_stage(c, i));
+    if (c->transient && i == c->nstage - 1 && !(c->init_static && c->init_level != 0)) {
+      /* the time group of a transient run starts at rest at lambda = 0 (or time.initial = rest) */
+      s->stage = i;
+      s->level = 0;
+      s->stage_end[i] = p->ops->lambda(p->data);
+      break;
+    }
     const ds_solver_opts o = stage_opts(c, i);
     s->stage = i;
     if (!ps)
@@ -274,6 +317,146 @@ static int run_stages(runstate *s, ds_solve_stats *st, const ds_restart *resume)
     st->lambda_reached = si.lambda_reached;
   }
   return rc;
+}
+
+/* ---- time integration (solver.method = transient; app/timecase.c, solve/transient.h) ---------------------- */
+
+/* A converged time step (ds_time_step_fn): its history row (time, dt, [kinetic, energy]) and, every output.every
+ * steps, at the stop condition and at the end, its fields with the XDMF time t. */
+static int on_time_step(void *user, const ds_problem *p, const ds_time_info *info)
+{
+  runstate *s = user;
+  ds_case *c = s->c;
+  DS_CALL(c->ctx, ds_case_eval_monitors(c, s->mon));
+  const int step = s->step_off + info->step;
+  int done = 0;
+  if (c->stop_mon >= 0) {
+    const double v = s->mon[c->stop_mon];
+    if (step == 1)
+      s->stop_start = v;
+    done = (s->stop_start - c->stop_value) * (v - c->stop_value) <= 0;
+  }
+  const int save = (c->every > 0 && info->step % c->every == 0) || info->done || done;
+  double extra[8];
+  DS_CALL(c->ctx, step_extra(s, info->neg_eig, 0, info->t, info->dt, info->kinetic, extra));
+  const double V = run_voltage(s, info->lambda);
+  ds_output_field f[8];
+  int nf = 0;
+  if (save)
+    DS_CALL(c->ctx, p->ops->fields(p->data, V, NULL, f, &nf));
+  DS_CALL(c->ctx, ds_output_step_time(s->out, step, info->lambda, V, info->t, s->mon, info->newton_its, info->wall,
+                                      extra, nf, f));
+  s->stop = done;
+  if (done) {
+    ds_log(c->ctx, DS_LOG_WARN, "stop condition reached: %s = %.9g (stop_value %.9g) at t = %.9g",
+           c->mon[c->stop_mon].name, s->mon[c->stop_mon], c->stop_value, info->t);
+    return DS_PATH_DONE;
+  }
+  return DS_OK;
+}
+
+/* Checkpoint of the time integration (ds_time_checkpoint_fn): phase 1, the integrator's packed state. */
+static int on_time_checkpoint(void *user, const ds_problem *p, const ds_time_state *ts)
+{
+  runstate *s = user;
+  ds_case *c = s->c;
+  if (!c->checkpoint)
+    return DS_OK;
+  const size_t nz = ds_time_state_size(ts->nfree);
+  double *z = ds_malloc(c->ctx, nz, sizeof(double)), *tx = ds_calloc(c->ctx, (size_t)ts->nfree + 1, sizeof(double));
+  if (!z || !tx) {
+    ds_free(c->ctx, z);
+    ds_free(c->ctx, tx);
+    return ds_ctx_trace(c->ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+  }
+  ds_time_state_pack(ts, z);
+  const ds_path_state ps = {stage_opts(c, s->stage).method, ts->nfree, ts->step, 0, -1, 0, 0, ts->cuts, 0,
+                            0.0, 0.0, 0.0, 0.0, 0.0, tx};
+  ds_restart r = {.ps = ps, .level = s->level, .stop_start = s->stop_start, .stage = s->stage, .step_off = s->step_off,
+                  .lambda = p->ops->lambda(p->data), .params = s->params, .phase = 1, .ntime = nz, .ztime = z};
+  p->ops->state(p->data, &r.ndof, &r.x, &r.nelem, &r.nY, &r.Y);
+  if (p->ops->internal_state)
+    p->ops->internal_state(p->data, &r.nint, &r.zint);
+  memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
+  void *buf;
+  size_t n;
+  int rc = ds_restart_pack(c->ctx, &r, &buf, &n);
+  if (rc == DS_OK) {
+    rc = ds_output_checkpoint(s->out, buf, n);
+    ds_free(c->ctx, buf);
+  }
+  ds_free(c->ctx, z);
+  ds_free(c->ctx, tx);
+  return rc;
+}
+
+/* solver.method = transient: the static parts (the load stages before the time group, and the time group's
+ * equilibrium at time.initial_level with frozen internal variables when time.initial = static), then the time
+ * integration of lambda(t) on the time group (the last stage, or every load without stages). resume: a checkpoint
+ * of either phase. st: the static parts' statistics; *tst the time integration's. */
+static int run_transient(runstate *s, ds_solve_stats *st, ds_transient_stats *tst, const ds_restart *resume)
+{
+  ds_case *c = s->c;
+  ds_ctx *ctx = c->ctx;
+  const ds_problem *p = &c->prob;
+  memset(st, 0, sizeof *st);
+  memset(tst, 0, sizeof *tst);
+  st->lambda_critical = NAN;
+  int rc = DS_OK;
+  ds_time_state ts = {0};
+  const ds_time_state *tres = NULL;
+  if (resume && resume->phase == 1) {
+    /* the loads of the stages up to the time group, then the committed state of the checkpoint */
+    for (int j = 1; j < c->nstage; j++) {
+      p->ops->set_lambda(p->data, resume->stage_end[j - 1]);
+      DS_CALL(ctx, start_stage(c, j));
+    }
+    if (c->nstage)
+      DS_CALL(ctx, p->ops->set_state(p->data, resume->x, resume->Y, resume->lambda));
+    DS_CALL(ctx, ds_time_state_unpack(ctx, resume->ztime, resume->ntime, &ts));
+    tres = &ts;
+  } else if (c->nstage) {
+    rc = run_stages(s, st, resume);
+  } else if (c->init_static && c->init_level != 0 && !(resume && resume->ps.done)) {
+    ds_solver_opts o = c->sopt;
+    o.lambda_end = c->init_level;
+    rc = ds_solve_path_resume(ctx, p, &o, on_step, on_checkpoint, s, resume ? &resume->ps : NULL, st);
+    s->step_off += resume ? st->steps + resume->ps.step : st->steps;
+  } else if (resume && resume->ps.done)
+    s->step_off += resume->ps.step;
+  if (rc == DS_OK && !s->stop) {
+    ds_log(ctx, DS_LOG_INFO, "time integration from t = %g to %g (%s)", tres ? tres->t : 0.0, c->tropt.t_end,
+           c->tropt.integrator == DS_TIME_QUASISTATIC ? "quasi-static"
+           : c->tropt.integrator == DS_TIME_NEWMARK   ? "Newmark, average acceleration"
+                                                      : "generalised-alpha");
+    if (c->nstage)
+      s->stage = c->nstage - 1;
+    rc = ds_solve_transient(ctx, p, &c->tropt, ds_case_time_load, c, 0.0, NULL, on_time_step, on_time_checkpoint, s,
+                            tres, tst);
+    st->steps += tst->steps;
+    st->cuts += tst->cuts;
+    st->newton_total += tst->newton_total;
+    st->factorizations += tst->factorizations;
+    st->lu_fallbacks += tst->lu_fallbacks;
+    st->wall_assemble += tst->wall_assemble;
+    st->wall_factor += tst->wall_factor;
+    st->wall_solve += tst->wall_solve;
+    st->wall_total += tst->wall_total;
+    st->lambda_reached = p->ops->lambda(p->data);
+    ds_log(ctx, DS_LOG_WARN, "time integration: t = %.6g reached in %d steps (%d cut, %d rejected), dt %.3g .. %.3g, "
+           "%d Newton iterations", tst->t_reached, tst->steps, tst->cuts, tst->rejected, tst->dt_min_used,
+           tst->dt_max_used, tst->newton_total);
+  }
+  ds_time_state_free(ctx, &ts);
+  return rc;
+}
+
+/* a checkpoint of a run that completed: nothing left to do on restart */
+static int checkpoint_complete(const ds_case *c, const ds_restart *r)
+{
+  if (c->transient)
+    return r->phase == 1 && r->ntime > 5 && r->ztime[5] != 0.0; /* the packed time state's done flag */
+  return r->ps.done && (!c->nstage || r->stage == c->nstage - 1);
 }
 
 int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
@@ -310,14 +493,25 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
       goto done;
     if (!have)
       ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
-    else if (r.ps.done && (!c->nstage || r.stage == c->nstage - 1)) {
+    else if (checkpoint_complete(c, &r)) {
       ds_log(ctx, DS_LOG_WARN, "restart: the run in '%s' completed at step %d (lambda = %.9g): nothing to do",
              outdir, r.step_off + r.ps.step, r.lambda);
       goto done;
     }
   }
-  static const char *const extra_names[3] = {"neg_eig", "critical", "stage"};
-  const int nextra = c->nstage ? 3 : 2;
+  const char *extra_names[8] = {"neg_eig", "critical"};
+  int nextra = 2;
+  if (c->nstage)
+    extra_names[nextra++] = "stage";
+  if (c->transient) {
+    extra_names[nextra++] = "time";
+    extra_names[nextra++] = "dt";
+    if (c->inertia) {
+      extra_names[nextra++] = "kinetic";
+      extra_names[nextra++] = "energy";
+    }
+  }
+  s.nextra = nextra;
   if (have)
     rc = ds_output_open_append(ctx, outdir, &om, names, c->nmon, extra_names, nextra, s.step_off + r.ps.step,
                                &s.out);
@@ -339,8 +533,11 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
            ndof, p->ops->nfree(p->data), nY);
   }
   ds_solve_stats st;
+  ds_transient_stats tst;
   double t0 = wall();
-  if (!c->nstage)
+  if (c->transient)
+    rc = run_transient(&s, &st, &tst, have ? &r : NULL);
+  else if (!c->nstage)
     rc = ds_solve_path_resume(ctx, p, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
   else
     rc = run_stages(&s, &st, have ? &r : NULL);

@@ -641,8 +641,8 @@ done:
 }
 
 /* Write group gname (/stepN) with its attributes and fields; on failure the group is deleted again. */
-static int h5_write_step(ds_output *o, const char *gname, int step, double lambda, double V, int nfields,
-                         const ds_output_field *f)
+static int h5_write_step(ds_output *o, const char *gname, int step, double lambda, double V, double time,
+                         int nfields, const ds_output_field *f)
 {
   int rc = DS_OK, created = 0;
   hid_t gcpl = H5I_INVALID_HID, g = H5I_INVALID_HID;
@@ -670,6 +670,8 @@ static int h5_write_step(ds_output *o, const char *gname, int step, double lambd
   DS_CALL_GOTO(o->ctx, rc, done, attr_write(o, g, where, "step", H5T_STD_I32LE, H5T_NATIVE_INT, &step));
   DS_CALL_GOTO(o->ctx, rc, done, attr_write(o, g, where, "lambda", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &lambda));
   DS_CALL_GOTO(o->ctx, rc, done, attr_write(o, g, where, "V", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &V));
+  if (isfinite(time))
+    DS_CALL_GOTO(o->ctx, rc, done, attr_write(o, g, where, "time", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, &time));
   for (int i = 0; i < nfields; i++) {
     hsize_t dims[2] = {(hsize_t)(f[i].center == DS_OUTPUT_NODE ? o->nnode : o->nelem), (hsize_t)f[i].ncomp};
     DS_CALL_GOTO(o->ctx, rc, done,
@@ -983,6 +985,12 @@ static void step_rollback(ds_output *o, const char *gname, size_t grids_len, int
 int ds_output_step(ds_output *o, int step, double lambda, double V, const double *monitors, int newton_its,
                    double wall_s, const double *extra, int nfields, const ds_output_field *fields)
 {
+  return ds_output_step_time(o, step, lambda, V, NAN, monitors, newton_its, wall_s, extra, nfields, fields);
+}
+
+int ds_output_step_time(ds_output *o, int step, double lambda, double V, double time, const double *monitors,
+                        int newton_its, double wall_s, const double *extra, int nfields, const ds_output_field *fields)
+{
   if (!o)
     return DS_ERR_INPUT;
   ds_ctx *ctx = o->ctx;
@@ -1013,9 +1021,9 @@ int ds_output_step(ds_output *o, int step, double lambda, double V, const double
   int rc = DS_OK, h5_done = 0, xdmf_done = 0;
   DS_CALL_GOTO(ctx, rc, done, quiet_on(ctx, &q));
   if (nfields > 0) {
-    DS_CALL_GOTO(ctx, rc, done, h5_write_step(o, gname, step, lambda, V, nfields, fields));
+    DS_CALL_GOTO(ctx, rc, done, h5_write_step(o, gname, step, lambda, V, time, nfields, fields));
     h5_done = 1;
-    DS_CALL_GOTO(ctx, rc, done, grid_append(o, step, lambda, nfields, fields));
+    DS_CALL_GOTO(ctx, rc, done, grid_append(o, step, isfinite(time) ? time : lambda, nfields, fields));
     DS_CALL_GOTO(ctx, rc, done, xdmf_write(o, 1));
     xdmf_done = 1;
   } else if (!o->synced) {
@@ -1258,6 +1266,16 @@ static int grid_from_file(ds_output *o, int step)
     goto done;
   }
   DS_CALL_GOTO(ctx, rc, done, attr_read(o, g, where, "lambda", H5T_NATIVE_DOUBLE, &lambda));
+  {
+    /* a time step's XDMF time is its time attribute */
+    const htri_t has_time = H5Aexists(g, "time");
+    if (has_time < 0) {
+      rc = H5ERR(o, DS_ERR_LIBRARY, "attribute time of %s", where);
+      goto done;
+    }
+    if (has_time > 0)
+      DS_CALL_GOTO(ctx, rc, done, attr_read(o, g, where, "time", H5T_NATIVE_DOUBLE, &lambda));
+  }
   if ((gcpl = H5Gget_create_plist(g)) < 0 || H5Pget_link_creation_order(gcpl, &order) < 0) {
     rc = H5ERR(o, DS_ERR_LIBRARY, "creation properties of %s", where);
     goto done;

@@ -11,11 +11,12 @@
  *                   /stepN/<name>    one dataset per field of step N: [n] f64 for ncomp = 1, else
  *                                    [n][ncomp] f64, n = nnode (node fields) or nelem (cell fields);
  *                                    string attribute "center" = "Node" or "Cell".
- *                   /stepN has the attributes step (i32), lambda (f64) and V (f64).
+ *                   /stepN has the attributes step (i32), lambda (f64) and V (f64), and time (f64) for a
+ *                   time step (ds_output_step_time).
  *   solution.xdmf   XDMF 3 temporal collection (GridType="Collection" CollectionType="Temporal") with one
- *                   Uniform grid per step that has fields; Time Value = lambda; topology and geometry
- *                   from /mesh (or the step's "geometry" field, see ds_output_field); one Attribute per
- *                   field. DataItems reference "solution.h5:/stepN/name" with the relative file name, so
+ *                   Uniform grid per step that has fields; Time Value = lambda (a time step: its time);
+ *                   topology and geometry from /mesh (or the step's "geometry" field, see ds_output_field);
+ *                   one Attribute per field. DataItems reference "solution.h5:/stepN/name" with the relative file name, so
  *                   the directory can be moved or copied as a whole.
  *
  * This module knows nothing of ds_mesh or the FE spaces: the caller passes plain arrays. Elements are
@@ -151,6 +152,11 @@ int ds_output_open_append(ds_ctx *ctx, const char *dir, const ds_output_mesh *me
  * fsync or rename failure, naming the file); DS_ERR_LIBRARY (HDF5); DS_ERR_MEMORY. */
 int ds_output_step(ds_output *out, int step, double lambda, double V, const double *monitors, int newton_its,
                    double wall_s, const double *extra, int nfields, const ds_output_field *fields);
+
+/* ds_output_step of a time step: the XDMF Time is `time` [s] instead of lambda, and /stepN also has the attribute
+ * time (f64); time = NAN is ds_output_step. */
+int ds_output_step_time(ds_output *o, int step, double lambda, double V, double time, const double *monitors,
+                        int newton_its, double wall_s, const double *extra, int nfields, const ds_output_field *fields);
 
 /* Close all files and free the writer; accepts NULL or a pointer to NULL and leaves *out = NULL. The files
  * are complete after every ds_output_step already; close releases the HDF5 file (and its lock).

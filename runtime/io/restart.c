@@ -6,7 +6,7 @@
 #include <string.h>
 
 static const char MAGIC[16] = "deshell-restart\n";
-enum { VERSION = 1, NINT = 16, NDBL = 7 + DS_RESTART_MAXSTAGE };
+enum { VERSION = 2, NINT = 16, NDBL = 7 + DS_RESTART_MAXSTAGE };
 
 static uint64_t fnv1a(const unsigned char *p, size_t n)
 {
@@ -49,8 +49,9 @@ int ds_restart_pack(ds_ctx *ctx, const ds_restart *r, void **buf, size_t *n)
   *buf = NULL;
   *n = 0;
   const size_t plen = strlen(r->params), ny = (size_t)r->nelem * (size_t)r->nY;
-  const size_t nd = (size_t)r->ps.nfree + (size_t)r->ndof + ny;
-  const size_t total = header_size() + plen + nd * sizeof(double) + sizeof(uint64_t);
+  const size_t nd = (size_t)r->ps.nfree + (size_t)r->ndof + ny + r->nint + r->ntime;
+  const size_t total = header_size() + plen + nd * sizeof(double) + sizeof(int32_t) + 2 * sizeof(uint64_t) +
+                       sizeof(uint64_t);
   cur c = {ds_malloc(ctx, total, 1), total, 0};
   DS_CHECK_ALLOC(ctx, c.p);
   const uint32_t u[3] = {VERSION, 0x01020304u, (uint32_t)sizeof(double)};
@@ -68,6 +69,15 @@ int ds_restart_pack(ds_ctx *ctx, const ds_restart *r, void **buf, size_t *n)
   put(&c, r->ps.tx, sizeof(double) * (size_t)r->ps.nfree);
   put(&c, r->x, sizeof(double) * (size_t)r->ndof);
   put(&c, r->Y, sizeof(double) * ny);
+  const int32_t phase = r->phase;
+  const uint64_t ni = r->nint, nt = r->ntime;
+  put(&c, &phase, sizeof phase);
+  put(&c, &ni, sizeof ni);
+  if (ni)
+    put(&c, r->zint, sizeof(double) * ni);
+  put(&c, &nt, sizeof nt);
+  if (nt)
+    put(&c, r->ztime, sizeof(double) * nt);
   const uint64_t h = fnv1a(c.p, c.at);
   put(&c, &h, sizeof h);
   *buf = c.p;
@@ -81,6 +91,8 @@ void ds_restart_free(ds_ctx *ctx, ds_restart *r)
   ds_free(ctx, (void *)r->x);
   ds_free(ctx, (void *)r->Y);
   ds_free(ctx, (void *)r->params);
+  ds_free(ctx, (void *)r->zint);
+  ds_free(ctx, (void *)r->ztime);
   memset(r, 0, sizeof *r);
 }
 
@@ -96,8 +108,8 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
            "%s: not a deshell checkpoint", where);
   DS_CHECK(ctx, get(&c, u, sizeof u) && u[1] == 0x01020304u && u[2] == sizeof(double), DS_ERR_INPUT,
            "%s: checkpoint written on a machine with another byte order or double size", where);
-  DS_CHECK(ctx, u[0] == VERSION, DS_ERR_INPUT, "%s: checkpoint version %u, this deshell reads version %d", where,
-           u[0], VERSION);
+  DS_CHECK(ctx, u[0] == 1 || u[0] == VERSION, DS_ERR_INPUT, "%s: checkpoint version %u, this deshell reads "
+           "versions 1 and %d", where, u[0], VERSION);
   DS_CHECK(ctx, n >= sizeof(uint64_t) + header_size(), DS_ERR_INPUT, "%s: checkpoint truncated (%zu bytes)",
            where, n);
   uint64_t h;
@@ -124,8 +136,24 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   const size_t plen = (size_t)iv[13], ny = (size_t)r->nelem * (size_t)r->nY;
   const size_t need = header_size() + plen + ((size_t)r->ps.nfree + (size_t)r->ndof + ny) * sizeof(double) +
                       sizeof(uint64_t);
-  DS_CHECK(ctx, r->ps.nfree >= 0 && r->ndof >= 0 && need == n, DS_ERR_INPUT,
-           "%s: checkpoint size %zu does not match its header (%zu)", where, n, need);
+  /* version 2: the phase and the sizes of the two optional arrays follow the state */
+  uint64_t ni = 0, nt = 0;
+  int32_t phase = 0;
+  if (u[0] >= 2) {
+    const size_t at = need - sizeof(uint64_t);
+    DS_CHECK(ctx, n >= need + sizeof phase + 2 * sizeof(uint64_t), DS_ERR_INPUT,
+             "%s: checkpoint size %zu does not match its header", where, n);
+    memcpy(&phase, (const unsigned char *)buf + at, sizeof phase);
+    memcpy(&ni, (const unsigned char *)buf + at + sizeof phase, sizeof ni);
+    DS_CHECK(ctx, ni <= n / sizeof(double), DS_ERR_INPUT, "%s: checkpoint damaged", where);
+    const size_t at2 = at + sizeof phase + sizeof ni + ni * sizeof(double);
+    DS_CHECK(ctx, at2 + sizeof nt <= n, DS_ERR_INPUT, "%s: checkpoint damaged", where);
+    memcpy(&nt, (const unsigned char *)buf + at2, sizeof nt);
+    DS_CHECK(ctx, nt <= n / sizeof(double) && (phase == 0 || phase == 1), DS_ERR_INPUT, "%s: checkpoint damaged", where);
+  }
+  const size_t need2 = need + (u[0] >= 2 ? sizeof phase + 2 * sizeof(uint64_t) + (ni + nt) * sizeof(double) : 0);
+  DS_CHECK(ctx, r->ps.nfree >= 0 && r->ndof >= 0 && need2 == n, DS_ERR_INPUT,
+           "%s: checkpoint size %zu does not match its header (%zu)", where, n, need2);
   char *params = ds_malloc(ctx, plen + 1, 1);
   double *tx = ds_malloc(ctx, (size_t)r->ps.nfree + 1, sizeof(double));
   double *x = ds_malloc(ctx, (size_t)r->ndof + 1, sizeof(double));
@@ -143,6 +171,22 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   get(&c, tx, sizeof(double) * (size_t)r->ps.nfree);
   get(&c, x, sizeof(double) * (size_t)r->ndof);
   get(&c, Y, sizeof(double) * ny);
+  r->phase = phase;
+  if (u[0] >= 2) {
+    double *zi = ds_malloc(ctx, (size_t)ni + 1, sizeof(double)), *zt = ds_malloc(ctx, (size_t)nt + 1, sizeof(double));
+    r->zint = zi;
+    r->ztime = zt;
+    if (!zi || !zt) {
+      ds_restart_free(ctx, r);
+      return ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
+    }
+    c.at += sizeof phase + sizeof ni;
+    get(&c, zi, sizeof(double) * (size_t)ni);
+    c.at += sizeof nt;
+    get(&c, zt, sizeof(double) * (size_t)nt);
+    r->nint = (size_t)ni;
+    r->ntime = (size_t)nt;
+  }
   return DS_OK;
 }
 

@@ -3,13 +3,15 @@
  *
  * Layout (native byte order and doubles; a checkpoint is read on the machine that wrote it):
  *   "deshell-restart\n"   16-byte magic
- *   u32 version (1), u32 0x01020304 (byte order), u32 sizeof(double)
+ *   u32 version (2), u32 0x01020304 (byte order), u32 sizeof(double)
  *   i32 method, nfree, step, target, neg_prev, switched, ncritical, cuts, done, level, ndof, nelem, nY,
  *       params_len, stage, step_off
  *   f64 dl, ds, ds1, psi, tl, lambda, stop_start, stage_end[4]
  *   params_len bytes of parameter text ("section.key=value\n" per effective entry, sorted)
  *   f64 tx[nfree], x[ndof], Y[nelem nY]
+ *   (version 2) i32 phase, u64 nint, f64 zint[nint], u64 ntime, f64 ztime[ntime]
  *   u64 FNV-1a hash of all bytes before it
+ * Version 1 files (no internal variables, no time integration) are read as well.
  * A truncated, corrupted or foreign file is refused with a message naming it (the writer replaces the
  * file atomically, so that only happens if something else wrote it).
  */
@@ -34,6 +36,11 @@ typedef struct ds_restart {
   const double *x;      /* [ndof] committed global dofs (owned after unpack) */
   const double *Y;      /* [nelem][nY] committed element locals (owned after unpack) */
   const char *params;   /* parameter text (ds_restart_params_text; owned after unpack) */
+  int phase;            /* run driver: 0 the load path (ps), 1 the time integration (ztime) */
+  size_t nint;          /* committed internal variables of the problem (viscous history), 0 if none */
+  const double *zint;   /* [nint] (owned after unpack) */
+  size_t ntime;         /* packed state of the time integrator (solve/transient.h), 0 if none */
+  const double *ztime;  /* [ntime] (owned after unpack) */
 } ds_restart;
 
 /* Serialise r into a new buffer *buf of *n bytes (ds_free). Returns DS_OK or DS_ERR_MEMORY. */

@@ -1133,3 +1133,23 @@ double ds_model_kinetic_energy(const ds_model *m, const double *v, double *work)
     s += v[i] * work[i];
   return 0.5 * s;
 }
+
+int ds_model_energy(ds_model *m, double *E)
+{
+  double L = 0;
+  for (int e = 0; e < m->nelem; e++) {
+    ds_elem_in in = element_input(m, e, m->X, m->Ue, m->nbe, &m->vs);
+    ds_elem_out out = {0, NULL, NULL, NULL, NULL, NULL, NULL, NULL};
+    const int rc = ds_elem_eval(m->S, m->th, m->w, &in, &out);
+    if (rc > 0)
+      return ds_error(m->ctx, DS_DOMAIN, __FILE__, __LINE__, __func__, "energy: element %d left the model's domain", e);
+    if (rc)
+      return rc;
+    L += out.L;
+  }
+  DS_CHECK(m->ctx, !m->pressure, DS_ERR_INPUT, "energy: a follower pressure has no energy here");
+  for (int d = 0; d < m->ndof; d++)
+    L -= (m->fhold[d] + m->lambda * m->fext[d]) * m->x[d];
+  *E = L;
+  return DS_OK;
+}

@@ -184,3 +184,6 @@ void ds_model_mass_apply(const ds_model *m, const double *v, double *Mv);
 /* Add c M to the model's sparse matrix (after ds_model_assemble), and `unit` to the diagonal of every free
  * dof without mass (the edge rotations). */
 int ds_model_mass_add(ds_model *m, double c, double unit);
+/* The stored energy of the current state (the sum of the element Lagrangians) less the work of the dead loads
+ * [J]; DS_ERR_INPUT with a follower pressure. */
+int ds_model_energy(ds_model *m, double *E);

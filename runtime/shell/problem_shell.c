@@ -81,6 +81,25 @@ static int set_voltage_shell(void *d, const ds_mesh_label *region, double V)
   return ds_model_set_voltage(((shell_problem *)d)->m, region, V);
 }
 
+static int set_time_step_shell(void *d, double dt) { return ds_model_set_time_step(((shell_problem *)d)->m, dt); }
+static int has_mass_shell(const void *d) { return ds_model_has_mass(((const shell_problem *)d)->m); }
+static void mass_apply_shell(const void *d, const double *v, double *Mv)
+{
+  ds_model_mass_apply(((const shell_problem *)d)->m, v, Mv);
+}
+static int mass_add_shell(void *d, double c, double unit) { return ds_model_mass_add(((shell_problem *)d)->m, c, unit); }
+static int energy_shell(void *d, double *E) { return ds_model_energy(((shell_problem *)d)->m, E); }
+static void internal_state_shell(const void *d, size_t *n, const double **z)
+{
+  const ds_model *m = ((const shell_problem *)d)->m;
+  *n = ds_model_nhist(m);
+  *z = ds_model_hist(m);
+}
+static int set_internal_state_shell(void *d, const double *z, size_t n)
+{
+  return ds_model_set_hist(((shell_problem *)d)->m, z, n);
+}
+
 static void destroy_shell(void *d)
 {
   shell_problem *s = d;
@@ -115,6 +134,13 @@ static const ds_problem_ops OPS_SHELL = {
     .add_load = add_load_shell,
     .set_voltage = set_voltage_shell,
     .destroy = destroy_shell,
+    .set_time_step = set_time_step_shell,
+    .has_mass = has_mass_shell,
+    .mass_apply = mass_apply_shell,
+    .mass_add = mass_add_shell,
+    .energy = energy_shell,
+    .internal_state = internal_state_shell,
+    .set_internal_state = set_internal_state_shell,
 };
 
 int ds_problem_shell(ds_ctx *ctx, ds_model *m, ds_problem *p)

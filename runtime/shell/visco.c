@@ -103,7 +103,9 @@ int ds_visco_create(ds_ctx *ctx, const dsk_kernel *host, int nbranch, const ds_v
     vb->k = k;
     memcpy(vb->prm, br[b].prm, sizeof(double) * (size_t)k->nprm);
     vb->nh0 = k->ngeo - 2 - 3 * v->ny;
-    DS_CHECK_GOTO(ctx, rc, fail, vb->nh0 == host->ngeo && k->nin == nx + v->ny, DS_ERR_INTERNAL,
+    /* shell: the host's geo rows first; solid: none (its host geo, a prescribed field, is not the branch's) */
+    DS_CHECK_GOTO(ctx, rc, fail, vb->nh0 == (host->kind == DSK_KIND_SOLID ? 0 : host->ngeo) && k->nin == nx + v->ny,
+                  DS_ERR_INTERNAL,
                   "branch kernel %s does not match the host kernel %s (%d/%d geo, %d inputs)", name, host->name,
                   vb->nh0, host->ngeo, k->nin);
     vb->iq = -1;

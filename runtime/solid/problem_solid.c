@@ -23,8 +23,7 @@ static void set_lambda_solid(void *d, double lambda) { ds_solid_set_lambda(S(d),
 static void update_solid(void *d, const double *dx, double dlam) { ds_solid_update(S(d), dx, dlam); }
 static int commit_solid(void *d)
 {
-  ds_solid_commit(S(d));
-  return DS_OK;
+  return ds_solid_commit(S(d));
 }
 static void restore_solid(void *d) { ds_solid_restore(S(d)); }
 static double xmax_solid(const void *d) { return ds_solid_xmax(S(d)); }
@@ -101,6 +100,15 @@ static void destroy_solid(void *d)
   ds_free(sp->ctx, sp);
 }
 
+static int set_time_step_solid(void *d, double dt) { return ds_solid_set_time_step(S(d), dt); }
+static void internal_state_solid(const void *d, size_t *n, const double **z)
+{
+  const ds_solid *s = ((const solid_problem *)d)->s;
+  *n = ds_solid_nhist(s);
+  *z = ds_solid_hist(s);
+}
+static int set_internal_state_solid(void *d, const double *z, size_t n) { return ds_solid_set_hist(S(d), z, n); }
+
 static const ds_problem_ops OPS_SOLID = {
     .name = "solid",
     .nfree = nfree_solid,
@@ -127,6 +135,9 @@ static const ds_problem_ops OPS_SOLID = {
     .add_load = add_load_solid,
     .set_voltage = set_voltage_solid,
     .destroy = destroy_solid,
+    .set_time_step = set_time_step_solid,
+    .internal_state = internal_state_solid,
+    .set_internal_state = set_internal_state_solid,
 };
 
 int ds_problem_solid(ds_ctx *ctx, ds_solid *s, ds_problem *p)

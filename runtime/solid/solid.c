@@ -8,6 +8,7 @@
 #include "core/threads.h"
 #include "solve/assemble.h"
 #include "shell/thickness.h"
+#include "shell/visco.h"
 #include <math.h>
 #include <string.h>
 #include <time.h>
@@ -64,7 +65,16 @@ struct ds_solid {
   int is_setup;
   int nthreads;          /* threads of the element loop */
   double *Kall, *rlall;  /* [nelem][nde][nde], [nelem][nde]: element blocks and load derivatives of the last assembly */
+  /* viscous branches (runtime/shell/visco.h): one branch object per thread, the committed history of every
+   * quadrature point [nelem][nq][nhist], the time step from the committed state */
+  ds_visco_opts visco;
+  ds_visco **vis;
+  int nvis, nhist;
+  double *hist;
+  double vdt;
 };
+
+static int visco_pass(ds_solid *s, int init);
 
 /* ---- geometry helpers --------------------------------------------------------------------- */
 
@@ -401,6 +411,10 @@ void ds_solid_destroy(ds_solid **sp)
   ds_free(ctx, s->re_all);
   ds_free(ctx, s->rlall);
   ds_free(ctx, s->Kall);
+  for (int t = 0; t < s->nvis; t++)
+    ds_visco_destroy(&s->vis[t]);
+  ds_free(ctx, s->vis);
+  ds_free(ctx, s->hist);
   ds_free(ctx, s);
   *sp = NULL;
 }
@@ -643,6 +657,18 @@ int ds_solid_setup(ds_solid *s)
     s->xs[s->ndu + s->nphi + i] = s->p0;
   ds_solid_set_lambda(s, 0.0);
   memcpy(s->xs0, s->xs, sizeof(double) * (size_t)s->ndof);
+  if (s->visco.nbranch > 0) {
+    s->nvis = s->nthreads;
+    s->vis = ds_calloc(ctx, (size_t)s->nvis, sizeof(ds_visco *));
+    DS_CHECK_ALLOC_GOTO(ctx, rc, done, s->vis);
+    for (int t = 0; t < s->nvis; t++)
+      DS_CALL_GOTO(ctx, rc, done, ds_visco_create(ctx, s->k, s->visco.nbranch, s->visco.branch, s->visco.scheme, 1,
+                                                  &s->vis[t]));
+    s->nhist = ds_visco_nhist(s->vis[0]);
+    s->hist = ds_calloc(ctx, (size_t)s->nelem * s->nq * s->nhist, sizeof(double));
+    DS_CHECK_ALLOC_GOTO(ctx, rc, done, s->hist);
+    DS_CALL_GOTO(ctx, rc, done, visco_pass(s, 1));
+  }
 done:
   ds_free(ctx, nd);
   ds_free(ctx, ptr);
@@ -674,7 +700,8 @@ void ds_solid_set_lambda(ds_solid *s, double lambda)
 /* Energy, residual and tangent of element e at state xe (element order) and field voltage fv [V] (the
  * prescribed field is fv times the field per volt).
  * Thread-safe (writes only its outputs). Returns 0 or DS_DOMAIN. */
-static int elem_eval(const ds_solid *s, int e, const double *xe, double fv, double *energy, double *re, double *Ke)
+static int elem_eval(const ds_solid *s, int e, const double *xe, double fv, ds_visco *vis, const ds_visco_step *vs,
+                     double *energy, double *re, double *Ke)
 {
   const dsk_kernel *k = s->k;
   const int nin = k->nin, nde = s->nde, np = nin - 1;
@@ -714,6 +741,14 @@ static int elem_eval(const ds_solid *s, int e, const double *xe, double fv, doub
         geo[j] = fv * s->Eq[((size_t)e * s->nq + q) * 3 + j];
     if (k->fn(s->prm, 1, geo, in, out) != 0)
       return DS_DOMAIN;
+    if (vis) {
+      /* the viscous branches at this point, condensed into the kernel outputs */
+      ds_visco_step pv = *vs;
+      pv.hist = vs->hist + ((size_t)e * s->nq + q) * s->nhist;
+      const int st = ds_visco_eval(vis, 1, geo, in, &pv, NULL, Ke ? 2 : (re ? 1 : 0), out);
+      if (st)
+        return st;
+    }
     W += w * out[0];
     /* the linear map dof -> kernel inputs */
     int d = 0;
@@ -789,7 +824,8 @@ int ds_solid_element(ds_solid *s, int e, const double *xe, double *energy, doubl
   DS_CHECK(s->ctx, e >= 0 && e < s->nelem, DS_ERR_INPUT, "solid: element %d out of range", e);
   if (nde)
     *nde = s->nde;
-  const int rc = elem_eval(s, e, xe, field_voltage(s), energy, re, Ke);
+  ds_visco_step vs = {s->vdt, 0, 0, s->hist};
+  const int rc = elem_eval(s, e, xe, field_voltage(s), s->vis ? s->vis[0] : NULL, &vs, energy, re, Ke);
   if (rc)
     return DS_ERROR(s->ctx, rc, "solid: element %d left the model's domain (J <= 0 or the law's limit)", e);
   return DS_OK;
@@ -801,13 +837,15 @@ int ds_solid_element(ds_solid *s, int e, const double *xe, double *energy, doubl
  * (may be NULL) also its load derivative: the prescribed dofs' part Ke[:, p] (hold + lambda val)' =
  * Ke[:, p] val_p, and for a prescribed field, whose density is quadratic in E (derive/solid.py), the
  * field's part 2 fv V (r(E_1) - r(0)) from two more evaluations at 1 V and at no field. */
-static int element_block(ds_solid *s, int e, double *Ke, double *rle)
+static int element_block(ds_solid *s, int e, int t, double *Ke, double *rle)
 {
   double xe[MAXDE] = {0};
   const int nde = s->nde, *d = s->edof + (size_t)e * nde;
   for (int i = 0; i < nde; i++)
     xe[i] = s->xs[d[i]];
-  int rc = elem_eval(s, e, xe, field_voltage(s), NULL, s->re_all + (size_t)e * nde, Ke);
+  ds_visco *vis = s->vis ? s->vis[t] : NULL;
+  const ds_visco_step vs = {s->vdt, 0, 0, s->hist};
+  int rc = elem_eval(s, e, xe, field_voltage(s), vis, &vs, NULL, s->re_all + (size_t)e * nde, Ke);
   if (rc || !rle)
     return rc;
   for (int i = 0; i < nde; i++) {
@@ -819,7 +857,7 @@ static int element_block(ds_solid *s, int e, double *Ke, double *rle)
   }
   if (s->Eq && s->V != 0.0) {
     double r1[MAXDE], r0[MAXDE];
-    if ((rc = elem_eval(s, e, xe, 1.0, NULL, r1, NULL)) || (rc = elem_eval(s, e, xe, 0.0, NULL, r0, NULL)))
+    if ((rc = elem_eval(s, e, xe, 1.0, vis, &vs, NULL, r1, NULL)) || (rc = elem_eval(s, e, xe, 0.0, vis, &vs, NULL, r0, NULL)))
       return rc;
     const double f = 2.0 * field_voltage(s) * s->V;
     for (int i = 0; i < nde; i++)
@@ -837,11 +875,10 @@ typedef struct asm_ctx {
 
 static int asm_eval(void *user, int e, int t)
 {
-  (void)t;
   asm_ctx *a = user;
   ds_solid *s = a->s;
   const size_t nde = (size_t)s->nde;
-  return element_block(s, e, a->wantK || a->rl ? s->Kall + e * nde * nde : NULL, a->rl ? s->rlall + e * nde : NULL);
+  return element_block(s, e, t, a->wantK || a->rl ? s->Kall + e * nde * nde : NULL, a->rl ? s->rlall + e * nde : NULL);
 }
 
 static int asm_scatter(void *user, int e)
@@ -891,10 +928,62 @@ void ds_solid_update(ds_solid *s, const double *dx, double dlam)
       s->xs[d] = s->hold[d] + s->lambda * s->val[d];
 }
 
-void ds_solid_commit(ds_solid *s)
+/* every element's viscous history at the current state: init writes the natural state, else the committed state
+ * after a step of vdt */
+static int visco_pass(ds_solid *s, int init)
 {
+  const ds_visco_step vs = {s->vdt, init, !init, s->hist};
+  for (int e = 0; e < s->nelem; e++) {
+    double xe[MAXDE] = {0}, W;
+    const int *d = s->edof + (size_t)e * s->nde;
+    for (int i = 0; i < s->nde; i++)
+      xe[i] = s->xs[d[i]];
+    const int rc = elem_eval(s, e, xe, field_voltage(s), s->vis[0], &vs, &W, NULL, NULL);
+    if (rc > 0)
+      return DS_ERROR(s->ctx, DS_DOMAIN, "solid: tetrahedron %d: the local update of the viscous branches failed", e);
+    if (rc)
+      return rc;
+  }
+  return DS_OK;
+}
+
+int ds_solid_commit(ds_solid *s)
+{
+  if (s->hist)
+    DS_CALL(s->ctx, visco_pass(s, 0));
   memcpy(s->xs0, s->xs, sizeof(double) * (size_t)s->ndof);
   s->lambda0 = s->lambda;
+  return DS_OK;
+}
+
+int ds_solid_set_visco(ds_solid *s, const ds_visco_opts *vo)
+{
+  DS_CHECK(s->ctx, !s->is_setup, DS_ERR_INPUT, "solid: viscous branches after setup");
+  DS_CHECK(s->ctx, vo && vo->nbranch >= 0 && vo->nbranch <= DS_VISCO_MAXBRANCH, DS_ERR_INPUT,
+           "solid: viscous branches");
+  s->visco = *vo;
+  return DS_OK;
+}
+
+int ds_solid_set_time_step(ds_solid *s, double dt)
+{
+  DS_CHECK(s->ctx, isfinite(dt) && dt >= 0, DS_ERR_INPUT, "time step %g: must be >= 0", dt);
+  s->vdt = dt;
+  return DS_OK;
+}
+
+size_t ds_solid_nhist(const ds_solid *s) { return s->hist ? (size_t)s->nelem * s->nq * s->nhist : 0; }
+const double *ds_solid_hist(const ds_solid *s) { return s->hist; }
+
+int ds_solid_set_hist(ds_solid *s, const double *h, size_t n)
+{
+  DS_CHECK(s->ctx, n == ds_solid_nhist(s), DS_ERR_INPUT, "solid: viscous history of %zu values, the body has %zu", n,
+           ds_solid_nhist(s));
+  for (size_t i = 0; i < n; i++)
+    DS_CHECK(s->ctx, isfinite(h[i]), DS_ERR_INPUT, "solid: viscous history value %zu is not finite", i);
+  if (n)
+    memcpy(s->hist, h, sizeof(double) * n);
+  return DS_OK;
 }
 
 void ds_solid_restore(ds_solid *s)
@@ -910,7 +999,8 @@ int ds_solid_set_state(ds_solid *s, const double *x, double lambda)
     DS_CHECK(s->ctx, isfinite(x[d]), DS_ERR_INPUT, "state: dof %d is not finite", d);
   memcpy(s->xs, x, sizeof(double) * (size_t)s->ndof);
   s->lambda = lambda;
-  ds_solid_commit(s);
+  memcpy(s->xs0, s->xs, sizeof(double) * (size_t)s->ndof);
+  s->lambda0 = s->lambda;
   return DS_OK;
 }
 

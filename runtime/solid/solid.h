@@ -39,6 +39,7 @@
 #include "mesh/mesh.h"
 #include "shell/model.h"
 #include "solve/problem.h"
+#include "shell/visco.h"
 
 typedef struct ds_solid ds_solid;
 
@@ -102,7 +103,7 @@ ds_sparse *ds_solid_matrix(ds_solid *s);
 /* x += dx on the free dofs, lambda += dlam (prescribed dofs follow). */
 void ds_solid_update(ds_solid *s, const double *dx, double dlam);
 /* Remember the current state (a converged step) / go back to it. */
-void ds_solid_commit(ds_solid *s);
+int ds_solid_commit(ds_solid *s);
 void ds_solid_restore(ds_solid *s);
 /* Set the current state (all dofs x[ndof], load factor) and commit it (restart). DS_ERR_INPUT for
  * non-finite values. */
@@ -136,3 +137,12 @@ int ds_problem_solid(ds_ctx *ctx, ds_solid *s, ds_problem *p);
 double ds_solid_volume(const ds_solid *s);
 /* 1 if the potential is an unknown (coupled field). */
 int ds_solid_has_potential(const ds_solid *s);
+
+/* Viscous branches of the material (runtime/shell/visco.h, kernels visco_<law>_solid; before setup), their time
+ * step from the committed state (0, the default: frozen), and the committed history of every quadrature point
+ * (restart: n = ds_solid_nhist values, 0 without branches). ds_solid_commit updates the history. */
+int ds_solid_set_visco(ds_solid *s, const ds_visco_opts *vo);
+int ds_solid_set_time_step(ds_solid *s, double dt);
+size_t ds_solid_nhist(const ds_solid *s);
+const double *ds_solid_hist(const ds_solid *s);
+int ds_solid_set_hist(ds_solid *s, const double *h, size_t n);

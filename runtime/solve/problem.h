@@ -80,6 +80,23 @@ typedef struct ds_problem_ops {
   int (*set_voltage)(void *d, const ds_mesh_label *region, double V);
   /* free the data the create function made (not the model it wraps) */
   void (*destroy)(void *d);
+  /* ---- time (solve/transient.c); every entry NULL where the problem has no counterpart ---- */
+  /* time step of the internal variables (viscous branches) from the committed state, dt >= 0 (0: frozen, the
+   * instantaneous response, which is what the path solver gets); assemble uses it, commit then makes the updated
+   * internal variables the committed ones */
+  int (*set_time_step)(void *d, double dt);
+  /* inertia: 1 if the problem has a mass matrix M on its free dofs (the displacements; rotations, potentials
+   * and pressures have none); Mv = M v on the free dofs; matrix() += c M, plus `unit` on the diagonal of every
+   * free dof without mass (after assemble, or after ds_sparse_zero for M alone) */
+  int (*has_mass)(const void *d);
+  void (*mass_apply)(const void *d, const double *v, double *Mv);
+  int (*mass_add)(void *d, double c, double unit);
+  /* the stored energy of the current state less the work of the dead loads [J] (energy checks; NULL: none) */
+  int (*energy)(void *d, double *E);
+  /* the committed internal variables (restart): n values, borrowed; set_internal_state copies them back
+   * (DS_ERR_INPUT on a size mismatch or non-finite values); n = 0 without internal variables */
+  void (*internal_state)(const void *d, size_t *n, const double **z);
+  int (*set_internal_state)(void *d, const double *z, size_t n);
 } ds_problem_ops;
 
 typedef struct ds_problem {

@@ -131,6 +131,9 @@ static const ds_keyspec KEYS[] = {
     {"time.integrator", DS_KEY_CHOICE, "newmark (average acceleration, default) | galpha (generalised-alpha, "
                                        "time.rho_inf)"},
     {"time.rho_inf", DS_KEY_DOUBLE, "generalised-alpha spectral radius at infinite frequency, 0..1 (default 0.8)"},
+    {"time.refresh_angle", DS_KEY_DOUBLE, "refresh the averaged edge normals only after one has turned by this "
+                                          "[rad] (default 0.1 with inertia: an undamped run conserves its energy "
+                                          "between refreshes; 0: at every step, the path solver's rule)"},
     {"time.inertia_check", DS_KEY_BOOL, "negative eigenvalues of the tangent after every time step (default off)"},
     {"time.initial", DS_KEY_CHOICE, "static (the equilibrium at time.initial_level first; default without inertia) | "
                                     "rest (the current state at rest; default with inertia)"},

@@ -214,6 +214,11 @@ int ds_case_load_time(ds_case *c)
     const double dfp = c->has_pre ? c->pre.lp1 * c->pre.lp2 : 1.0;
     DS_CALL(ctx, ds_model_set_mass(c->model, rho * c->t / dfp));
   }
+  double ra;
+  DS_CALL(ctx, ds_params_get_double(ctx, p, "time.refresh_angle", c->inertia ? 0.1 : 0.0, 0, 1,
+                                    DS_PARAM_DEFAULT | DS_PARAM_HI_OPEN, &ra));
+  if (c->model)
+    DS_CALL(ctx, ds_model_set_refresh_angle(c->model, ra));
   /* the initial state: the static equilibrium at initial_level (frozen internal variables), or the current
    * state at rest */
   static const char *const inits[] = {"static", "rest", NULL};

@@ -95,6 +95,8 @@ struct ds_model {
   double rho_t;        /* mass per unit reference area [kg/m^2] (0: none) */
   double *Me;          /* [nelem][nk][nk] scalar element mass matrices int rho_t N_a N_b dA, or NULL */
   double *Mblk;        /* [nU][nU] scratch of ds_model_mass_add */
+  double refresh_angle; /* > 0: the averaged normals are refreshed at a commit only once one has turned by more
+                           than this [rad] (ds_model_set_refresh_angle); 0: at every commit */
 };
 
 static int alloc_all(ds_model *m);
@@ -962,9 +964,17 @@ static int commit(ds_model *m, int follow)
   if (!nb)
     return DS_ERR_MEMORY;
   int rc = average_normals(m, m->x, nb, 1);
-  if (rc == DS_OK && follow)
+  int refresh = 1;
+  if (rc == DS_OK && follow && m->refresh_angle > 0) {
+    /* lazy refresh: only once some averaged normal has turned by more than refresh_angle */
+    double cmin = 1.0;
+    for (size_t i = 0; i < (size_t)m->nedge * m->ng; i++)
+      cmin = fmin(cmin, nb[3 * i] * m->nbar[3 * i] + nb[3 * i + 1] * m->nbar[3 * i + 1] + nb[3 * i + 2] * m->nbar[3 * i + 2]);
+    refresh = cmin < cos(m->refresh_angle);
+  }
+  if (rc == DS_OK && follow && refresh)
     rc = follow_refresh(m, nb);
-  if (rc == DS_OK)
+  if (rc == DS_OK && refresh)
     memcpy(m->nbar, nb, sizeof(double) * m->nedge * m->ng * 3);
   ds_free(m->ctx, nb);
   if (rc)
@@ -1151,5 +1161,13 @@ int ds_model_energy(ds_model *m, double *E)
   for (int d = 0; d < m->ndof; d++)
     L -= (m->fhold[d] + m->lambda * m->fext[d]) * m->x[d];
   *E = L;
+  return DS_OK;
+}
+
+int ds_model_set_refresh_angle(ds_model *m, double angle)
+{
+  DS_CHECK(m->ctx, isfinite(angle) && angle >= 0 && angle < 1.0, DS_ERR_INPUT,
+           "refresh angle %g rad: must be in [0, 1)", angle);
+  m->refresh_angle = angle;
   return DS_OK;
 }

@@ -187,3 +187,9 @@ int ds_model_mass_add(ds_model *m, double c, double unit);
 /* The stored energy of the current state (the sum of the element Lagrangians) less the work of the dead loads
  * [J]; DS_ERR_INPUT with a follower pressure. */
 int ds_model_energy(ds_model *m, double *E);
+/* Refresh the averaged edge normals at a commit only once one of them has turned by more than angle [rad] since
+ * the last refresh (angle = 0, the default: at every commit). Each refresh changes the discrete Lagrangian a little
+ * (the edge rotations follow it by a least-squares fit), which an undamped vibration sees as an energy error
+ * (1e-5 of the energy over 177 steps of the breathing sphere when refreshed at every step); a small angle keeps
+ * the split of the kinks exact (it holds while the normal is within (pi - |kink|)/2 of the bisector). */
+int ds_model_set_refresh_angle(ds_model *m, double angle);

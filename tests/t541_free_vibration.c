@@ -8,13 +8,13 @@
  *    rho t 4 pi R^2 (dA/dt)^2 / (2 R^4): omega^2 = 4 mu R^2 (a^-3 - b^-3) / (rho t) (-> 12 mu / (rho R^2), the thin
  *    membrane, as t/R -> 0; 1e-3 above it here). Measured from the zero crossings of u_r at the pole (linear
  *    interpolation, exact to O(dt^3) at a crossing), the Newmark frequency omega~ mapped back exactly by
- *    omega = (2/dt) tan(omega~ dt / 2) (the average-acceleration rule on a linear oscillator). Tolerance 1e-3
- *    (measured 4.5e-5).
+ *    omega = (2/dt) tan(omega~ dt / 2) (the average-acceleration rule on a linear oscillator). Tolerance 4e-4
+ *    (measured 4.5e-5, margin 9).
  * 2. First bending mode of a clamped plate (cases/plate_vibration.ini: a strip clamped on x = 0 and x = L = 40 mm,
  *    cylindrical bending, t = 1 mm, 16 elements k = 2, released from a uniform pressure): the centre deflection is
  *    fitted by the first three symmetric modes sum_j A_j cos(omega~_j t) (GSL nonlinear least squares), omega~_1
  *    mapped back as above, against omega_1 = (beta_1 L)^2 sqrt(D / (rho t)) / L^2, beta_1 L = 4.730040745,
- *    D = mu t^3 / 3. Tolerance 1e-3 (measured 1.7e-5).
+ *    D = mu t^3 / 3. Tolerance 1.5e-4 (measured 1.7e-5, margin 9).
  * 3. Generalised-alpha (rho_inf = 0.5, 16 steps per period: Omega = omega dt = 0.39) on the small breathing
  *    vibration: the pole displacement from step 20 on (the spurious roots, |lambda| <= rho_inf, have died out) is
  *    fitted by A r^n cos(theta n + phi); r and theta must be the modulus and argument of the principal eigenvalue
@@ -132,7 +132,7 @@ int main(void)
       const double e = om_model / om_ref - 1;
       printf("breathing sphere t/R = 1/20: omega %.6f rad/s (%d zero crossings; Newmark %.6f), reference %.6f "
              "(thin membrane %.6f): relative error %.2e\n", om_model, nc, omt, om_ref, om_thin, e);
-      TCHECK(nc >= 5 && fabs(e) <= 1e-3, "breathing frequency off by %.3e", e);
+      TCHECK(nc >= 5 && fabs(e) <= 4e-4, "breathing frequency off by %.3e", e);
     }
     free(h.v);
   }
@@ -158,7 +158,7 @@ int main(void)
       const double e = omf / om1 - 1;
       printf("clamped plate strip: first bending mode omega %.6f rad/s (Newmark %.6f; modes 3, 5 amplitudes %.1e, "
              "%.1e of mode 1), exact %.6f: relative error %.2e\n", omf, p[1], p[2] / p[0], p[4] / p[0], om1, e);
-      TCHECK(fabs(e) <= 1e-3, "plate bending frequency off by %.3e", e);
+      TCHECK(fabs(e) <= 1.5e-4, "plate bending frequency off by %.3e", e);
       free(tt);
       free(ww);
     }

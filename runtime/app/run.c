@@ -165,7 +165,7 @@ static int on_checkpoint(void *user, const ds_problem *p, const ds_path_state *p
                   .step_off = s->step_off, .lambda = p->ops->lambda(p->data), .params = s->params};
   p->ops->state(p->data, &r.ndof, &r.x, &r.nelem, &r.nY, &r.Y);
   if (p->ops->internal_state)
-    p->ops->internal_state(p->data, &r.nint, &r.zint);
+    DS_CALL(c->ctx, p->ops->internal_state(p->data, &r.nint, &r.zint));
   memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
   void *buf;
   size_t n;
@@ -176,15 +176,34 @@ static int on_checkpoint(void *user, const ds_problem *p, const ds_path_state *p
 }
 
 /* Restart: read the checkpoint of outdir and put the model, the driver and *ps in its state. Sets *have
- * to 0 when there is none (the run starts from the beginning) and *done when the run had completed. */
+ * to 0 when there is none (the run starts from the beginning) and *done when the run had completed. The
+ * checkpoint is checked against this case before anything of it is used (ds_restart_unpack), and its
+ * step against the history it belongs to. */
 static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *have)
 {
   ds_case *c = s->c;
   ds_ctx *ctx = c->ctx;
+  const ds_problem *p = &c->prob;
   *have = 0;
+  ds_restart_expect e = {0};
+  const double *x, *Y;
+  p->ops->state(p->data, &e.ndof, &x, &e.nelem, &e.nY, &Y);
+  e.nfree = p->ops->nfree(p->data);
+  e.nstage = c->nstage ? c->nstage : 1;
+  e.params = s->params;
+  if (p->ops->internal_state) {
+    const double *z;
+    DS_CALL(ctx, p->ops->internal_state(p->data, &e.nint, &z));
+  }
+  e.ntime = c->transient ? ds_time_state_size(e.nfree) : 0;
+  for (int i = 0; i < e.nstage; i++) {
+    const ds_solver_opts o = stage_opts(c, i);
+    e.method[i] = o.method;
+    e.nsteps[i] = o.nsteps;
+  }
   void *buf;
   size_t n;
-  DS_CALL(ctx, ds_output_read_checkpoint(ctx, outdir, &buf, &n));
+  DS_CALL(ctx, ds_output_read_checkpoint(ctx, outdir, ds_restart_size_max(&e), &buf, &n));
   if (!buf)
     return DS_OK;
   size_t wl = strlen(outdir) + 16;
@@ -193,32 +212,23 @@ static int load_checkpoint(runstate *s, const char *outdir, ds_restart *r, int *
   if (where)
     snprintf(where, wl, "%s/restart.bin", outdir);
   if (rc == DS_OK)
-    rc = ds_restart_unpack(ctx, where, buf, n, r);
+    rc = ds_restart_unpack(ctx, where, buf, n, &e, r);
   ds_free(ctx, buf);
   if (rc == DS_OK)
-    rc = ds_restart_params_check(ctx, where, r->params, s->params);
-  const ds_problem *p = &c->prob;
-  int ndof, nelem, nY;
-  const double *x, *Y;
-  p->ops->state(p->data, &ndof, &x, &nelem, &nY, &Y);
-  const int nfree = p->ops->nfree(p->data);
-  if (rc == DS_OK && r->stage >= (c->nstage ? c->nstage : 1))
-    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint in load stage %d of a case with %d", where, r->stage + 1,
-                  c->nstage ? c->nstage : 1);
-  const int method = rc == DS_OK ? stage_opts(c, r->stage).method : c->sopt.method;
-  if (rc == DS_OK && (r->ndof != ndof || r->nelem != nelem || r->nY != nY || r->ps.nfree != nfree ||
-                      r->ps.method != method))
-    rc = DS_ERROR(ctx, DS_ERR_INPUT,
-                  "%s: checkpoint of a model with %d dofs (%d free), %d elements, %d locals each; this case has %d "
-                  "(%d), %d, %d", where, r->ndof, r->ps.nfree, r->nelem, r->nY, ndof, nfree, nelem, nY);
-  if (rc == DS_OK && (r->phase == 1) != (c->transient && r->ntime > 0))
-    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint of %s run", where, r->phase ? "a time-integration" : "a load-path");
+    rc = ds_output_check_history(ctx, outdir, where, r->step_off + r->ps.step, r->lambda);
+  if (rc == DS_OK && r->phase == 1) {
+    /* the time integrator's state: this case's integrator, at the checkpoint's step */
+    ds_time_state ts;
+    rc = ds_time_state_unpack(ctx, where, r->ztime, r->ntime, &ts);
+    if (rc == DS_OK && (ts.integrator != c->tropt.integrator || ts.nfree != r->ps.nfree || ts.step != r->ps.step))
+      rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint of time integrator %d at step %d; this case integrates with %d, "
+                    "the checkpoint's step is %d", where, ts.integrator, ts.step, c->tropt.integrator, r->ps.step);
+    ds_time_state_free(ctx, &ts);
+  }
   /* the internal variables (viscous history), then the state; with stages, run_stages rebuilds the stage's loads
    * before it sets the state */
   if (rc == DS_OK && p->ops->set_internal_state)
     rc = p->ops->set_internal_state(p->data, r->zint, r->nint);
-  else if (rc == DS_OK && r->nint)
-    rc = DS_ERROR(ctx, DS_ERR_INPUT, "%s: checkpoint with internal variables, the model has none", where);
   if (rc == DS_OK && !r->ps.done && !c->nstage)
     rc = p->ops->set_state(p->data, r->x, r->Y, r->lambda);
   if (rc == DS_OK) {
@@ -344,7 +354,7 @@ static int on_time_step(void *user, const ds_problem *p, const ds_time_info *inf
   int nf = 0;
   if (save)
     DS_CALL(c->ctx, p->ops->fields(p->data, V, NULL, f, &nf));
-  DS_CALL(c->ctx, ds_output_step_time(s->out, step, info->lambda, V, info->t, s->mon, info->newton_its, info->wall,
+  DS_CALL(c->ctx, ds_output_step(s->out, step, info->lambda, V, s->mon, info->newton_its, info->wall,
                                       extra, nf, f));
   s->stop = done;
   if (done) {
@@ -372,15 +382,15 @@ static int on_time_checkpoint(void *user, const ds_problem *p, const ds_time_sta
   ds_time_state_pack(ts, z);
   const ds_path_state ps = {stage_opts(c, s->stage).method, ts->nfree, ts->step, 0, -1, 0, 0, ts->cuts, 0,
                             0.0, 0.0, 0.0, 0.0, 0.0, tx};
-  ds_restart r = {.ps = ps, .level = s->level, .stop_start = s->stop_start, .stage = s->stage, .step_off = s->step_off,
+  ds_restart r = {.ps = ps, .level = 0, .stop_start = s->stop_start, .stage = s->stage, .step_off = s->step_off,
                   .lambda = p->ops->lambda(p->data), .params = s->params, .phase = 1, .ntime = nz, .ztime = z};
   p->ops->state(p->data, &r.ndof, &r.x, &r.nelem, &r.nY, &r.Y);
-  if (p->ops->internal_state)
-    p->ops->internal_state(p->data, &r.nint, &r.zint);
   memcpy(r.stage_end, s->stage_end, sizeof r.stage_end);
   void *buf;
   size_t n;
-  int rc = ds_restart_pack(c->ctx, &r, &buf, &n);
+  int rc = p->ops->internal_state ? p->ops->internal_state(p->data, &r.nint, &r.zint) : DS_OK;
+  if (rc == DS_OK)
+    rc = ds_restart_pack(c->ctx, &r, &buf, &n);
   if (rc == DS_OK) {
     rc = ds_output_checkpoint(s->out, buf, n);
     ds_free(c->ctx, buf);
@@ -413,7 +423,7 @@ static int run_transient(runstate *s, ds_solve_stats *st, ds_transient_stats *ts
     }
     if (c->nstage)
       DS_CALL(ctx, p->ops->set_state(p->data, resume->x, resume->Y, resume->lambda));
-    DS_CALL(ctx, ds_time_state_unpack(ctx, resume->ztime, resume->ntime, &ts));
+    DS_CALL(ctx, ds_time_state_unpack(ctx, "restart.bin", resume->ztime, resume->ntime, &ts));
     tres = &ts;
   } else if (c->nstage) {
     rc = run_stages(s, st, resume);
@@ -491,6 +501,11 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
     }
     if ((rc = load_checkpoint(&s, outdir, &r, &have)))
       goto done;
+    if ((rc = ds_output_check_unlocked(ctx, outdir))) {
+      if (rc == DS_ERR_IO)
+        rc = DS_ERR_INPUT; /* another writer holds it: as for the writer below */
+      goto done;
+    }
     if (!have)
       ds_log(ctx, DS_LOG_WARN, "restart: no checkpoint in '%s': the run starts from the beginning", outdir);
     else if (checkpoint_complete(c, &r)) {
@@ -499,24 +514,33 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
       goto done;
     }
   }
-  const char *extra_names[8] = {"neg_eig", "critical"};
+  const char *extra_names[8] = {"neg_eig", "critical"}, *extra_units[8] = {"1", "1"};
   int nextra = 2;
-  if (c->nstage)
-    extra_names[nextra++] = "stage";
+  if (c->nstage) {
+    extra_names[nextra] = "stage";
+    extra_units[nextra++] = "1";
+  }
   if (c->transient) {
-    extra_names[nextra++] = "time";
-    extra_names[nextra++] = "dt";
+    extra_names[nextra] = "time";
+    extra_units[nextra++] = "s";
+    extra_names[nextra] = "dt";
+    extra_units[nextra++] = "s";
     if (c->inertia) {
-      extra_names[nextra++] = "kinetic";
-      extra_names[nextra++] = "energy";
+      extra_names[nextra] = "kinetic";
+      extra_units[nextra++] = "J";
+      extra_names[nextra] = "energy";
+      extra_units[nextra++] = "J";
     }
   }
   s.nextra = nextra;
+  char ubuf[MAXMON][32];
+  const char *units[MAXMON];
+  ds_case_monitor_units(c, ubuf, units);
+  const ds_output_columns cols = {c->nmon, names, units, nextra, extra_names, extra_units};
   if (have)
-    rc = ds_output_open_append(ctx, outdir, &om, names, c->nmon, extra_names, nextra, s.step_off + r.ps.step,
-                               &s.out);
+    rc = ds_output_open_append(ctx, outdir, &om, &cols, s.step_off + r.ps.step, &s.out);
   else
-    rc = ds_output_create(ctx, outdir, &om, names, c->nmon, extra_names, nextra, &s.out);
+    rc = ds_output_create(ctx, outdir, &om, &cols, &s.out);
   if (rc == DS_ERR_IO)
     rc = DS_ERR_INPUT; /* the output folder is the user's input (--out): unwritable is bad input */
   if (rc)

@@ -1,8 +1,8 @@
 /* runtime/shell/fields.c: the fields of the shell model written per step (solution.h5 / .xdmf): nodal
  * displacement, and at element centroids the thickness stretch lam(0), the true field E_3 / lam at the
  * bottom, middle and top faces, the HHJ moments as a 3D tensor; the critical mode at located critical
- * points. The output mesh is the element mesh for k = 1, 2 (Triangle_6) and its k x k linear
- * sub-triangles for k = 3, 4.
+ * points; each with its unit. The output mesh is the element mesh for k = 1, 2 (Triangle_6) and its k x k
+ * linear sub-triangles for k = 3, 4.
  */
 #include "shell/fields.h"
 #include "mesh/mesh.h"
@@ -63,6 +63,7 @@ int ds_shell_fields_create(ds_ctx *ctx, const ds_model *model, ds_shell_fields *
     }
     s->om.npe = 3;
   }
+  s->om.unit = "m";
   s->om.nnode = m->nnode;
   s->om.x = &m->x[0][0];
   s->om.nelem = m->nelem * s->nsub;
@@ -139,11 +140,13 @@ int ds_shell_fields_eval(ds_shell_fields *s, double V, const double *mode, ds_ou
       mm[0] = T[0][0]; mm[1] = T[0][1]; mm[2] = T[0][2]; mm[3] = T[1][1]; mm[4] = T[1][2]; mm[5] = T[2][2];
     }
   }
+  /* units: the moments are per unit length of the midsurface (N m / m); the critical mode is a shape
+   * of arbitrary scale */
   const ds_output_field all[7] = {
-      {"displacement", DS_OUTPUT_NODE, 3, s->u},  {"thickness_stretch", DS_OUTPUT_CELL, 1, lam},
-      {"E_bottom", DS_OUTPUT_CELL, 1, ebot},      {"E_mid", DS_OUTPUT_CELL, 1, emid},
-      {"E_top", DS_OUTPUT_CELL, 1, etop},         {"moments", DS_OUTPUT_CELL, 6, mom},
-      {"critical_mode", DS_OUTPUT_NODE, 3, s->umode},
+      {"displacement", DS_OUTPUT_NODE, 3, s->u, "m"}, {"thickness_stretch", DS_OUTPUT_CELL, 1, lam, "1"},
+      {"E_bottom", DS_OUTPUT_CELL, 1, ebot, "V/m"},   {"E_mid", DS_OUTPUT_CELL, 1, emid, "V/m"},
+      {"E_top", DS_OUTPUT_CELL, 1, etop, "V/m"},      {"moments", DS_OUTPUT_CELL, 6, mom, "N"},
+      {"critical_mode", DS_OUTPUT_NODE, 3, s->umode, "1"},
   };
   *nf = 6;
   if (mode) {

@@ -97,6 +97,8 @@ struct ds_model {
   double *Mblk;        /* [nU][nU] scratch of ds_model_mass_add */
   double refresh_angle; /* > 0: the averaged normals are refreshed at a commit only once one has turned by more
                            than this [rad] (ds_model_set_refresh_angle); 0: at every commit */
+  double *persist;     /* [ds_model_nhist] the packed internal state of ds_model_hist, or NULL */
+  int keep_nbar;       /* 1: ds_model_set_hist restored the averaged normals, the next ds_model_set_state keeps them */
 };
 
 static int alloc_all(ds_model *m);
@@ -214,7 +216,7 @@ void ds_model_destroy(ds_model **mp)
                   m->fhold, m->Vhold, m->phold,
                   m->edge_kind, m->nbar, m->nbar0, m->nbar_ref, m->symmu, m->theta0, m->blift, m->ref, m->Sall, m->rcall, m->rcVall, m->Zs, m->zs, m->zVs, m->yscale, m->X,
                   m->Ue, m->KUU, m->KUY, m->KYY, m->rU, m->rY, m->nbe,
-                  m->dUe, m->dYe, m->hist, m->Me, m->Mblk};
+                  m->dUe, m->dYe, m->hist, m->Me, m->Mblk, m->persist};
   for (size_t i = 0; i < sizeof ptrs / sizeof ptrs[0]; i++)
     ds_free(c, ptrs[i]);
   for (int t = 0; m->tw && t < m->nthreads; t++) {
@@ -964,7 +966,8 @@ static int commit(ds_model *m, int follow)
   if (!nb)
     return DS_ERR_MEMORY;
   int rc = average_normals(m, m->x, nb, 1);
-  int refresh = 1;
+  int refresh = !(m->keep_nbar && !follow); /* a restart's state belongs to the normals it restored */
+  m->keep_nbar = 0;
   if (rc == DS_OK && follow && m->refresh_angle > 0) {
     /* lazy refresh: only once some averaged normal has turned by more than refresh_angle */
     double cmin = 1.0;
@@ -1065,17 +1068,54 @@ int ds_model_set_time_step(ds_model *m, double dt)
 
 double ds_model_time_step(const ds_model *m) { return m->vdt; }
 
-size_t ds_model_nhist(const ds_model *m) { return m->hist ? (size_t)m->nelem * m->nh : 0; }
-const double *ds_model_hist(const ds_model *m) { return m->hist; }
+/* the averaged normals are part of the internal state when they are refreshed lazily: a state then belongs to the
+ * normals of the last refresh, not to those averaged at it */
+static size_t nbar_size(const ds_model *m)
+{
+  return m->refresh_angle > 0 ? (size_t)m->nedge * (size_t)m->ng * 3 : 0;
+}
+
+size_t ds_model_nhist(const ds_model *m) { return (m->hist ? (size_t)m->nelem * m->nh : 0) + nbar_size(m); }
+
+int ds_model_hist(ds_model *m, size_t *n, const double **z)
+{
+  *n = ds_model_nhist(m);
+  *z = NULL;
+  if (!*n)
+    return DS_OK;
+  const size_t nh = *n - nbar_size(m);
+  if (!m->persist) {
+    m->persist = ds_malloc(m->ctx, *n, sizeof(double));
+    DS_CHECK_ALLOC(m->ctx, m->persist);
+  }
+  if (nh)
+    memcpy(m->persist, m->hist, sizeof(double) * nh);
+  if (nbar_size(m))
+    memcpy(m->persist + nh, m->nbar0, sizeof(double) * nbar_size(m));
+  *z = m->persist;
+  return DS_OK;
+}
 
 int ds_model_set_hist(ds_model *m, const double *h, size_t n)
 {
-  DS_CHECK(m->ctx, n == ds_model_nhist(m), DS_ERR_INPUT, "viscous history of %zu values, the model has %zu", n,
+  DS_CHECK(m->ctx, n == ds_model_nhist(m), DS_ERR_INPUT,
+           "internal state of %zu values (viscous history, lazily refreshed normals), the model has %zu", n,
            ds_model_nhist(m));
   for (size_t i = 0; i < n; i++)
-    DS_CHECK(m->ctx, isfinite(h[i]), DS_ERR_INPUT, "viscous history value %zu is not finite", i);
-  if (n)
-    memcpy(m->hist, h, sizeof(double) * n);
+    DS_CHECK(m->ctx, isfinite(h[i]), DS_ERR_INPUT, "internal state value %zu is not finite", i);
+  const size_t nb = nbar_size(m), nh = n - nb;
+  for (size_t i = 0; i < nb; i += 3) {
+    const double *v = h + nh + i, l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    DS_CHECK(m->ctx, fabs(l - 1) < 1e-9, DS_ERR_INPUT, "averaged normal %zu of the internal state has length %.17g",
+             i / 3, l);
+  }
+  if (nh)
+    memcpy(m->hist, h, sizeof(double) * nh);
+  if (nb) {
+    memcpy(m->nbar, h + nh, sizeof(double) * nb);
+    memcpy(m->nbar0, h + nh, sizeof(double) * nb);
+    m->keep_nbar = 1;
+  }
   return DS_OK;
 }
 
@@ -1169,5 +1209,7 @@ int ds_model_set_refresh_angle(ds_model *m, double angle)
   DS_CHECK(m->ctx, isfinite(angle) && angle >= 0 && angle < 1.0, DS_ERR_INPUT,
            "refresh angle %g rad: must be in [0, 1)", angle);
   m->refresh_angle = angle;
+  ds_free(m->ctx, m->persist); /* its size follows the angle */
+  m->persist = NULL;
   return DS_OK;
 }

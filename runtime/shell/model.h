@@ -169,10 +169,13 @@ double ds_model_mean_thickness(ds_model *m);
  * updated internal variables the committed ones. */
 int ds_model_set_time_step(ds_model *m, double dt);
 double ds_model_time_step(const ds_model *m);
-/* The committed viscous history of all elements (restart): n = ds_model_nhist values (0 without branches),
- * borrowed; ds_model_set_hist copies it back (DS_ERR_INPUT on a size mismatch or non-finite values). */
+/* The committed internal state for a restart: the viscous history of all elements and, with a lazy refresh of
+ * the averaged edge normals (ds_model_set_refresh_angle > 0), those normals, whose last refresh the state belongs
+ * to. ds_model_hist packs it into *z (n = ds_model_nhist values, 0 if there is none; owned by the model, valid until
+ * the next call). ds_model_set_hist copies it back (DS_ERR_INPUT on a size mismatch, non-finite values or a normal
+ * that is not a unit vector); the next ds_model_set_state then keeps the restored normals. */
 size_t ds_model_nhist(const ds_model *m);
-const double *ds_model_hist(const ds_model *m);
+int ds_model_hist(ds_model *m, size_t *n, const double **z);
 int ds_model_set_hist(ds_model *m, const double *h, size_t n);
 
 /* Mass per unit reference area rho t / det F_p [kg/m^2] of the midsurface (before ds_model_setup): the

@@ -89,11 +89,9 @@ static void mass_apply_shell(const void *d, const double *v, double *Mv)
 }
 static int mass_add_shell(void *d, double c, double unit) { return ds_model_mass_add(((shell_problem *)d)->m, c, unit); }
 static int energy_shell(void *d, double *E) { return ds_model_energy(((shell_problem *)d)->m, E); }
-static void internal_state_shell(const void *d, size_t *n, const double **z)
+static int internal_state_shell(void *d, size_t *n, const double **z)
 {
-  const ds_model *m = ((const shell_problem *)d)->m;
-  *n = ds_model_nhist(m);
-  *z = ds_model_hist(m);
+  return ds_model_hist(((shell_problem *)d)->m, n, z);
 }
 static int set_internal_state_shell(void *d, const double *z, size_t n)
 {

@@ -93,9 +93,10 @@ typedef struct ds_problem_ops {
   int (*mass_add)(void *d, double c, double unit);
   /* the stored energy of the current state less the work of the dead loads [J] (energy checks; NULL: none) */
   int (*energy)(void *d, double *E);
-  /* the committed internal variables (restart): n values, borrowed; set_internal_state copies them back
-   * (DS_ERR_INPUT on a size mismatch or non-finite values); n = 0 without internal variables */
-  void (*internal_state)(const void *d, size_t *n, const double **z);
+  /* the committed internal variables (restart): n values in *z, owned by the problem and valid until the next
+   * call; set_internal_state copies them back (DS_ERR_INPUT on a size mismatch or values it cannot have), and the
+   * next set_state belongs to them; n = 0 without internal variables */
+  int (*internal_state)(void *d, size_t *n, const double **z);
   int (*set_internal_state)(void *d, const double *z, size_t n);
 } ds_problem_ops;
 

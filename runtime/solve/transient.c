@@ -4,6 +4,7 @@
 #include "solve/solve.h"
 #include "solve/sparse.h"
 #include <math.h>
+#include <stdint.h>
 #include <string.h>
 #include <time.h>
 
@@ -70,14 +71,24 @@ static int state_alloc(ds_ctx *ctx, ds_time_state *s, int n)
   return DS_OK;
 }
 
-int ds_time_state_unpack(ds_ctx *ctx, const double *z, size_t n, ds_time_state *s)
+/* z an integer in [lo, hi] */
+static int int_in(double z, double lo, double hi) { return z >= lo && z <= hi && z == floor(z); }
+
+int ds_time_state_unpack(ds_ctx *ctx, const char *where, const double *z, size_t n, ds_time_state *s)
 {
   memset(s, 0, sizeof *s);
-  DS_CHECK(ctx, n >= NSCAL, DS_ERR_INPUT, "time state: %zu values", n);
+  DS_CHECK(ctx, n >= NSCAL, DS_ERR_INPUT, "%s: time state: %zu values, at least %d expected", where, n, (int)NSCAL);
+  DS_CHECK(ctx, int_in(z[1], 0, INT32_MAX) && n == ds_time_state_size((int)z[1]), DS_ERR_INPUT,
+           "%s: time state: %zu values for %.17g free dofs", where, n, z[1]);
+  static const char *const name[] = {"integrator", "nfree", "step", "cuts", "nprev", "done"};
+  static const double hi[] = {2, INT32_MAX, INT32_MAX - 1, INT32_MAX, 2, 1};
+  for (int i = 0; i < 6; i++)
+    DS_CHECK(ctx, int_in(z[i], 0, hi[i]), DS_ERR_INPUT, "%s: time state: %s = %.17g: not an integer in [0, %.0f]",
+             where, name[i], z[i], hi[i]);
+  DS_CHECK(ctx, isfinite(z[6]) && z[6] >= 0 && isfinite(z[7]) && z[7] > 0 && isfinite(z[8]) && z[8] >= 0 &&
+                    isfinite(z[9]) && z[9] >= 0,
+           DS_ERR_INPUT, "%s: time state: t = %.17g, dt = %.17g, previous steps %.17g, %.17g", where, z[6], z[7], z[8], z[9]);
   const int nf = (int)z[1];
-  DS_CHECK(ctx, nf >= 0 && n == ds_time_state_size(nf) && z[0] >= 0 && z[0] <= 2 && z[4] >= 0 && z[4] <= 2 &&
-                    isfinite(z[6]) && z[7] > 0 && isfinite(z[7]),
-           DS_ERR_INPUT, "time state: inconsistent header (%zu values, %d free dofs)", n, nf);
   DS_CALL(ctx, state_alloc(ctx, s, nf));
   s->integrator = (int)z[0];
   s->step = (int)z[2];
@@ -89,8 +100,14 @@ int ds_time_state_unpack(ds_ctx *ctx, const double *z, size_t n, ds_time_state *
   s->dt1 = z[8];
   s->dt2 = z[9];
   double *const v[5] = {s->v, s->a, s->r, s->dx1, s->dx2};
-  for (int i = 0; i < 5; i++)
+  for (int i = 0; i < 5; i++) {
     memcpy(v[i], z + NSCAL + (size_t)i * nf, sizeof(double) * (size_t)nf);
+    for (int j = 0; j < nf; j++)
+      if (!isfinite(v[i][j])) {
+        ds_time_state_free(ctx, s);
+        return DS_ERROR(ctx, DS_ERR_INPUT, "%s: time state: vector %d, entry %d is not finite", where, i, j);
+      }
+  }
   return DS_OK;
 }
 

@@ -98,10 +98,11 @@ typedef struct ds_time_state {
 } ds_time_state;
 
 /* Doubles of a packed state for nfree free dofs; pack into z[n] / unpack from it (vectors allocated with ctx;
- * ds_time_state_free). */
+ * ds_time_state_free; every count in range, times finite, dt > 0, vectors finite, else DS_ERR_INPUT with a
+ * message that starts with where). */
 size_t ds_time_state_size(int nfree);
 void ds_time_state_pack(const ds_time_state *s, double *z);
-int ds_time_state_unpack(ds_ctx *ctx, const double *z, size_t n, ds_time_state *s);
+int ds_time_state_unpack(ds_ctx *ctx, const char *where, const double *z, size_t n, ds_time_state *s);
 void ds_time_state_free(ds_ctx *ctx, ds_time_state *s);
 
 typedef int (*ds_time_checkpoint_fn)(void *user, const ds_problem *p, const ds_time_state *ts);

@@ -1,4 +1,4 @@
-/* tests/t206_visco_point.c: the viscous branches at one midsurface point of the shell (runtime/shell/visco.c
+/* tests/t208_visco_point.c: the viscous branches at one midsurface point of the shell (runtime/shell/visco.c
  * through runtime/shell/thickness.c): the reduced density against finite differences, and the local update
  * against the exact relaxation of the evolution law.
  *

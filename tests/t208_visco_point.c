@@ -38,7 +38,7 @@ typedef struct {
 
 static int ev(pt *s, const double *y, double *w, double *g, double *H)
 {
-  return ds_thick_eval_batch_visco(s->th, 1, s->a, s->b, s->usepre ? s->pre : NULL, 0.0, y, &s->vs, w, g, H, NULL);
+  return ds_thick_eval_batch_visco(s->th, 1, s->a, s->b, s->usepre ? s->pre : NULL, 0.0, y, &s->vs, w, g, H, NULL, NULL);
 }
 
 static int fdcheck(pt *s, int n, const double *y, const double *sc, double *eg, double *eh)

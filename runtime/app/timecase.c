@@ -8,12 +8,25 @@
 #include <stdlib.h>
 #include <string.h>
 
+static int load_branches(ds_case *c, const char **secs, int nb);
+
 int ds_case_load_visco(ds_case *c)
 {
   ds_ctx *ctx = c->ctx;
   ds_params *p = c->p;
-  char secs[MAXSEC][64];
-  const int nb = ds_case_sections(p, "viscous", secs, MAXSEC);
+  const char **secs = NULL;
+  int nb = 0;
+  DS_CALL(ctx, ds_params_sections(ctx, p, "viscous", &secs, &nb));
+  int rc = load_branches(c, secs, nb);
+  ds_free(ctx, secs);
+  return rc;
+}
+
+/* the branches of the sections secs[nb] into c->visco */
+static int load_branches(ds_case *c, const char **secs, int nb)
+{
+  ds_ctx *ctx = c->ctx;
+  ds_params *p = c->p;
   memset(&c->visco, 0, sizeof c->visco);
   static const char *const schemes[] = {"euler", "trapezoidal", NULL};
   int scheme;

@@ -86,6 +86,7 @@ struct ds_elem_work {
   /* the quadrature points' thickness densities, evaluated in one batch (ds_thick_eval_batch) */
   double *yq;      /* [nq][nunk] unknowns y */
   double *gq, *Hq, *gVq, *wdq; /* [nq][nunk], [nq][nunk nunk], [nq][nunk], [nq] */
+  double *wVq;                  /* [nq][2] dw/dV, d2w/dV2 (ds_elem_out.LV) */
   double *aq, *bq, *btq, *preq, *locq; /* [nq][3] metric, X_,ab.n, b^h; [nq][4] pre-stretch; [nq][nf] */
   /* batched geometric kernels (kernel layout [entry][point]): curvature at the quadrature points,
    * membrane at the samples */
@@ -257,6 +258,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->gq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
   w->Hq = ds_malloc(ctx, (size_t)nq * nunk * nunk, sizeof(double));
   w->gVq = ds_malloc(ctx, (size_t)nq * nunk, sizeof(double));
+  w->wVq = ds_malloc(ctx, (size_t)nq * 2, sizeof(double));
   w->wdq = ds_malloc(ctx, (size_t)nq, sizeof(double));
   w->aq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
   w->bq = ds_malloc(ctx, (size_t)3 * nq, sizeof(double));
@@ -287,7 +289,7 @@ int ds_elem_work_create(ds_ctx *ctx, const ds_elem_space *S, ds_elem_work **out)
   w->Kus = ds_malloc(ctx, (size_t)nu * 3 * S->nd, sizeof(double));
   w->Wq = ds_malloc(ctx, (size_t)nq, sizeof(double));
   w->Mq = ds_malloc(ctx, (size_t)S->nd * S->nd, sizeof(double));
-  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->tmp || !w->JEu ||
+  if (!w->Es || !w->JE || !w->dER || !w->GE || !w->yq || !w->gq || !w->Hq || !w->gVq || !w->wVq || !w->tmp || !w->JEu ||
       !w->ER || !w->gw || !w->D || !w->Tr || !w->TE || !w->QE || !w->HW || !w->Kuu || !w->Kyb || !w->Dk ||
       !w->TY || !w->Kus || !w->Wq || !w->Mq || !w->wdq || !w->aq || !w->bq || !w->btq || !w->preq || !w->locq ||
       !w->xe || !w->cgeo || !w->cin || !w->cout || !w->mgeo || !w->min || !w->mout) {
@@ -312,6 +314,7 @@ void ds_elem_work_destroy(ds_elem_work **wp)
   ds_free(ctx, w->gq);
   ds_free(ctx, w->Hq);
   ds_free(ctx, w->gVq);
+  ds_free(ctx, w->wVq);
   ds_free(ctx, w->wdq);
   ds_free(ctx, w->aq);
   ds_free(ctx, w->bq);
@@ -442,6 +445,39 @@ void ds_elem_eval_locals(const ds_elem_space *S, const double *Y, const double t
       v += Y[f * S->nd + j] * phi[j];
     vals[f] = v;
   }
+}
+
+int ds_elem_membrane_resultant(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds_elem_in *in, double *rU,
+                               double *rY, double N[9], double *area)
+{
+  /* the gradients dw/dy of the last evaluation at the quadrature points: dw/dE_11, dw/dE_12 = 2 n^12,
+   * dw/dE_22 (E_12 is one unknown for the off-diagonal pair) */
+  ds_elem_out out = {0, rU, rY, NULL, NULL, NULL, NULL, NULL, NULL};
+  const int rc = ds_elem_eval(S, th, w, in, &out);
+  if (rc)
+    return rc;
+  const int nq = S->quad.n, nf = S->nf;
+  double sumw = 0.0;
+  for (int i = 0; i < 9; i++)
+    N[i] = 0.0;
+  for (int q = 0; q < nq; q++) {
+    double x1[3], x2[3], X1[3], X2[3], c[3], C[3];
+    frame(S->tq, q, in->X, in->U, x1, x2, NULL, NULL, NULL);
+    frame(S->tq, q, in->X, NULL, X1, X2, NULL, NULL, NULL);
+    cross3(x1, x2, c);
+    cross3(X1, X2, C);
+    const double j = sqrt(dot3(c, c) / dot3(C, C)), W = w->Wq[q];
+    const double *g = w->gq + (size_t)q * nf, n11 = g[0], n12 = 0.5 * g[1], n22 = g[2];
+    for (int a = 0; a < 3; a++)
+      for (int b = 0; b < 3; b++)
+        N[3 * a + b] += W / j * (n11 * x1[a] * x1[b] + n12 * (x1[a] * x2[b] + x2[a] * x1[b]) + n22 * x2[a] * x2[b]);
+    sumw += W;
+  }
+  for (int i = 0; i < 9; i++)
+    N[i] /= sumw;
+  if (area)
+    *area = sumw;
+  return DS_OK;
 }
 
 int ds_elem_edge_normals(const ds_elem_space *S, const double *X, const double *U, double *N)
@@ -798,6 +834,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
   const double *U = in->U, *Y = in->Y;
   const int wantr = o->rU != NULL, wantK = o->KUU != NULL, wantV = o->rVU != NULL;
   o->L = 0;
+  if (o->LV)
+    o->LV[0] = o->LV[1] = 0.0;
   if (wantr) {
     memset(o->rU, 0, sizeof(double) * nU);
     memset(o->rY, 0, sizeof(double) * nY);
@@ -920,7 +958,8 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     return DS_DOMAIN;
   {
     int st = ds_thick_eval_batch_visco(th, nq, w->aq, w->btq, in->pre ? w->preq : NULL, in->V, w->yq, in->visc,
-                                       w->wdq, wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL);
+                                       w->wdq, wantr ? w->gq : NULL, wantK ? w->Hq : NULL, wantV ? w->gVq : NULL,
+                                       o->LV ? w->wVq : NULL);
     if (st)
       return st > 0 ? DS_DOMAIN : st;
   }
@@ -933,6 +972,10 @@ int ds_elem_eval(const ds_elem_space *S, ds_thick *th, ds_elem_work *w, const ds
     const double W = w->Wq[q], wd = w->wdq[q];
     const double *phi = S->phq + q * nd, *loc = w->locq + (size_t)q * nf;
     o->L += W * wd;
+    if (o->LV) {
+      o->LV[0] += W * w->wVq[2 * q];
+      o->LV[1] += W * w->wVq[2 * q + 1];
+    }
     if (wantr) {
       const double *g = w->gq + (size_t)q * nf;
       for (int c = 0; c < 3; c++)

@@ -97,6 +97,23 @@ static int set_internal_state_shell(void *d, const double *z, size_t n)
 {
   return ds_model_set_hist(((shell_problem *)d)->m, z, n);
 }
+static int set_pressure_shell(void *d, const ds_mesh_label *region, double p)
+{
+  return ds_model_set_pressure(((shell_problem *)d)->m, region, p);
+}
+static int reaction_shell(void *d, const ds_mesh_label *label, const double c[3], double F[3], double M[3])
+{
+  return ds_model_reaction(((shell_problem *)d)->m, label, c, F, M);
+}
+static int charge_shell(void *d, const ds_mesh_label *region, double *Q, double *C)
+{
+  return ds_model_charge(((shell_problem *)d)->m, region, Q, C);
+}
+
+static int membrane_shell(void *d, int node, double N[9])
+{
+  return ds_model_membrane(((shell_problem *)d)->m, node, N);
+}
 
 static void destroy_shell(void *d)
 {
@@ -139,6 +156,10 @@ static const ds_problem_ops OPS_SHELL = {
     .energy = energy_shell,
     .internal_state = internal_state_shell,
     .set_internal_state = set_internal_state_shell,
+    .set_pressure = set_pressure_shell,
+    .reaction = reaction_shell,
+    .charge = charge_shell,
+    .membrane = membrane_shell,
 };
 
 int ds_problem_shell(ds_ctx *ctx, ds_model *m, ds_problem *p)

@@ -84,10 +84,12 @@ int ds_thick_eval(ds_thick *th, const double a[3], const double b[3], const doub
 
 /* The same at np midsurface points at once (faster: one vectorised kernel call per batch):
  * a[np][3], b[np][3] (NULL when flat), pre[np][4] or NULL, one voltage V, y[np][nunk];
- * w[np], g[np][nunk], H[np][nunk*nunk], gV[np][nunk] (g, H, gV may be NULL as above).
+ * w[np], g[np][nunk], H[np][nunk*nunk], gV[np][nunk] (g, H, gV may be NULL as above); and wV[np][2]
+ * (may be NULL): dw/dV and d2w/dV2 at fixed y, the kernel's E3 derivatives chained by dE3/dV (the
+ * electric displacement and the capacitance per unit area: -dw/dV, -d2w/dV2).
  * Results equal np calls of ds_thick_eval. Returns 0 or DS_DOMAIN (some point left the domain). */
 int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
-                        const double *y, double *w, double *g, double *H, double *gV);
+                        const double *y, double *w, double *g, double *H, double *gV, double *wV);
 
 /* ds_thick_eval_batch with viscous branches: vs gives the time step and the history of the np midsurface points
  * (vs->hist: [np][ds_thick_nhist], point p's thickness point q at p ds_thick_nhist + q ds_visco_nhist), read and,
@@ -95,7 +97,8 @@ int ds_thick_eval_batch(ds_thick *th, int np, const double *a, const double *b, 
  * runtime/shell/visco.h). vs must be given if the model has branches and is ignored (may be NULL) if not.
  * Returns 0, DS_DOMAIN (also when a branch's local update failed: cut the step), or an error. */
 int ds_thick_eval_batch_visco(ds_thick *th, int np, const double *a, const double *b, const double *pre, double V,
-                              const double *y, const ds_visco_step *vs, double *w, double *g, double *H, double *gV);
+                              const double *y, const ds_visco_step *vs, double *w, double *g, double *H, double *gV,
+                              double *wV);
 /* History doubles per midsurface point (n_xi points of every branch; 0 without branches). */
 int ds_thick_nhist(const ds_thick *th);
 

@@ -98,6 +98,15 @@ typedef struct ds_problem_ops {
    * next set_state belongs to them; n = 0 without internal variables */
   int (*internal_state)(void *d, size_t *n, const double **z);
   int (*set_internal_state)(void *d, const double *z, size_t n);
+  /* ---- optional (NULL: the problem has no counterpart; the scene parts that need it are refused) ---- */
+  /* a follower pressure of a later load stage (after hold_loads) [Pa] on a region (NULL: all) */
+  int (*set_pressure)(void *d, const ds_mesh_label *region, double p);
+  /* the supports' reaction on an edge label: force F[3] [N] and its moment about c[3] M[3] [N m] */
+  int (*reaction)(void *d, const ds_mesh_label *label, const double c[3], double F[3], double M[3]);
+  /* the electrode charge Q [C] and capacitance C [F] of a region (NULL: all) */
+  int (*charge)(void *d, const ds_mesh_label *region, double *Q, double *C);
+  /* the true membrane resultant at a midsurface node, N[3][3] [N/m] in the global frame */
+  int (*membrane)(void *d, int node, double N[9]);
 } ds_problem_ops;
 
 typedef struct ds_problem {
@@ -116,10 +125,10 @@ static inline void ds_problem_destroy(ds_problem *p)
   }
 }
 
-/* Monitor quantities: comp 0..4 as ds_mesh_comp_value (mesh/mesh.h), or DS_MONITOR_LAM the thickness
- * stretch (point only). At the midsurface node nearest to pt (mesh coordinates): */
+/* Monitor quantities: comp a displacement component (enum ds_mesh_comp, mesh/mesh.h), or DS_MONITOR_LAM the
+ * thickness stretch (nodes only). At midsurface node `node` of mesh(): */
 #define DS_MONITOR_LAM 5
-int ds_problem_point_value(ds_ctx *ctx, const ds_problem *p, const double pt[3], int comp, double *v);
+int ds_problem_node_value(ds_ctx *ctx, const ds_problem *p, int node, int comp, double *v);
 /* Mean (length-weighted) and nodal maximum over an edge label (either may be NULL). */
 int ds_problem_edge_value(ds_ctx *ctx, const ds_problem *p, const ds_mesh_label *label, int comp, double *mean,
                           double *vmax);

@@ -45,22 +45,19 @@ Values are per unit reference volume (shell: Psi_b and the metric per unit stres
 """
 import sympy as sp
 
-from laws import LAWS, law_symbols
+from laws import LAWS
 from shell import Problem, _sym, _mat, _inv, _gnodes, _common_geo, _strain_inputs
 
 BRANCH_LAWS = ["neohooke", "mooneyrivlin"]
 
 
 def _branch_law(law):
-    psi, lparams, ldomain = LAWS[law]
-    lsyms, lp = law_symbols(law)
+    L = LAWS[law]
+    lsyms, lp = L.symbols()
     tau = sp.Symbol("tau", positive=True)
-    prm = [(s, u, h) for s, (n, u, h) in zip(lsyms, lparams)]
+    prm = [(s, c.unit, c.help) for s, c in zip(lsyms, L.constants)]
     prm.append((tau, "s", "relaxation time of the branch"))
-    I1, I2 = sp.symbols("I1 I2", real=True)
-    p0 = psi(I1, I2, lp)
-    mu0 = sp.simplify(2 * (sp.diff(p0, I1) + sp.diff(p0, I2)).subs({I1: 3, I2: 3}))
-    return psi, lp, ldomain, prm, tau * mu0
+    return L.psi_invariants, lp, L.domain, prm, tau * L.mu0(lp)
 
 
 def _history_geo(n):

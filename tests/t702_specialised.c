@@ -254,7 +254,7 @@ static void element_case(ds_ctx *ctx, const dss_density *d, int k, trng *r)
     }
   for (int i = 0; i < 3 * nd; i++)
     blift[i] = 2e-4 * trng_range(r, -1, 1);
-  ds_elem_in in = {X, U, Y, nbar, theta0, {1, -1, 1}, blift, 1.5e4, NULL, NULL};
+  ds_elem_in in = {X, U, Y, nbar, theta0, {1, -1, 1}, blift, 1.5e4, NULL, NULL, NULL};
   const size_t nout = (size_t)nU * nU + (size_t)nU * nY + (size_t)nY * nY + 2 * (size_t)(nU + nY);
   double *buf[2], L[2];
   for (int v = 0; v < 2; v++) {

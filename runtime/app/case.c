@@ -45,6 +45,8 @@ void ds_case_destroy(ds_case **cp)
   ds_free(c->ctx, c->keys);
   ds_free(c->ctx, c->vreg);
   ds_free(c->ctx, c->pend);
+  ds_free(c->ctx, c->tfn.t);
+  ds_free(c->ctx, c->tfn.v);
   ds_free(c->ctx, c->path);
   ds_free(c->ctx, c);
   *cp = NULL;
@@ -564,11 +566,23 @@ static int make_model(ds_case *c, const model_keys *mk, int flat, int np)
   c->topt = to;
   int nthreads;
   DS_CALL(ctx, ds_case_int(c, "solver.threads", &nthreads));
-  ds_model_opts mo = {mk->k, mk->membrane, mk->edgem, mk->qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads};
+  DS_CALL(ctx, ds_case_load_visco(c));
+  ds_model_opts mo = {mk->k, mk->membrane, mk->edgem, mk->qdeg, &c->topt, c->has_pre ? &c->pre : NULL, nthreads,
+                      c->visco.nbranch ? &c->visco : NULL};
   int rc = ds_model_create(ctx, c->mesh, &mo, &c->model);
   if (rc == DS_ERR_INPUT) {
     /* no kernel for this combination, or a model option it does not support: name the key that selects it */
-    const char *key = mk->shell == DS_MODEL_KL && c->efield == DS_EFIELD_COUPLED ? "model.efield"
+    char vkey[DS_CASE_KEY_MAX] = "";
+    if (c->visco.nbranch) {
+      const char **vs = NULL;
+      int nv = 0;
+      DS_CALL(ctx, ds_params_sections(ctx, c->p, "viscous", &vs, &nv));
+      if (nv > 0)
+        ds_case_key(vkey, "viscous", vs[0], "law");
+      ds_free(ctx, vs);
+    }
+    const char *key = c->visco.nbranch && (mk->shell == DS_MODEL_KL || mk->koiter) ? vkey
+                      : mk->shell == DS_MODEL_KL && c->efield == DS_EFIELD_COUPLED ? "model.efield"
                       : c->has_pre                                              ? "material.prestretch"
                       : mk->kin != DS_KIN_EXACT                                 ? "model.kinematics"
                       : ds_params_has(c->p, "model.nxi")                        ? "model.nxi"
@@ -658,6 +672,8 @@ static int make_solid(ds_case *c, const model_keys *mk)
   ds_free(ctx, n);
   if (rc)
     return ds_case_reraise(c, m->order != 2 ? "model.order" : c->efield == DS_EFIELD_UNCOUPLED_LINEAR ? "model.efield" : "model.solid", rc);
+  if (c->visco.nbranch)
+    DS_CALL(ctx, ds_solid_set_visco(c->solid, &c->visco));
   return DS_OK;
 }
 
@@ -987,6 +1003,7 @@ static int parse_solver(ds_case *c)
   ds_solver_opts_default(o);
   DS_CALL(ctx, ds_case_choice(c, "solver.method", &row));
   const ds_path_method_info *method = (const ds_path_method_info *)row;
+  c->transient = method->transient; /* time integration (app/timecase.c); its static parts use load control */
   o->method = method->method;
   c->arclength = method->arclength;
   DS_CALL(ctx, ds_case_int(c, "solver.max_steps", &o->max_steps));
@@ -1144,6 +1161,7 @@ static int load_scene(ds_case *c, int nfile, const char *const *files, int nset,
   DS_CALL(ctx, parse_loads(c, mk));
   DS_CALL(ctx, ds_case_load_monitors(c));
   DS_CALL(ctx, parse_solver(c));
+  DS_CALL(ctx, ds_case_load_time(c));
   DS_CALL(ctx, setup_problem(c));
   warn_unused(c);
   return DS_OK;

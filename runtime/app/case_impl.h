@@ -17,6 +17,7 @@
 #include "solid/solid.h"
 #include "io/output.h"
 #include "solve/solve.h"
+#include "solve/transient.h"
 
 /* Longest key name a scene can have: a section of a whole INI line and a key (params.c). */
 #define DS_CASE_KEY_MAX 8400
@@ -97,6 +98,17 @@ struct ds_case_monitor {
 
 /* ---- the scene ----------------------------------------------------------------------------- */
 
+/* The load function lambda(t) of a transient run ([time] load, app/timecase.c). */
+enum ds_time_fn_kind { DS_TFN_STEP = 0, DS_TFN_RAMP = 1, DS_TFN_SINE = 2, DS_TFN_TABLE = 3 };
+typedef struct ds_time_fn {
+  int kind;                    /* enum ds_time_fn_kind */
+  double level;                /* step and ramp: the level reached */
+  double ramp;                 /* ramp: its duration [s] */
+  double frequency, amplitude, offset; /* sine: offset + amplitude sin(2 pi frequency t) */
+  int n;                       /* table: rows (t, lambda), linear between them, constant outside */
+  double *t, *v;
+} ds_time_fn;
+
 /* A load or voltage of a later stage, applied when its stage starts. */
 typedef struct pending_load {
   int group;                     /* enum stage_group */
@@ -155,6 +167,14 @@ struct ds_case {
   int npend;                     /* loads of the later stages, added when their stage starts */
   pending_load *pend;            /* [npend] */
   int cur_stage;                 /* the stage the run is in (run.c), for the voltage columns */
+  /* time (app/timecase.c): viscous branches, and the time integration of solver.method = transient */
+  ds_visco_opts visco;
+  int transient;                 /* solver.method = transient */
+  ds_transient_opts tropt;       /* [time] */
+  ds_time_fn tfn;                /* time.load */
+  int inertia;                   /* time.inertia */
+  int init_static;               /* time.initial = static: the equilibrium at init_level before the time steps */
+  double init_level;
 };
 
 /* ---- shared helpers of the scene parser (case.c) -------------------------------------------- */
@@ -205,6 +225,13 @@ extern const ds_registry ds_case_disp_comps;
 
 /* [monitor.*] sections into c->mon and the region-voltage columns (monitors.c). */
 int ds_case_load_monitors(ds_case *c);
+
+/* The [viscous.*] branches and time.internal into c->visco; the [time] section into c->tropt, c->tfn, ... (and the
+ * model's mass with time.inertia); rejects [time] keys without solver.method = transient (app/timecase.c). */
+int ds_case_load_visco(ds_case *c);
+int ds_case_load_time(ds_case *c);
+/* lambda(t) of c->tfn (ds_load_fn, solve/transient.h). */
+double ds_case_time_load(const void *c, double t, double *next_break);
 /* The monitors at the current state, offset + scale * value: v[nmon]. */
 int ds_case_eval_monitors(ds_case *c, double *v);
 void ds_case_free_monitors(ds_case *c);

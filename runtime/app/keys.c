@@ -106,6 +106,38 @@ const ds_registry ds_case_comps = DS_REGISTRY_ROWS("monitor component", COMPS);
 /* the displacement components alone (edge monitors) */
 const ds_registry ds_case_disp_comps = {"displacement component", COMPS, sizeof COMPS[0], 5};
 
+static const ds_choice BRANCH_LAWS[] = {
+    {{"neohooke", "Psi_b = mu/2 (I1e - 3)"}, 0},
+    {{"mooneyrivlin", "Psi_b = mu1/2 (I1e - 3) + mu2/2 (I2e - 3)"}, 1},
+};
+static const ds_registry BRANCH_LAW_R = DS_REGISTRY_ROWS("viscous branch law", BRANCH_LAWS);
+
+static const ds_choice INTERNALS[] = {
+    {{"euler", "implicit Euler (first order)"}, 0},
+    {{"trapezoidal", "the trapezoidal rule (second order)"}, 1},
+};
+static const ds_registry INTERNAL_R = DS_REGISTRY_ROWS("internal-variable scheme", INTERNALS);
+
+static const ds_choice INTEGRATORS[] = {
+    {{"newmark", "Newmark's average acceleration (no numerical damping)"}, 0},
+    {{"galpha", "generalised-alpha (Chung & Hulbert 1993), high-frequency damping time.rho_inf"}, 1},
+};
+static const ds_registry INTEGRATOR_R = DS_REGISTRY_ROWS("time integrator", INTEGRATORS);
+
+static const ds_choice INITIALS[] = {
+    {{"static", "the equilibrium at time.initial_level with the internal variables frozen"}, 0},
+    {{"rest", "the current state at rest"}, 1},
+};
+static const ds_registry INITIAL_R = DS_REGISTRY_ROWS("initial state", INITIALS);
+
+static const ds_choice TIME_LOADS[] = {
+    {{"step", "lambda = time.level for t > 0"}, DS_TFN_STEP},
+    {{"ramp", "lambda = time.level t / time.ramp up to time.ramp, then held"}, DS_TFN_RAMP},
+    {{"sine", "lambda = time.offset + time.amplitude sin(2 pi time.frequency t)"}, DS_TFN_SINE},
+    {{"table", "linear between the rows 't, lambda' of time.table, constant outside"}, DS_TFN_TABLE},
+};
+static const ds_registry TIME_LOAD_R = DS_REGISTRY_ROWS("load function", TIME_LOADS);
+
 /* ---- the central keys ---------------------------------------------------------------------- */
 
 static const ds_keyspec KEYS[] = {
@@ -220,6 +252,48 @@ static const ds_keyspec KEYS[] = {
                                       "own keys: below; docs/monitors.md)", .choices = &ds_case_monkinds},
     {"monitor.*.scale", DS_KEY_DOUBLE, .help = "the column is offset + scale * value", .def = "1"},
     {"monitor.*.offset", DS_KEY_DOUBLE, .help = "see scale (in the column's unit)", .def = "0"},
+
+    /* time (docs/time.md) */
+    {"viscous.*.law", DS_KEY_CHOICE, .help = "a viscous branch Psi_b(C C_v^-1) of the material", .def = "neohooke",
+     .choices = &BRANCH_LAW_R},
+    {"viscous.*.mu", DS_KEY_DOUBLE, .help = "shear modulus of a neo-Hooke branch", .unit = "Pa", .range = "> 0"},
+    {"viscous.*.mu1", DS_KEY_DOUBLE, .help = "first modulus of a Mooney-Rivlin branch", .unit = "Pa", .range = "> 0"},
+    {"viscous.*.mu2", DS_KEY_DOUBLE, .help = "second modulus of a Mooney-Rivlin branch", .unit = "Pa", .range = ">= 0"},
+    {"viscous.*.tau", DS_KEY_DOUBLE, .help = "relaxation time of the branch (viscosity tau (mu1 + mu2))", .unit = "s",
+     .range = "> 0"},
+    {"time.internal", DS_KEY_CHOICE, .help = "update of the branches' internal variables over a step",
+     .def = "trapezoidal", .choices = &INTERNAL_R},
+    {"time.end", DS_KEY_DOUBLE, .help = "final time (solver.method = transient)", .unit = "s", .range = "> 0"},
+    {"time.dt", DS_KEY_DOUBLE, .help = "first time step, every step without time.adapt", .unit = "s", .range = "> 0",
+     .def_doc = "time.end / 100"},
+    {"time.dt_min", DS_KEY_DOUBLE, .help = "smallest time step", .unit = "s", .range = "> 0", .def_doc = "1e-9 time.end"},
+    {"time.dt_max", DS_KEY_DOUBLE, .help = "largest time step", .unit = "s", .range = "> 0", .def_doc = "time.end"},
+    {"time.adapt", DS_KEY_BOOL, .help = "adaptive steps from the Newton count and a local error estimate", .def = "on"},
+    {"time.tol", DS_KEY_DOUBLE, .help = "local error tolerance of the adaptive steps, relative to the model size",
+     .def = "1e-4", .range = "(0, 1]"},
+    {"time.max_steps", DS_KEY_INT, .help = "time steps before giving up", .def = "100000", .range = "[1, 100000000]"},
+    {"time.inertia", DS_KEY_BOOL, .help = "dynamics with the consistent midsurface mass rho t / det F_p "
+                                  "(material.density); off: quasi-static", .def = "off"},
+    {"time.integrator", DS_KEY_CHOICE, .help = "time integrator of the dynamics", .def = "newmark",
+     .choices = &INTEGRATOR_R},
+    {"time.rho_inf", DS_KEY_DOUBLE, .help = "generalised-alpha spectral radius at infinite frequency", .def = "0.8",
+     .range = "[0, 1]"},
+    {"time.refresh_angle", DS_KEY_DOUBLE, .help = "refresh the averaged edge normals only after one has turned by this "
+                                          "(an undamped run conserves its energy between refreshes; 0: at every step, "
+                                          "the path solver's rule)", .unit = "rad", .range = "[0, 1]",
+     .def_doc = "0.1 with inertia, else 0"},
+    {"time.inertia_check", DS_KEY_BOOL, .help = "negative eigenvalues of the tangent after every time step", .def = "off"},
+    {"time.initial", DS_KEY_CHOICE, .help = "the state the time integration starts from", .choices = &INITIAL_R,
+     .def_doc = "static without inertia, rest with inertia"},
+    {"time.initial_level", DS_KEY_DOUBLE, .help = "load factor of the static initial state", .def_doc = "lambda(0)"},
+    {"time.load", DS_KEY_CHOICE, .help = "the load factor lambda(t) of the time-dependent loads", .def = "step",
+     .choices = &TIME_LOAD_R},
+    {"time.level", DS_KEY_DOUBLE, .help = "step and ramp: lambda reached", .def = "1"},
+    {"time.ramp", DS_KEY_DOUBLE, .help = "ramp: its duration", .unit = "s", .range = "> 0"},
+    {"time.frequency", DS_KEY_DOUBLE, .help = "sine: frequency", .unit = "Hz", .range = "> 0"},
+    {"time.amplitude", DS_KEY_DOUBLE, .help = "sine: amplitude", .def = "1"},
+    {"time.offset", DS_KEY_DOUBLE, .help = "sine: offset", .def = "0"},
+    {"time.table", DS_KEY_STRING, .help = "table: file of rows 't, lambda', relative to the case file"},
 
     {"output.every", DS_KEY_INT, .help = "save fields every n-th load level (0: last only); sub-steps after a cut, critical "
                                  "points and the last step are always saved", .def = "1", .range = "[0, 1000000]"},

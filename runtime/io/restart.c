@@ -8,7 +8,9 @@
 #include <string.h>
 
 static const char MAGIC[16] = "deshell-restart\n";
-enum { VERSION = 1, NINT = 16, NDBL = 7 + DS_RESTART_MAXSTAGE };
+enum { VERSION = 2, NINT = 16, NDBL = 7 + DS_RESTART_MAXSTAGE };
+/* the version 2 extension after the arrays: i32 phase, u64 nint, u64 ntime */
+#define EXT_SIZE (sizeof(int32_t) + 2 * sizeof(uint64_t))
 
 static uint64_t fnv1a(const unsigned char *p, size_t n)
 {
@@ -52,12 +54,13 @@ int ds_restart_pack(ds_ctx *ctx, const ds_restart *r, void **buf, size_t *n)
 {
   *buf = NULL;
   *n = 0;
+  const int v2 = r->phase != 0 || r->nint > 0 || r->ntime > 0;
   const size_t plen = strlen(r->params), ny = (size_t)r->nelem * (size_t)r->nY;
-  const size_t nd = (size_t)r->ps.nfree + (size_t)r->ndof + ny;
-  const size_t total = header_size() + plen + nd * sizeof(double) + sizeof(uint64_t);
+  const size_t nd = (size_t)r->ps.nfree + (size_t)r->ndof + ny + (v2 ? r->nint + r->ntime : 0);
+  const size_t total = header_size() + plen + nd * sizeof(double) + (v2 ? EXT_SIZE : 0) + sizeof(uint64_t);
   cur c = {ds_malloc(ctx, total, 1), total, 0};
   DS_CHECK_ALLOC(ctx, c.p);
-  const uint32_t u[3] = {VERSION, 0x01020304u, (uint32_t)sizeof(double)};
+  const uint32_t u[3] = {v2 ? VERSION : 1, 0x01020304u, (uint32_t)sizeof(double)};
   const int32_t iv[NINT] = {r->ps.method, r->ps.nfree, r->ps.step,  r->ps.target, r->ps.neg_prev,
                             r->ps.switched, r->ps.ncritical, r->ps.cuts, r->ps.done, r->level,
                             r->ndof, r->nelem, r->nY, (int32_t)plen, r->stage, r->step_off};
@@ -72,6 +75,15 @@ int ds_restart_pack(ds_ctx *ctx, const ds_restart *r, void **buf, size_t *n)
   put(&c, r->ps.tx, sizeof(double) * (size_t)r->ps.nfree);
   put(&c, r->x, sizeof(double) * (size_t)r->ndof);
   put(&c, r->Y, sizeof(double) * ny);
+  if (v2) {
+    const int32_t phase = r->phase;
+    const uint64_t ni = r->nint, nt = r->ntime;
+    put(&c, &phase, sizeof phase);
+    put(&c, &ni, sizeof ni);
+    put(&c, &nt, sizeof nt);
+    put(&c, r->zint, sizeof(double) * r->nint);
+    put(&c, r->ztime, sizeof(double) * r->ntime);
+  }
   const uint64_t h = fnv1a(c.p, c.at);
   put(&c, &h, sizeof h);
   *buf = c.p;
@@ -85,6 +97,8 @@ void ds_restart_free(ds_ctx *ctx, ds_restart *r)
   ds_free(ctx, (void *)r->x);
   ds_free(ctx, (void *)r->Y);
   ds_free(ctx, (void *)r->params);
+  ds_free(ctx, (void *)r->zint);
+  ds_free(ctx, (void *)r->ztime);
   memset(r, 0, sizeof *r);
 }
 
@@ -115,11 +129,19 @@ static int arrays_size(int nfree, int ndof, int nelem, int nY, size_t *bytes)
          add_ok(b, sizeof(uint64_t), bytes);
 }
 
+/* bytes of the version 2 extension with nint + ntime doubles; 0 if that does not fit a size_t */
+static int ext_size(size_t nint, size_t ntime, size_t *bytes)
+{
+  size_t nz, b;
+  return add_ok(nint, ntime, &nz) && mul_ok(nz, sizeof(double), &b) && add_ok(b, EXT_SIZE, bytes);
+}
+
 size_t ds_restart_size_max(const ds_restart_expect *e)
 {
-  size_t a, t;
+  size_t a, t, x;
   if (!arrays_size(e->nfree, e->ndof, e->nelem, e->nY, &a) || !add_ok(a, header_size(), &t) ||
-      !add_ok(t, strlen(e->params), &t) || !add_ok(t, DS_RESTART_PARAMS_SLACK, &t))
+      !add_ok(t, strlen(e->params), &t) || !add_ok(t, DS_RESTART_PARAMS_SLACK, &t) ||
+      !ext_size(e->nint, e->ntime, &x) || !add_ok(t, x, &t))
     return SIZE_MAX;
   return t;
 }
@@ -187,8 +209,9 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   DS_CHECK(ctx, get(&c, u, sizeof u), DS_ERR_INPUT, "%s: checkpoint truncated (%zu bytes)", where, n);
   DS_CHECK(ctx, u[1] == 0x01020304u && u[2] == sizeof(double), DS_ERR_INPUT,
            "%s: checkpoint written on a machine with another byte order or double size", where);
-  DS_CHECK(ctx, u[0] == VERSION, DS_ERR_INPUT, "%s: checkpoint version %u, this deshell reads version %d", where,
-           u[0], VERSION);
+  DS_CHECK(ctx, u[0] == 1 || u[0] == VERSION, DS_ERR_INPUT,
+           "%s: checkpoint version %u, this deshell reads versions 1 and %d", where, u[0], VERSION);
+  const int v2 = u[0] == 2;
   DS_CHECK(ctx, n >= hs + sizeof(uint64_t), DS_ERR_INPUT,
            "%s: checkpoint truncated (%zu bytes; the header alone has %zu)", where, n, hs + sizeof(uint64_t));
   uint64_t h;
@@ -199,7 +222,7 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   /* nothing below trusts the hash: a file can be made to match it */
   int rc = DS_OK;
   char *params = NULL;
-  double *tx = NULL, *x = NULL, *Y = NULL;
+  double *tx = NULL, *x = NULL, *Y = NULL, *zint = NULL, *ztime = NULL;
   const int method = iv[0], nfree = iv[1], step = iv[2], target = iv[3], neg_prev = iv[4], switched = iv[5],
             ncritical = iv[6], cuts = iv[7], done = iv[8], level = iv[9], ndof = iv[10], nelem = iv[11],
             nY = iv[12], plen_i = iv[13], stage = iv[14], step_off = iv[15];
@@ -233,31 +256,75 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
                   method_str(method, b1), stage + 1, method_str(e->method[stage], b2));
   }
   size_t arrays, need;
-  DS_CHECK_GOTO(ctx, rc, fail,
-                arrays_size(nfree, ndof, nelem, nY, &arrays) && add_ok(hs + plen, arrays, &need) && need == n,
+  DS_CHECK_GOTO(ctx, rc, fail, arrays_size(nfree, ndof, nelem, nY, &arrays) && add_ok(hs + plen, arrays, &need),
                 DS_ERR_INPUT, "%s: checkpoint size %zu does not match its header", where, n);
+  /* version 2: the phase and the counts of the internal variables and the integrator's state */
+  int32_t phase = 0;
+  uint64_t ni = 0, nt = 0;
+  if (v2) {
+    const size_t at = need - sizeof(uint64_t);
+    DS_CHECK_GOTO(ctx, rc, fail, n >= need && n - need >= EXT_SIZE, DS_ERR_INPUT,
+                  "%s: checkpoint size %zu does not match its header", where, n);
+    memcpy(&phase, c.p + at, sizeof phase);
+    memcpy(&ni, c.p + at + sizeof phase, sizeof ni);
+    memcpy(&nt, c.p + at + sizeof phase + sizeof ni, sizeof nt);
+    FIELD_IN("phase", phase, 0, 1);
+  }
+  DS_CHECK_GOTO(ctx, rc, fail, phase == 0 || e->ntime > 0, DS_ERR_INPUT,
+                "%s: checkpoint of a time integration; this case has none (solver.method)", where);
+  DS_CHECK_GOTO(ctx, rc, fail, ni == e->nint, DS_ERR_INPUT,
+                "%s: checkpoint with %llu internal variables; this case's model has %zu", where,
+                (unsigned long long)ni, e->nint);
+  DS_CHECK_GOTO(ctx, rc, fail, nt == (phase ? e->ntime : 0), DS_ERR_INPUT,
+                "%s: checkpoint with a time integrator's state of %llu values; this case's has %zu", where,
+                (unsigned long long)nt, phase ? e->ntime : 0);
+  {
+    size_t ext = 0;
+    DS_CHECK_GOTO(ctx, rc, fail, (!v2 || (ext_size(e->nint, (size_t)nt, &ext) && add_ok(need, ext, &need))) &&
+                                     need == n,
+                  DS_ERR_INPUT, "%s: checkpoint size %zu does not match its header", where, n);
+  }
 
-  /* the path and driver counters: what the solver (solve.c) and the driver (run.c) can have written */
+  /* the path and driver counters: what the solver (solve.c), the time integrator (transient.c) and the driver
+   * (run.c) can have written */
   const int nsteps = e->nsteps[stage];
   FIELD_IN("step", step, 1, INT32_MAX - 1);
-  FIELD_IN("step_off", step_off, stage, stage == 0 ? 0 : INT32_MAX - 1 - (long long)step);
-  FIELD_IN("target", target, 1, (long long)nsteps + 1);
-  FIELD_IN("level", level, 0, method == DS_PATH_LOAD && nsteps < step ? nsteps : step);
+  if (phase == 0) {
+    FIELD_IN("step_off", step_off, stage, stage == 0 ? 0 : INT32_MAX - 1 - (long long)step);
+    FIELD_IN("target", target, 1, (long long)nsteps + 1);
+    FIELD_IN("level", level, 0, method == DS_PATH_LOAD && nsteps < step ? nsteps : step);
+    FIELD_IN("switched", switched, 0, 1);
+    FIELD_IN("ncritical", ncritical, 0, step);
+    FIELD_IN("done", done, 0, 1);
+  } else {
+    /* the time integration follows the static parts (their steps are step_off) in the last stage */
+    DS_CHECK_GOTO(ctx, rc, fail, stage == e->nstage - 1, DS_ERR_INPUT,
+                  "%s: checkpoint of a time integration in load stage %d; this case integrates in stage %d", where,
+                  stage + 1, e->nstage);
+    FIELD_IN("step_off", step_off, stage, INT32_MAX - 1 - (long long)step);
+    FIELD_IN("target", target, 0, 0);
+    FIELD_IN("level", level, 0, 0);
+    FIELD_IN("switched", switched, 0, 0);
+    FIELD_IN("ncritical", ncritical, 0, 0);
+    FIELD_IN("done", done, 0, 0);
+  }
   FIELD_IN("neg_prev", neg_prev, -1, nfree);
-  FIELD_IN("switched", switched, 0, 1);
-  FIELD_IN("ncritical", ncritical, 0, step);
   FIELD_IN("cuts", cuts, 0, INT32_MAX);
-  FIELD_IN("done", done, 0, 1);
   static const char *const dname[NDBL] = {"dl", "ds", "ds1", "psi", "tl", "lambda", "stop_start",
                                           "stage_end[0]", "stage_end[1]", "stage_end[2]", "stage_end[3]"};
   for (int i = 0; i < NDBL; i++)
     if (i != 6) /* stop_start is a monitor value (any double, NaN included): only compared */
-      FIELD_FINITE(dname[i], dv[i], i == 0 || (method != DS_PATH_LOAD && i >= 1 && i <= 3));
+      FIELD_FINITE(dname[i], dv[i], phase == 0 && (i == 0 || (method != DS_PATH_LOAD && i >= 1 && i <= 3)));
 
   /* the arrays, each finite */
   DS_CALL_GOTO(ctx, rc, fail, get_array(ctx, where, &c, (size_t)nfree, "tx", &tx));
   DS_CALL_GOTO(ctx, rc, fail, get_array(ctx, where, &c, (size_t)ndof, "x", &x));
   DS_CALL_GOTO(ctx, rc, fail, get_array(ctx, where, &c, (size_t)nelem * (size_t)nY, "Y", &Y));
+  if (v2) {
+    c.at += EXT_SIZE;
+    DS_CALL_GOTO(ctx, rc, fail, get_array(ctx, where, &c, (size_t)ni, "zint", &zint));
+    DS_CALL_GOTO(ctx, rc, fail, get_array(ctx, where, &c, (size_t)nt, "ztime", &ztime));
+  }
 
   r->ps = (ds_path_state){method, nfree, step, target, neg_prev, switched, ncritical, cuts, done,
                           dv[0], dv[1], dv[2], dv[3], dv[4], tx};
@@ -274,12 +341,19 @@ int ds_restart_unpack(ds_ctx *ctx, const char *where, const void *buf, size_t n,
   r->params = params;
   r->x = x;
   r->Y = Y;
+  r->phase = phase;
+  r->nint = (size_t)ni;
+  r->zint = zint;
+  r->ntime = (size_t)nt;
+  r->ztime = ztime;
   return DS_OK;
 fail:
   ds_free(ctx, params);
   ds_free(ctx, tx);
   ds_free(ctx, x);
   ds_free(ctx, Y);
+  ds_free(ctx, zint);
+  ds_free(ctx, ztime);
   memset(r, 0, sizeof *r);
   return rc;
 }
@@ -335,7 +409,8 @@ int ds_restart_params_text(ds_ctx *ctx, const ds_params *p, char **text)
 static int may_differ(const char *name, size_t len)
 {
   static const char *const keys[] = {"solver.threads",         "solver.max_steps", "solver.max_cuts",
-                                     "solver.max_total_cuts", "output.every",     "output.verbose"};
+                                     "solver.max_total_cuts", "output.every",     "output.verbose",
+                                     "time.max_steps"};
   for (size_t i = 0; i < sizeof keys / sizeof keys[0]; i++)
     if (strlen(keys[i]) == len && !strncmp(keys[i], name, len))
       return 1;

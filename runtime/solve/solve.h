@@ -90,6 +90,7 @@ typedef struct ds_path_method_info {
   ds_named id;
   int method;          /* enum ds_path_method */
   int arclength;       /* 1: follows the path by arc length (can pass limit points) */
+  int transient;       /* 1: a time integration (solve/transient.h); its static parts follow `method` */
 } ds_path_method_info;
 extern const ds_registry ds_path_methods;
 

@@ -79,7 +79,7 @@ static void load_cases(void)
 {
   ncase = 0;
   /* a case no seed has: a tiny model without parameters */
-  static const ds_restart_expect tiny = {3, 2, 1, 1, 2, {0, 1}, {2, 3}, ""};
+  static const ds_restart_expect tiny = {3, 2, 1, 1, 2, {0, 1}, {2, 3}, "", 0, 0};
   cases[ncase++] = tiny;
   DIR *d = opendir(FUZZ_RESTART_SEEDS);
   if (!d)

@@ -138,6 +138,185 @@ static int shell_mid(const int *en, int la, int lb)
 
 /* ---- construction ------------------------------------------------------------------------- */
 
+/* The unit normals at the shell's nodes: the given ones (normalised), or the average of the elements'
+ * normals at each node. */
+static int solid_normals(ds_ctx *ctx, ds_solid *s, const ds_mesh *sh, const ds_solid_opts *o)
+{
+  s->nrm = ds_calloc(ctx, (size_t)s->nsh, sizeof *s->nrm);
+  DS_CHECK_ALLOC(ctx, s->nrm);
+  if (o->normal) {
+    for (int a = 0; a < s->nsh; a++) {
+      double l = sqrt(o->normal[a][0] * o->normal[a][0] + o->normal[a][1] * o->normal[a][1] +
+                      o->normal[a][2] * o->normal[a][2]);
+      DS_CHECK(ctx, l > 0.5 && l < 2, DS_ERR_INPUT, "solid: normal of shell node %d is not unit", a);
+      for (int i = 0; i < 3; i++)
+        s->nrm[a][i] = o->normal[a][i] / l;
+    }
+  } else {
+    double th[12];
+    ds_mesh_ref_nodes(2, th);
+    for (int e = 0; e < sh->nelem; e++) {
+      const int *en = sh->elem + (size_t)e * sh->nloc;
+      for (int a = 0; a < 6; a++) {
+        double X[3], d[6];
+        ds_mesh_eval(sh, e, th + 2 * a, X, d);
+        double n[3] = {d[1] * d[5] - d[2] * d[4], d[2] * d[3] - d[0] * d[5], d[0] * d[4] - d[1] * d[3]};
+        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+        for (int i = 0; i < 3; i++)
+          s->nrm[en[a]][i] += n[i] / l;
+      }
+    }
+    for (int a = 0; a < s->nsh; a++) {
+      double l = sqrt(s->nrm[a][0] * s->nrm[a][0] + s->nrm[a][1] * s->nrm[a][1] + s->nrm[a][2] * s->nrm[a][2]);
+      DS_CHECK(ctx, l > 0, DS_ERR_INPUT, "solid: shell node %d has no normal (unused node?)", a);
+      for (int i = 0; i < 3; i++)
+        s->nrm[a][i] /= l;
+    }
+  }
+  return DS_OK;
+}
+
+/* The tetrahedra: 3 per prism, diagonals from the lower-numbered vertex on the lower level, each
+ * positively oriented, with its 6 edge nodes. */
+static void solid_tets(ds_solid *s, const ds_mesh *sh)
+{
+  int ne = 0;
+  for (int e = 0; e < sh->nelem; e++) {
+    const int *en = sh->elem + (size_t)e * sh->nloc;
+    int c[3] = {0, 1, 2};
+    for (int i = 0; i < 3; i++) /* sort local corners by node index */
+      for (int j = i + 1; j < 3; j++)
+        if (en[c[j]] < en[c[i]]) {
+          int tt = c[i];
+          c[i] = c[j];
+          c[j] = tt;
+        }
+    for (int l = 0; l < s->nl; l++) {
+      const int lb = 2 * l, lt = 2 * l + 2;
+      const int tv[3][4][2] = {{{c[0], lb}, {c[1], lb}, {c[2], lb}, {c[2], lt}},
+                               {{c[0], lb}, {c[1], lb}, {c[1], lt}, {c[2], lt}},
+                               {{c[0], lb}, {c[0], lt}, {c[1], lt}, {c[2], lt}}};
+      for (int t = 0; t < 3; t++) {
+        int v[4][2];
+        memcpy(v, tv[t], sizeof v);
+        /* positive orientation of the straight vertex tetrahedron */
+        double X[4][3];
+        for (int m = 0; m < 4; m++)
+          memcpy(X[m], s->x[v[m][1] * s->nsh + en[v[m][0]]], sizeof X[m]);
+        double a1[3], a2[3], a3[3];
+        for (int i = 0; i < 3; i++) {
+          a1[i] = X[1][i] - X[0][i];
+          a2[i] = X[2][i] - X[0][i];
+          a3[i] = X[3][i] - X[0][i];
+        }
+        double vol = a1[0] * (a2[1] * a3[2] - a2[2] * a3[1]) - a1[1] * (a2[0] * a3[2] - a2[2] * a3[0]) +
+                     a1[2] * (a2[0] * a3[1] - a2[1] * a3[0]);
+        if (vol < 0) {
+          int tt[2] = {v[1][0], v[1][1]};
+          v[1][0] = v[2][0];
+          v[1][1] = v[2][1];
+          v[2][0] = tt[0];
+          v[2][1] = tt[1];
+        }
+        int *tn = s->tet[ne];
+        for (int m = 0; m < 4; m++)
+          tn[m] = v[m][1] * s->nsh + en[v[m][0]];
+        for (int kk = 0; kk < 6; kk++) {
+          const int *p = v[TET_EDGE[kk][0]], *q = v[TET_EDGE[kk][1]];
+          const int nd = p[0] == q[0] ? en[p[0]] : shell_mid(en, p[0], q[0]);
+          tn[4 + kk] = ((p[1] + q[1]) / 2) * s->nsh + nd;
+        }
+        ne++;
+      }
+    }
+  }
+}
+
+/* The quadrature. Default (qm = 0): the symmetric 14-point rule of degree 5 with positive weights
+ * (Walkington; Keast's no. 6), checked here against the exact monomial integrals a! b! c! / (a + b + c + 3)!.
+ * qm = m >= 1: collapsed Gauss, z = (u (1 - v)(1 - w), v (1 - w), w), Legendre x Jacobi(1,0) x Jacobi(2,0),
+ * m^3 points exact for degree 2m - 1 (for checks of the quadrature error). */
+static int solid_quadrature(ds_ctx *ctx, ds_solid *s, int qm)
+{
+  if (qm == 0) {
+    static const double a1 = 0.0927352503108912, w1 = 0.01224884051939366;
+    static const double a2 = 0.3108859192633006, w2 = 0.01878132095300264;
+    static const double c3 = 0.4544962958743504, d3 = 0.0455037041256496, w3 = 0.007091003462846911;
+    double pts[14][4];
+    double wts[14];
+    int n = 0;
+    const double aa[2] = {a1, a2}, ww[2] = {w1, w2};
+    for (int g = 0; g < 2; g++)
+      for (int v = 0; v < 4; v++, n++) {
+        for (int i = 0; i < 4; i++)
+          pts[n][i] = i == v ? 1 - 3 * aa[g] : aa[g];
+        wts[n] = ww[g];
+      }
+    for (int kk = 0; kk < 6; kk++, n++) {
+      for (int i = 0; i < 4; i++)
+        pts[n][i] = (i == TET_EDGE[kk][0] || i == TET_EDGE[kk][1]) ? c3 : d3;
+      wts[n] = w3;
+    }
+    s->nq = 14;
+    for (int q = 0; q < 14; q++) {
+      const double z[3] = {pts[q][1], pts[q][2], pts[q][3]};
+      s->qw[q] = wts[q];
+      p2_tet(z, s->N[q], s->dN[q]);
+      for (int i = 0; i < 4; i++)
+        s->L[q][i] = pts[q][i];
+    }
+    static const double fact[9] = {1, 1, 2, 6, 24, 120, 720, 5040, 40320};
+    for (int a = 0; a <= 5; a++)
+      for (int b = 0; a + b <= 5; b++)
+        for (int c = 0; a + b + c <= 5; c++) {
+          double sum = 0;
+          for (int q = 0; q < 14; q++)
+            sum += s->qw[q] * pow(s->L[q][1], a) * pow(s->L[q][2], b) * pow(s->L[q][3], c);
+          const double ex = fact[a] * fact[b] * fact[c] / fact[a + b + c + 3];
+          DS_CHECK(ctx, fabs(sum - ex) <= 1e-13 * ex, DS_ERR_INTERNAL,
+                        "solid: 14-point tetrahedron rule not exact for x^%d y^%d z^%d (%.17g vs %.17g)", a, b, c,
+                        sum, ex);
+        }
+  } else {
+    const int m = qm;
+    double ga[8], wa[8], gb[8], wb[8], gc[8], wc[8];
+    DS_CALL(ctx, ds_quad_gauss_jacobi(ctx, m, 0, 0, ga, wa));
+    DS_CALL(ctx, ds_quad_gauss_jacobi(ctx, m, 1, 0, gb, wb));
+    DS_CALL(ctx, ds_quad_gauss_jacobi(ctx, m, 2, 0, gc, wc));
+    s->nq = 0;
+    for (int i = 0; i < m; i++)
+      for (int j = 0; j < m; j++)
+        for (int l = 0; l < m; l++) {
+          const double u = 0.5 * (1 + ga[i]), v = 0.5 * (1 + gb[j]), w = 0.5 * (1 + gc[l]);
+          const double z[3] = {u * (1 - v) * (1 - w), v * (1 - w), w};
+          const int q = s->nq++;
+          s->qw[q] = wa[i] * wb[j] * wc[l] / 64.0;
+          p2_tet(z, s->N[q], s->dN[q]);
+          s->L[q][0] = 1 - z[0] - z[1] - z[2];
+          s->L[q][1] = z[0];
+          s->L[q][2] = z[1];
+          s->L[q][3] = z[2];
+        }
+  }
+  return DS_OK;
+}
+
+/* Every quadrature point of every element must have a positive Jacobian. */
+static int solid_check_jacobians(ds_ctx *ctx, const ds_solid *s, const ds_mesh *sh, double t)
+{
+  for (int e = 0; e < s->nelem; e++)
+    for (int q = 0; q < s->nq; q++) {
+      double gN[NV][3];
+      const double det = elem_grad(s, e, q, gN);
+      const double *X0 = s->x[s->tet[e][0]];
+      DS_CHECK(ctx, det > 0 && isfinite(det), DS_ERR_INPUT,
+                    "%s: solid body: tetrahedron %d (near (%.6g, %.6g, %.6g)) is inverted or degenerate (det %g): "
+                    "is the thickness t = %g larger than a radius of curvature?",
+                    sh->source ? sh->source : "mesh", e, X0[0], X0[1], X0[2], det, t);
+    }
+  return DS_OK;
+}
+
 int ds_solid_create(ds_ctx *ctx, const ds_mesh *sh, const ds_solid_opts *o, ds_solid **out)
 {
   *out = NULL;
@@ -187,37 +366,7 @@ int ds_solid_create(ds_ctx *ctx, const ds_mesh *sh, const ds_solid_opts *o, ds_s
   s->nnode = s->nsh * s->nlev;
   s->nelem = 3 * s->nl * sh->nelem;
   /* normals */
-  s->nrm = ds_calloc(ctx, (size_t)s->nsh, sizeof *s->nrm);
-  DS_CHECK_ALLOC_GOTO(ctx, rc, fail, s->nrm);
-  if (o->normal) {
-    for (int a = 0; a < s->nsh; a++) {
-      double l = sqrt(o->normal[a][0] * o->normal[a][0] + o->normal[a][1] * o->normal[a][1] +
-                      o->normal[a][2] * o->normal[a][2]);
-      DS_CHECK_GOTO(ctx, rc, fail, l > 0.5 && l < 2, DS_ERR_INPUT, "solid: normal of shell node %d is not unit", a);
-      for (int i = 0; i < 3; i++)
-        s->nrm[a][i] = o->normal[a][i] / l;
-    }
-  } else {
-    double th[12];
-    ds_mesh_ref_nodes(2, th);
-    for (int e = 0; e < sh->nelem; e++) {
-      const int *en = sh->elem + (size_t)e * sh->nloc;
-      for (int a = 0; a < 6; a++) {
-        double X[3], d[6];
-        ds_mesh_eval(sh, e, th + 2 * a, X, d);
-        double n[3] = {d[1] * d[5] - d[2] * d[4], d[2] * d[3] - d[0] * d[5], d[0] * d[4] - d[1] * d[3]};
-        double l = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
-        for (int i = 0; i < 3; i++)
-          s->nrm[en[a]][i] += n[i] / l;
-      }
-    }
-    for (int a = 0; a < s->nsh; a++) {
-      double l = sqrt(s->nrm[a][0] * s->nrm[a][0] + s->nrm[a][1] * s->nrm[a][1] + s->nrm[a][2] * s->nrm[a][2]);
-      DS_CHECK_GOTO(ctx, rc, fail, l > 0, DS_ERR_INPUT, "solid: shell node %d has no normal (unused node?)", a);
-      for (int i = 0; i < 3; i++)
-        s->nrm[a][i] /= l;
-    }
-  }
+  DS_CALL_GOTO(ctx, rc, fail, solid_normals(ctx, s, sh, o));
   /* nodes */
   s->x = ds_malloc(ctx, (size_t)s->nnode, sizeof *s->x);
   DS_CHECK_ALLOC_GOTO(ctx, rc, fail, s->x);
@@ -227,61 +376,10 @@ int ds_solid_create(ds_ctx *ctx, const ds_mesh *sh, const ds_solid_opts *o, ds_s
       for (int i = 0; i < 3; i++)
         s->x[j * s->nsh + a][i] = sh->x[a][i] + xi * s->nrm[a][i];
   }
-  /* tetrahedra: 3 per prism, diagonals from the lower-numbered vertex on the lower level */
+  /* tetrahedra */
   s->tet = ds_malloc(ctx, (size_t)s->nelem, sizeof *s->tet);
   DS_CHECK_ALLOC_GOTO(ctx, rc, fail, s->tet);
-  {
-    int ne = 0;
-    for (int e = 0; e < sh->nelem; e++) {
-      const int *en = sh->elem + (size_t)e * sh->nloc;
-      int c[3] = {0, 1, 2};
-      for (int i = 0; i < 3; i++) /* sort local corners by node index */
-        for (int j = i + 1; j < 3; j++)
-          if (en[c[j]] < en[c[i]]) {
-            int tt = c[i];
-            c[i] = c[j];
-            c[j] = tt;
-          }
-      for (int l = 0; l < s->nl; l++) {
-        const int lb = 2 * l, lt = 2 * l + 2;
-        const int tv[3][4][2] = {{{c[0], lb}, {c[1], lb}, {c[2], lb}, {c[2], lt}},
-                                 {{c[0], lb}, {c[1], lb}, {c[1], lt}, {c[2], lt}},
-                                 {{c[0], lb}, {c[0], lt}, {c[1], lt}, {c[2], lt}}};
-        for (int t = 0; t < 3; t++) {
-          int v[4][2];
-          memcpy(v, tv[t], sizeof v);
-          /* positive orientation of the straight vertex tetrahedron */
-          double X[4][3];
-          for (int m = 0; m < 4; m++)
-            memcpy(X[m], s->x[v[m][1] * s->nsh + en[v[m][0]]], sizeof X[m]);
-          double a1[3], a2[3], a3[3];
-          for (int i = 0; i < 3; i++) {
-            a1[i] = X[1][i] - X[0][i];
-            a2[i] = X[2][i] - X[0][i];
-            a3[i] = X[3][i] - X[0][i];
-          }
-          double vol = a1[0] * (a2[1] * a3[2] - a2[2] * a3[1]) - a1[1] * (a2[0] * a3[2] - a2[2] * a3[0]) +
-                       a1[2] * (a2[0] * a3[1] - a2[1] * a3[0]);
-          if (vol < 0) {
-            int tt[2] = {v[1][0], v[1][1]};
-            v[1][0] = v[2][0];
-            v[1][1] = v[2][1];
-            v[2][0] = tt[0];
-            v[2][1] = tt[1];
-          }
-          int *tn = s->tet[ne];
-          for (int m = 0; m < 4; m++)
-            tn[m] = v[m][1] * s->nsh + en[v[m][0]];
-          for (int kk = 0; kk < 6; kk++) {
-            const int *p = v[TET_EDGE[kk][0]], *q = v[TET_EDGE[kk][1]];
-            const int nd = p[0] == q[0] ? en[p[0]] : shell_mid(en, p[0], q[0]);
-            tn[4 + kk] = ((p[1] + q[1]) / 2) * s->nsh + nd;
-          }
-          ne++;
-        }
-      }
-    }
-  }
+  solid_tets(s, sh);
   /* pressure vertices */
   s->node_pv = ds_malloc(ctx, (size_t)s->nnode, sizeof(int));
   DS_CHECK_ALLOC_GOTO(ctx, rc, fail, s->node_pv);
@@ -297,81 +395,8 @@ int ds_solid_create(ds_ctx *ctx, const ds_mesh *sh, const ds_solid_opts *o, ds_s
   s->nphi = coupled ? s->nnode : 0;
   s->ndof = s->ndu + s->nphi + s->npv;
   s->nde = 3 * NV + (coupled ? NV : 0) + 4;
-  /* quadrature. Default: the symmetric 14-point rule of degree 5 with positive weights (Walkington;
-   * Keast's no. 6), checked here against the exact monomial integrals a! b! c! / (a + b + c + 3)!.
-   * o->qm = m >= 1: collapsed Gauss, z = (u (1 - v)(1 - w), v (1 - w), w), Legendre x Jacobi(1,0) x
-   * Jacobi(2,0), m^3 points exact for degree 2m - 1 (for checks of the quadrature error). */
-  if (o->qm == 0) {
-    static const double a1 = 0.0927352503108912, w1 = 0.01224884051939366;
-    static const double a2 = 0.3108859192633006, w2 = 0.01878132095300264;
-    static const double c3 = 0.4544962958743504, d3 = 0.0455037041256496, w3 = 0.007091003462846911;
-    double pts[14][4];
-    double wts[14];
-    int n = 0;
-    const double aa[2] = {a1, a2}, ww[2] = {w1, w2};
-    for (int g = 0; g < 2; g++)
-      for (int v = 0; v < 4; v++, n++) {
-        for (int i = 0; i < 4; i++)
-          pts[n][i] = i == v ? 1 - 3 * aa[g] : aa[g];
-        wts[n] = ww[g];
-      }
-    for (int kk = 0; kk < 6; kk++, n++) {
-      for (int i = 0; i < 4; i++)
-        pts[n][i] = (i == TET_EDGE[kk][0] || i == TET_EDGE[kk][1]) ? c3 : d3;
-      wts[n] = w3;
-    }
-    s->nq = 14;
-    for (int q = 0; q < 14; q++) {
-      const double z[3] = {pts[q][1], pts[q][2], pts[q][3]};
-      s->qw[q] = wts[q];
-      p2_tet(z, s->N[q], s->dN[q]);
-      for (int i = 0; i < 4; i++)
-        s->L[q][i] = pts[q][i];
-    }
-    static const double fact[9] = {1, 1, 2, 6, 24, 120, 720, 5040, 40320};
-    for (int a = 0; a <= 5; a++)
-      for (int b = 0; a + b <= 5; b++)
-        for (int c = 0; a + b + c <= 5; c++) {
-          double sum = 0;
-          for (int q = 0; q < 14; q++)
-            sum += s->qw[q] * pow(s->L[q][1], a) * pow(s->L[q][2], b) * pow(s->L[q][3], c);
-          const double ex = fact[a] * fact[b] * fact[c] / fact[a + b + c + 3];
-          DS_CHECK_GOTO(ctx, rc, fail, fabs(sum - ex) <= 1e-13 * ex, DS_ERR_INTERNAL,
-                        "solid: 14-point tetrahedron rule not exact for x^%d y^%d z^%d (%.17g vs %.17g)", a, b, c,
-                        sum, ex);
-        }
-  } else {
-    const int m = o->qm;
-    double ga[8], wa[8], gb[8], wb[8], gc[8], wc[8];
-    DS_CALL_GOTO(ctx, rc, fail, ds_quad_gauss_jacobi(ctx, m, 0, 0, ga, wa));
-    DS_CALL_GOTO(ctx, rc, fail, ds_quad_gauss_jacobi(ctx, m, 1, 0, gb, wb));
-    DS_CALL_GOTO(ctx, rc, fail, ds_quad_gauss_jacobi(ctx, m, 2, 0, gc, wc));
-    s->nq = 0;
-    for (int i = 0; i < m; i++)
-      for (int j = 0; j < m; j++)
-        for (int l = 0; l < m; l++) {
-          const double u = 0.5 * (1 + ga[i]), v = 0.5 * (1 + gb[j]), w = 0.5 * (1 + gc[l]);
-          const double z[3] = {u * (1 - v) * (1 - w), v * (1 - w), w};
-          const int q = s->nq++;
-          s->qw[q] = wa[i] * wb[j] * wc[l] / 64.0;
-          p2_tet(z, s->N[q], s->dN[q]);
-          s->L[q][0] = 1 - z[0] - z[1] - z[2];
-          s->L[q][1] = z[0];
-          s->L[q][2] = z[1];
-          s->L[q][3] = z[2];
-        }
-  }
-  /* every quadrature point of every element must have a positive Jacobian */
-  for (int e = 0; e < s->nelem; e++)
-    for (int q = 0; q < s->nq; q++) {
-      double gN[NV][3];
-      const double det = elem_grad(s, e, q, gN);
-      const double *X0 = s->x[s->tet[e][0]];
-      DS_CHECK_GOTO(ctx, rc, fail, det > 0 && isfinite(det), DS_ERR_INPUT,
-                    "%s: solid body: tetrahedron %d (near (%.6g, %.6g, %.6g)) is inverted or degenerate (det %g): "
-                    "is the thickness t = %g larger than a radius of curvature?",
-                    sh->source ? sh->source : "mesh", e, X0[0], X0[1], X0[2], det, o->t);
-    }
+  DS_CALL_GOTO(ctx, rc, fail, solid_quadrature(ctx, s, o->qm));
+  DS_CALL_GOTO(ctx, rc, fail, solid_check_jacobians(ctx, s, sh, o->t));
   s->fixed = ds_calloc(ctx, (size_t)s->ndof, sizeof(int));
   s->val = ds_calloc(ctx, (size_t)s->ndof, sizeof(double));
   s->who = ds_calloc(ctx, (size_t)s->ndof, sizeof(char *));

@@ -84,12 +84,6 @@ static double run_voltage(const runstate *s, double lambda)
   return ref < 0 ? 0.0 : ds_case_region_voltage(c, ref, s->stage, lambda);
 }
 
-static double wall(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 static int write_fields(runstate *s, const ds_step_info *info, const double *extra)
 {
@@ -158,7 +152,7 @@ static int report_step(runstate *s, const ds_step_info *info, double *crit_col)
 {
   ds_case *c = s->c;
   const int step = s->step_off + info->step;
-  const double f = path_fraction(s, info), el = wall() - s->t_path, V = run_voltage(s, info->lambda);
+  const double f = path_fraction(s, info), el = ds_wall_seconds() - s->t_path, V = run_voltage(s, info->lambda);
   char te[32], tr[32], stage[32] = "";
   fmt_time(el, te, sizeof te);
   fmt_time(f > 0 ? el * (1.0 - f) / f : NAN, tr, sizeof tr);
@@ -764,7 +758,7 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
   }
   ds_solve_stats st;
   ds_transient_stats tst;
-  double t0 = wall();
+  double t0 = ds_wall_seconds();
   s.t_path = t0;
   s.prev_neg = have ? r.ps.neg_prev : -1;
   if (c->transient)
@@ -773,7 +767,7 @@ int ds_case_run(ds_ctx *ctx, ds_case *c, const char *outdir, int restart)
     rc = ds_solve_path_resume(ctx, p, &c->sopt, on_step, on_checkpoint, &s, have ? &r.ps : NULL, &st);
   else
     rc = run_stages(&s, &st, have ? &r : NULL);
-  summary(&s, &st, rc, wall() - t0);
+  summary(&s, &st, rc, ds_wall_seconds() - t0);
 done:;
   int crc = ds_output_close(&s.out);
   if (!rc)

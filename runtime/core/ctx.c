@@ -13,6 +13,7 @@
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define MSG_CAP 8192
 
@@ -416,4 +417,11 @@ int ds_gsl_status(ds_ctx *ctx, int gsl_status, const char *file, int line, const
   }
   return ds_error(ctx, code, file, line, func, "%s: GSL: %s (GSL status %d)", what ? what : "GSL call",
                   gsl_strerror(gsl_status), gsl_status);
+}
+
+double ds_wall_seconds(void)
+{
+  struct timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }

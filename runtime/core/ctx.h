@@ -62,6 +62,9 @@ int ds_ctx_trace(ds_ctx *ctx, int code, const char *file, int line, const char *
 /* The recorded message with its trace lines ("" if none). Borrowed, valid until the context changes. */
 const char *ds_ctx_message(const ds_ctx *ctx);
 
+/* The monotonic wall clock in seconds (CLOCK_MONOTONIC: differences of two readings are elapsed time). */
+double ds_wall_seconds(void);
+
 /* The status code of the recorded error (DS_OK if none). */
 int ds_ctx_status(const ds_ctx *ctx);
 

@@ -474,12 +474,6 @@ static int find_helper(ds_ctx *ctx, char *buf, size_t n)
                   dir, dir);
 }
 
-static double now_s(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
 
 /* Start the helper on file (name = path for messages) with its descriptor 3 the write end of a new pipe;
  * *rfd the read end. Everything the child does between fork and exec is async-signal-safe. */
@@ -582,7 +576,7 @@ static int rd(stream *s, void *p, size_t n)
 {
   char *c = p;
   while (n > 0) {
-    const double left = s->deadline - now_s();
+    const double left = s->deadline - ds_wall_seconds();
     if (left <= 0)
       return RD_TIMEOUT;
     struct pollfd pf = {s->fd, POLLIN, 0};
@@ -840,7 +834,7 @@ static int finish(ds_ctx *ctx, ds_mesh *m, const char *path, const read_opts *o,
  * memory (0 if unknown). */
 static int reap(pid_t pid, double grace, int *wst, double *maxrss_mb)
 {
-  const double until = now_s() + grace;
+  const double until = ds_wall_seconds() + grace;
   *maxrss_mb = 0;
   for (;;) {
     struct rusage ru;
@@ -855,7 +849,7 @@ static int reap(pid_t pid, double grace, int *wst, double *maxrss_mb)
       *wst = 0;
       return errno == ECHILD ? 0 : -1;
     }
-    if (now_s() >= until) {
+    if (ds_wall_seconds() >= until) {
       kill(pid, SIGKILL);
       grace = 0;
     } else {
@@ -883,7 +877,7 @@ int ds_mesh_gmsh_collect(ds_ctx *ctx, const char *path, const char *opts, const 
   int rc = text ? parse_opts(ctx, path, opts, &o) : ds_ctx_trace(ctx, DS_ERR_MEMORY, __FILE__, __LINE__, __func__);
   if (!text)
     memset(&o, 0, sizeof o);
-  stream s = {fd, now_s() + lim.time_s};
+  stream s = {fd, ds_wall_seconds() + lim.time_s};
   if (rc == DS_OK)
     rc = receive(ctx, &s, path, lim.memory_mb, &m, &fc, &how, &err_st, text);
   close(fd);

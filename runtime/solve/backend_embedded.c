@@ -50,12 +50,6 @@ typedef struct emb {
   double wall[DS_SPARSE_NKIND]; /* numeric factorisation wall time by kind (analyses included) */
 } emb;
 
-static double wall_now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 /* ---- library status translation ------------------------------------------------------------ */
 
@@ -314,18 +308,18 @@ static int factor_ldl(void *state)
 int ds_emb_factor_llt(void *state, int quiet)
 {
   emb *S = state;
-  const double t0 = wall_now();
+  const double t0 = ds_wall_seconds();
   const int rc = factor_llt(S, quiet);
-  S->wall[DS_SPARSE_LLT] += wall_now() - t0;
+  S->wall[DS_SPARSE_LLT] += ds_wall_seconds() - t0;
   return rc;
 }
 
 int ds_emb_factor_ldl(void *state)
 {
   emb *S = state;
-  const double t0 = wall_now();
+  const double t0 = ds_wall_seconds();
   const int rc = factor_ldl(S);
-  S->wall[DS_SPARSE_LDLT] += wall_now() - t0;
+  S->wall[DS_SPARSE_LDLT] += ds_wall_seconds() - t0;
   return rc;
 }
 
@@ -458,9 +452,9 @@ static int factor_lu(void *state)
 int ds_emb_factor_lu(void *state)
 {
   emb *S = state;
-  const double t0 = wall_now();
+  const double t0 = ds_wall_seconds();
   const int rc = factor_lu(S);
-  S->wall[DS_SPARSE_LU] += wall_now() - t0;
+  S->wall[DS_SPARSE_LU] += ds_wall_seconds() - t0;
   return rc;
 }
 

@@ -6,12 +6,6 @@
 #include <string.h>
 #include <time.h>
 
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 void ds_solver_opts_default(ds_solver_opts *o)
 {
@@ -116,12 +110,12 @@ static int equilibrate(path *P)
 static int factor(path *P)
 {
   ds_sparse *A = matrix(P);
-  double t0 = now();
+  double t0 = ds_wall_seconds();
   int rc = ds_sparse_factorize(A, P->indef ? DS_SPARSE_HINT_INDEFINITE : DS_SPARSE_HINT_NONE);
   P->st->factorizations++;
   if (ds_sparse_factor_kind(A) == DS_SPARSE_LU)
     P->st->lu_fallbacks++;
-  P->st->wall_factor += now() - t0;
+  P->st->wall_factor += ds_wall_seconds() - t0;
   if (!rc)
     P->fkind = ds_sparse_factor_kind(A);
   return rc;
@@ -138,9 +132,9 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
   const int n = P->n, arc = con != CON_LOAD;
   double rref = 0, prev_dmax = INFINITY, prev_dl = 0, eref = 0, prev_e = INFINITY, prev_linc = INFINITY;
   for (int it = 1; it <= o->maxit + 1; it++) {
-    double t0 = now();
+    double t0 = ds_wall_seconds();
     int rc = ops->assemble(pd, P->r, (it == 1 || arc) ? P->rl : NULL, 1);
-    P->st->wall_assemble += now() - t0;
+    P->st->wall_assemble += ds_wall_seconds() - t0;
     if (rc)
       return rc;
     double rn = norm2(n, P->r);
@@ -204,7 +198,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       return rc;
     ds_sparse *A = matrix(P);
     double dl = 0;
-    t0 = now();
+    t0 = ds_wall_seconds();
     if (!arc) {
       for (int i = 0; i < n; i++)
         P->B[i] = P->r[i] * P->scale[i];
@@ -298,7 +292,7 @@ static int corrector(path *P, int con, double ds, int *its, double *res)
       }
       eref = fmax(e, o->lambda_end * o->lambda_end * fabs(el));
     }
-    P->st->wall_solve += now() - t0;
+    P->st->wall_solve += ds_wall_seconds() - t0;
     double dmax = 0;
     for (int i = 0; i < n; i++)
       dmax = fmax(dmax, fabs(P->dx[i]) * P->incs[i]);
@@ -334,9 +328,9 @@ static int load_predictor(path *P, double len)
   void *pd = P->pb->data;
   const int n = P->n;
   P->pred_quad = 0;
-  double t0 = now();
+  double t0 = ds_wall_seconds();
   int rc = ops->assemble(pd, P->r, P->rl, 1);
-  P->st->wall_assemble += now() - t0;
+  P->st->wall_assemble += ds_wall_seconds() - t0;
   if (rc)
     return rc;
   equilibrate(P);
@@ -344,9 +338,9 @@ static int load_predictor(path *P, double len)
     return rc;
   for (int i = 0; i < n; i++)
     P->B[i] = P->rl[i] * P->scale[i];
-  t0 = now();
+  t0 = ds_wall_seconds();
   rc = ds_sparse_solve(matrix(P), P->B, P->X);
-  P->st->wall_solve += now() - t0;
+  P->st->wall_solve += ds_wall_seconds() - t0;
   if (rc)
     return rc;
   for (int i = 0; i < n; i++)
@@ -403,9 +397,9 @@ static int step_from_committed(path *P, int con, double len, int *its, double *r
     return corrector(P, CON_LOAD, 0.0, its, res);
   }
   /* predictor ds t; the locals follow through the recovery of an assembly at the committed state */
-  double t0 = now();
+  double t0 = ds_wall_seconds();
   int rc = ops->assemble(pd, P->r, NULL, 0);
-  P->st->wall_assemble += now() - t0;
+  P->st->wall_assemble += ds_wall_seconds() - t0;
   if (rc)
     return rc;
   for (int i = 0; i < P->n; i++)
@@ -418,7 +412,7 @@ static int step_from_committed(path *P, int con, double len, int *its, double *r
 /* Inertia of the condensed tangent at the converged state (the matrix still holds it). */
 static int stability(path *P, int *neg)
 {
-  double t0 = now();
+  double t0 = ds_wall_seconds();
   DS_CALL(P->ctx, equilibrate(P));
   int zero = 0;
   ds_sparse *A = matrix(P);
@@ -431,7 +425,7 @@ static int stability(path *P, int *neg)
     ds_ctx_clear(P->ctx);
     rc = DS_OK;
   }
-  P->st->wall_stability += now() - t0;
+  P->st->wall_stability += ds_wall_seconds() - t0;
   return rc;
 }
 
@@ -439,7 +433,7 @@ static int stability(path *P, int *neg)
  * tangent with the eigenvalue nearest zero, mapped back (phi = D y) and scaled to unit W-norm. */
 static int critical_mode(path *P, double *eig)
 {
-  double t0 = now();
+  double t0 = ds_wall_seconds();
   ds_sparse *A = matrix(P);
   memset(P->X, 0, sizeof(double) * P->n);
   int its = 0;
@@ -464,7 +458,7 @@ static int critical_mode(path *P, double *eig)
   const double sgn = P->mode[ib] < 0 ? -1.0 : 1.0;
   for (int i = 0; i < P->n; i++)
     P->mode[i] *= sgn / nw;
-  P->st->wall_stability += now() - t0;
+  P->st->wall_stability += ds_wall_seconds() - t0;
   return DS_OK;
 }
 
@@ -616,7 +610,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
   void *pd = pb->data;
   memset(st, 0, sizeof *st);
   st->lambda_critical = st->critical_lo = st->critical_hi = NAN;
-  const double t_start = now();
+  const double t_start = ds_wall_seconds();
   path P = {0};
   P.ctx = ctx;
   P.pb = pb;
@@ -685,7 +679,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
   }
   while (1) {
     const double lam_c = lambda(&P);
-    double t0 = now();
+    double t0 = ds_wall_seconds();
     if (ck && step > ck_step) {
       if ((rc = checkpoint(&P, ck, user, step, target, neg_prev, switched, 0, dl, ds, ds1)))
         break;
@@ -807,7 +801,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
       memcpy(P.tx, P.DX, sizeof(double) * (size_t)n);
       P.tl = crit ? 0.0 : P.DL;
     }
-    ds_step_info info = {0, 0.0, P.DL, its, res, now() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
+    ds_step_info info = {0, 0.0, P.DL, its, res, ds_wall_seconds() - t0, arc ? 1 : at_target, P.fkind, neg, crit,
                          crit ? P.mode : NULL, eig, con == CON_LOAD ? 0.0 : len, st->ncritical,
                          {bracket[0], bracket[1]}, resolved};
     int stop;
@@ -849,7 +843,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
       for (int i = 0; i < n; i++)
         P.tx[i] = o->branch * P.mode[i];
       P.tl = 0;
-      t0 = now();
+      t0 = ds_wall_seconds();
       int brc = step_from_committed(&P, CON_PLANE, tau, &its, &res);
       for (int c = 0; brc > 0 && c < o->max_cuts; c++) {
         ds_log(ctx, DS_LOG_INFO, "  branch switch with tau = %.3e failed (%s); halving tau", tau, ds_ctx_message(ctx));
@@ -867,7 +861,7 @@ int ds_solve_path_resume(ds_ctx *ctx, const ds_problem *pb, const ds_solver_opts
       if (o->inertia && (rc = stability(&P, &neg)))
         break;
       ds_log(ctx, DS_LOG_INFO, "branch switched: lambda = %.9g, %d negative eigenvalues", lambda(&P), neg);
-      ds_step_info bi = {0, 0.0, P.DL, its, res, now() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau,
+      ds_step_info bi = {0, 0.0, P.DL, its, res, ds_wall_seconds() - t0, 1, P.fkind, neg, DS_CRIT_BRANCH, NULL, 0.0, tau,
                          st->ncritical, {NAN, NAN}, 0};
       rc = accept_step(&P, cb, user, &step, &bi, &stop);
       if (stop)
@@ -906,7 +900,7 @@ done:
   if (blas_old > 1)
     ds_blas_threads_set(&blas, blas_old);
   st->lambda_reached = lambda(&P);
-  st->wall_total = now() - t_start;
+  st->wall_total = ds_wall_seconds() - t_start;
   for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
     ds_free(ctx, *bufs[i]);
   ds_free(ctx, P.B);

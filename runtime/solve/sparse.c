@@ -603,12 +603,6 @@ void ds_sparse_csc(ds_sparse *S, const int **Ap, const int **Ai, double **Ax)
 
 /* ---- backends ------------------------------------------------------------------------------- */
 
-static double wall_now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 int ds_sparse_set_backend(ds_sparse *S, const char *name, const char *options)
 {
@@ -754,9 +748,9 @@ int ds_sparse_solve_multiple(ds_sparse *S, int nrhs, const double *B, double *X)
            "ds_sparse_solve: no current factor (call ds_sparse_factorize, _factor, _factor_lu or _factor_ldl first)");
   if (nrhs == 0)
     return DS_OK;
-  const double t0 = wall_now();
+  const double t0 = ds_wall_seconds();
   const int rc = S->cur_be->solve(S->cur_state, S->current, nrhs, B, X);
-  S->wall_solve += wall_now() - t0;
+  S->wall_solve += ds_wall_seconds() - t0;
   if (rc)
     return ds_ctx_trace(ctx, rc, __FILE__, __LINE__, __func__);
   S->n_solve += nrhs;

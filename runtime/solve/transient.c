@@ -8,12 +8,6 @@
 #include <string.h>
 #include <time.h>
 
-static double now(void)
-{
-  struct timespec ts;
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return ts.tv_sec + 1e-9 * ts.tv_nsec;
-}
 
 void ds_transient_opts_default(ds_transient_opts *o)
 {
@@ -167,7 +161,7 @@ static void equilibrate(tr *T)
 static int factor(tr *T)
 {
   ds_sparse *A = matrix(T);
-  const double t0 = now();
+  const double t0 = ds_wall_seconds();
   int rc = T->pb->ops->saddle ? DS_NOT_POSDEF : ds_sparse_factor(A);
   T->st->factorizations++;
   if (rc == DS_NOT_POSDEF) {
@@ -175,7 +169,7 @@ static int factor(tr *T)
     rc = ds_sparse_factor_lu(A);
     T->st->lu_fallbacks++;
   }
-  T->st->wall_factor += now() - t0;
+  T->st->wall_factor += ds_wall_seconds() - t0;
   if (!rc)
     T->fkind = ds_sparse_factor_kind(A);
   return rc;
@@ -184,21 +178,21 @@ static int factor(tr *T)
 /* dx = -A^-1 rhs with the equilibrated, factored matrix */
 static int solve(tr *T, const double *rhs, double *dx)
 {
-  const double t0 = now();
+  const double t0 = ds_wall_seconds();
   for (int i = 0; i < T->n; i++)
     T->B[i] = rhs[i] * T->scale[i];
   const int rc = ds_sparse_solve(matrix(T), T->B, T->X);
   for (int i = 0; i < T->n; i++)
     dx[i] = -T->X[i] * T->scale[i];
-  T->st->wall_solve += now() - t0;
+  T->st->wall_solve += ds_wall_seconds() - t0;
   return rc;
 }
 
 static int assemble(tr *T, double *r, double *rl, int wantK)
 {
-  const double t0 = now();
+  const double t0 = ds_wall_seconds();
   const int rc = T->pb->ops->assemble(T->pb->data, r, rl, wantK);
-  T->st->wall_assemble += now() - t0;
+  T->st->wall_assemble += ds_wall_seconds() - t0;
   return rc;
 }
 
@@ -425,7 +419,7 @@ int ds_solve_transient(ds_ctx *ctx, const ds_problem *pb, const ds_transient_opt
   const ds_problem_ops *ops = pb->ops;
   void *pd = pb->data;
   memset(st, 0, sizeof *st);
-  const double t_start = now();
+  const double t_start = ds_wall_seconds();
   tr T = {0};
   T.ctx = ctx;
   T.pb = pb;
@@ -497,7 +491,7 @@ int ds_solve_transient(ds_ctx *ctx, const ds_problem *pb, const ds_transient_opt
   const double dt_min = o->dt_min > 0 ? o->dt_min : 1e-9 * (o->t_end - t0);
   const double dt_max = o->dt_max > 0 ? o->dt_max : o->t_end - t0;
   while (!T.S.done) {
-    const double ts0 = now();
+    const double ts0 = ds_wall_seconds();
     if (ck && T.S.step > ck_step) {
       if ((rc = ck(user, pb, &T.S)))
         break;
@@ -596,9 +590,9 @@ int ds_solve_transient(ds_ctx *ctx, const ds_problem *pb, const ds_transient_opt
         kin += 0.5 * T.S.v[i] * T.w[i];
     }
     ds_log(ctx, DS_LOG_INFO, "step %5d  t = %-12.6g dt = %-10.4g lambda = %-10.6g newton %2d  |R| = %.2e  err %.1e  %.3f s",
-           T.S.step, T.S.t, dt, ops->lambda(pd), its, res, err, now() - ts0);
+           T.S.step, T.S.t, dt, ops->lambda(pd), its, res, err, ds_wall_seconds() - ts0);
     if (cb) {
-      ds_time_info info = {T.S.step, T.S.t, dt, ops->lambda(pd), its, res, now() - ts0, err, kin, neg, final};
+      ds_time_info info = {T.S.step, T.S.t, dt, ops->lambda(pd), its, res, ds_wall_seconds() - ts0, err, kin, neg, final};
       const int cr = cb(user, pb, &info);
       if (cr) {
         rc = cr == DS_PATH_DONE ? DS_OK : cr;
@@ -615,7 +609,7 @@ blas:
     ds_blas_threads_set(&blas, blas_old);
 done:
   st->t_reached = T.S.t;
-  st->wall_total = now() - t_start;
+  st->wall_total = ds_wall_seconds() - t_start;
   for (size_t i = 0; i < sizeof bufs / sizeof bufs[0]; i++)
     ds_free(ctx, *bufs[i]);
   ds_free(ctx, T.B);

@@ -189,5 +189,5 @@ int main(void)
   }
   ds_ctx_destroy(&ctx);
   printf("%s: %d failure(s)\n", t_failures ? "FAILED" : "passed", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

@@ -253,6 +253,5 @@ int main(void)
   }
   remove(sp);
   ds_ctx_destroy(&ctx);
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

@@ -134,6 +134,5 @@ int main(void)
     TCHECK(worst < 5e-10, "ogden fit: dV/ds vs central differences %.3e", worst);
   }
   ds_ctx_destroy(&ctx);
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

@@ -294,5 +294,5 @@ int main(void)
   }
   printf("%d failures\n", t_failures);
   ds_ctx_destroy(&ctx);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

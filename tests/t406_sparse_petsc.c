@@ -398,7 +398,5 @@ int main(void)
   fclose(log);
   free(logbuf);
   ds_ctx_destroy(&ctx);
-  if (t_failures)
-    fprintf(stderr, "t406: %d failures\n", t_failures);
-  return t_failures != 0;
+  return tdone();
 }

@@ -114,6 +114,5 @@ int main(void)
   }
   free(h.v);
   ds_ctx_destroy(&ctx);
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

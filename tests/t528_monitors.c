@@ -145,6 +145,5 @@ int main(void)
     tc_free(&h);
   }
   free(h.v);
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

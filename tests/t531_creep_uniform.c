@@ -180,6 +180,5 @@ int main(void)
              schemes[sc], p2, p3, order);
     }
   }
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

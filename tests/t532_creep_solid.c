@@ -56,5 +56,5 @@ int main(void)
       free(h[1].v);
     }
   printf("worst difference %.3e\n%d failures\n", worst, t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }

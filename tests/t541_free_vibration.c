@@ -260,6 +260,5 @@ int main(void)
     }
     free(h.v);
   }
-  printf("%d failures\n", t_failures);
-  return t_failures ? 1 : 0;
+  return tdone();
 }
